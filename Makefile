@@ -1,0 +1,51 @@
+# fcswarm: top-level build. `make demo` and `make test` are the README's two commands.
+#
+#   make deps       install Debian packages and the pinned .venv (idempotent)
+#   make            build the firmware library (and everything that exists)
+#   make test       deps, build warning-free, run every test suite
+#   make bench      benchmarks (print figures; never part of the tests)
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+BUILD ?= build/host
+VENV := .venv
+PY := $(VENV)/bin/python
+# The lcm wheel's prefix: lcm-gen, liblcm, headers (one LCM version for C, C++ and Python).
+LCM_PREFIX = $(shell $(PY) -c 'import lcm, os; print(os.path.dirname(os.path.dirname(lcm.__file__)))' 2>/dev/null)
+
+CC ?= cc
+CXX ?= c++
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+
+WARN_C := -Wall -Wextra -Wpedantic -Wdouble-promotion -Wconversion -Werror
+# -ffp-contract=off: no fused multiply-add, so host, batch and node builds round alike.
+FW_CFLAGS := -std=c99 -O2 $(WARN_C) -Wshadow -Wstrict-prototypes -ffp-contract=off -Ifirmware/include
+
+.PHONY: all deps test bench clean firmware
+all: firmware
+
+deps:
+	@bash scripts/deps.sh
+
+include firmware/firmware.mk
+include tests/firmware/tests.mk
+-include sitl/sitl.mk
+-include tools/tools.mk
+
+test: deps
+	@$(MAKE) --no-print-directory test-suites
+
+.PHONY: test-suites
+test-suites: $(TEST_TARGETS)
+	@echo "make test: all suites passed"
+
+bench: deps $(BENCH_TARGETS)
+
+clean:
+	rm -rf build out

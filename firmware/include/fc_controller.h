@@ -1,0 +1,157 @@
+/*
+ * controller: the per-UAV two-layer controller, composing the blocks
+ *   formation -> dfte (upper layer, reference p~, q~)
+ *   nitsm (25)/(26) + switching (27)-(29) + fteso (24) -> u = u_eq + u_sw - d^   (30)
+ *   alloc (13)/E4 -> (T, alpha, phi), with u_ach fed back (anti-windup, E17).
+ *
+ * Call fc_controller_step once per fixed step dt, from one context, with the
+ * sensors of step k and the neighbour messages of step k - 1 (a one-step
+ * communication delay; at step 0 there are none). After the step,
+ * fc_controller_message() fills this UAV's outgoing neighbour message of step k.
+ *
+ * No heap, no I/O, no globals: all state is in the caller-owned fc_controller.
+ * The command is always finite and inside the configured limits.
+ */
+#ifndef FC_CONTROLLER_H
+#define FC_CONTROLLER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fc_alloc.h"
+#include "fc_dfte.h"
+#include "fc_formation.h"
+#include "fc_fteso.h"
+#include "fc_math.h"
+#include "fc_nitsm.h"
+#include "fc_status.h"
+#include "fc_switching.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Compile-time bound on a UAV's neighbours (the target is not counted). */
+#ifndef FC_MAX_NEIGHBOURS
+#define FC_MAX_NEIGHBOURS 8
+#endif
+
+typedef enum {
+    FC_ROLE_LEADER = 0,
+    FC_ROLE_FOLLOWER = 1
+} fc_role;
+
+typedef struct {
+    uint16_t id;          /* this UAV's id (1..65535; 0 is the target) */
+    fc_role role;
+    bool hears_target;    /* a_i0 = 1: only leaders may (L_0l of eq (14)) */
+    float target_weight;  /* a_i0 when hears_target */
+    int n_neighbours;     /* 0..FC_MAX_NEIGHBOURS (a follower needs >= 1, a leader
+                             without the target needs >= 1) */
+    uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
+    float neighbour_weights[FC_MAX_NEIGHBOURS]; /* a_ij > 0 */
+    uint32_t max_neighbour_age; /* steps: data of step k-1 .. k-max_age is used (>= 1) */
+    float dt;             /* s, fixed step, (0, 1] */
+    fc_formation_params formation; /* h_i(t); followers: all zero */
+    fc_dfte_params dfte;  /* use_offsets is set from role */
+    fc_fteso_params fteso;
+    fc_nitsm_params nitsm;
+    fc_switching_params switching;
+    fc_alloc_params alloc;
+} fc_controller_params;
+
+/* Sensors of step k (SPEC E14, E19), and the target for a leader that hears it. */
+typedef struct {
+    uint32_t step;
+    fc_vec3 p;        /* GNSS position, m */
+    fc_vec3 q;        /* GNSS velocity, m/s */
+    float airspeed;   /* V - V_w, m/s */
+    float theta;      /* measured path angle theta', rad */
+    float psi;        /* measured heading psi', rad, wrapped to (-pi, pi] (E18) */
+    bool target_valid;
+    fc_vec3 target_p; /* p0 */
+    fc_vec3 target_q; /* q0 */
+} fc_sensors;
+
+/* The estimator state a UAV sends its neighbours each step. */
+typedef struct {
+    uint16_t id;
+    uint32_t step;
+    fc_vec3 p_est;  /* p~ */
+    fc_vec3 q_est;  /* q~ */
+    fc_vec3 h;      /* h (followers: 0) */
+    fc_vec3 h_dot;
+    fc_vec3 e_p;    /* p - p~ */
+    fc_vec3 e_q;    /* q - q~ */
+} fc_neighbour_msg;
+
+typedef struct {
+    uint32_t used;       /* neighbour messages used */
+    uint32_t missing;    /* configured neighbours with no usable message */
+    uint32_t stale;      /* messages older than max_neighbour_age, or not older than k-1 */
+    uint32_t unknown;    /* messages from ids not in the neighbour list */
+    uint32_t nonfinite;  /* messages with a non-finite field */
+} fc_neighbour_counts;
+
+typedef struct {
+    uint32_t step;
+    fc_status status;     /* FC_OK or a FC_WARN_* of this step */
+    uint32_t saturated;   /* FC_SAT_* flags */
+    fc_command cmd;
+    fc_vec3 s, l1, l2, d_hat, u_eq, u_sw, u, u_ach;
+    fc_vec3 p_est, q_est, h;
+    fc_neighbour_counts step_counts;  /* this step */
+    fc_neighbour_counts total_counts; /* since init */
+} fc_telemetry;
+
+typedef struct {
+    fc_controller_params p;
+    bool initialised;
+    fc_formation_state formation;
+    fc_dfte_state dfte;
+    fc_fteso_state fteso;
+    fc_nitsm_state nitsm;
+    fc_switching_state switching;
+    fc_alloc_state alloc;
+    uint32_t next_step;
+    /* step k's values, for the outgoing message and the commit */
+    fc_neighbour_msg out;
+    fc_vec3 pending_u_eq, pending_u, pending_p;
+    bool pending_valid;
+    fc_neighbour_counts total_counts;
+} fc_controller;
+
+/* Validates every parameter (each invalid field gives its own status) and sets
+ * the initial state from the first measured position and velocity (SPEC E8). */
+fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc_vec3 p0,
+                             fc_vec3 q0);
+
+/* One step: sensors of step k, neighbour messages (any order, any ids; only
+ * the valid ones of the neighbour list are used), n of them. Returns the
+ * command; fills tel if non-null. */
+fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
+                              const fc_neighbour_msg *nbrs, int n, fc_telemetry *tel);
+
+/* This UAV's outgoing neighbour message of the step just computed. */
+void fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg);
+
+/* The two halves of fc_controller_step, for integrators with their own
+ * actuator model (and for tests on ideal double integrators): law() computes
+ * the virtual control u of step k; commit() must follow once with the virtual
+ * control the applied command achieves. fc_controller_step = law, alloc, commit. */
+fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
+                          int n, fc_telemetry *tel);
+void fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel);
+
+/* The paper's parameters (sec 4.1 with SPEC E1, E6) and the project's default
+ * repairs (E4, E17, E21), limits of sec 4.1, airframe of Table 2, dt = 0.01 s.
+ * Identity, role and topology fields are left for the caller. */
+void fc_controller_default_params(fc_controller_params *p);
+/* The literal paper (SPEC E20): no anti-windup, atan2 allocation, law (28), ds = 1e-3. */
+void fc_controller_literal_params(fc_controller_params *p);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FC_CONTROLLER_H */

@@ -1,0 +1,47 @@
+/* fteso: finite-time extended state observer, eq (24). */
+#include "fc_fteso.h"
+
+fc_status fc_fteso_init(fc_fteso_state *st, const fc_fteso_params *p, fc_vec3 p0, fc_vec3 q0)
+{
+    if (st == 0 || p == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!fc_isfinite(p->kappa) || p->kappa <= 0.0f || p->kappa >= 1.0f) {
+        return FC_ERR_FTESO_KAPPA;
+    }
+    if (!fc_isfinite(p->k1) || p->k1 <= 0.0f) {
+        return FC_ERR_FTESO_K1;
+    }
+    if (!fc_isfinite(p->k2) || p->k2 <= 0.0f) {
+        return FC_ERR_FTESO_K2;
+    }
+    if (!fc_isfinite(p->k3) || p->k3 <= 0.0f) {
+        return FC_ERR_FTESO_K3;
+    }
+    if (p->input != FC_FTESO_INPUT_ACHIEVED && p->input != FC_FTESO_INPUT_COMMANDED) {
+        return FC_ERR_FTESO_INPUT;
+    }
+    if (!fc_v3_isfinite(p0) || !fc_v3_isfinite(q0)) {
+        return FC_ERR_INITIAL_STATE;
+    }
+    st->p = *p;
+    st->p_hat = p0; /* SPEC E8 */
+    st->q_hat = q0;
+    st->d_hat = fc_v3_zero();
+    return FC_OK;
+}
+
+void fc_fteso_step(fc_fteso_state *st, fc_vec3 p, fc_vec3 u, float dt)
+{
+    const fc_fteso_params *k = &st->p;
+    float a12 = 0.5f * (k->kappa + 1.0f);
+    fc_vec3 e = fc_v3_sub(p, st->p_hat);
+    fc_vec3 s12 = fc_v3_sig(e, a12);
+    fc_vec3 s3 = fc_v3_sig(e, k->kappa);
+    fc_vec3 p_dot = fc_v3_axpy(st->q_hat, k->k1, s12);
+    fc_vec3 q_dot = fc_v3_add(fc_v3_axpy(st->d_hat, k->k2, s12), u);
+    fc_vec3 d_dot = fc_v3_scale(s3, k->k3);
+    st->p_hat = fc_v3_axpy(st->p_hat, dt, p_dot);
+    st->q_hat = fc_v3_axpy(st->q_hat, dt, q_dot);
+    st->d_hat = fc_v3_axpy(st->d_hat, dt, d_dot);
+}

@@ -1,0 +1,62 @@
+/* nitsm: sliding surface (25), equivalent control (26), back-calculation of SPEC E17. */
+#include "fc_nitsm.h"
+
+fc_status fc_nitsm_init(fc_nitsm_state *st, const fc_nitsm_params *p, fc_vec3 q0)
+{
+    if (st == 0 || p == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!fc_isfinite(p->beta1) || p->beta1 <= 0.0f || p->beta1 >= 1.0f) {
+        return FC_ERR_NITSM_BETA1;
+    }
+    if (!fc_isfinite(p->beta2) ||
+        fc_absf(p->beta2 - 2.0f * p->beta1 / (p->beta1 + 1.0f)) > 1.0e-3f) {
+        return FC_ERR_NITSM_BETA2;
+    }
+    if (!fc_isfinite(p->l3) || p->l3 <= 0.0f) {
+        return FC_ERR_NITSM_L3;
+    }
+    if (!fc_isfinite(p->l4) || p->l4 <= 0.0f) {
+        return FC_ERR_NITSM_L4;
+    }
+    if (p->integral != FC_NITSM_BACK_CALCULATION && p->integral != FC_NITSM_LITERAL) {
+        return FC_ERR_NITSM_INTEGRAL;
+    }
+    if (!fc_v3_isfinite(q0)) {
+        return FC_ERR_INITIAL_STATE;
+    }
+    st->p = *p;
+    st->q_initial = q0;
+    st->integral = fc_v3_zero();
+    return FC_OK;
+}
+
+fc_vec3 fc_nitsm_equivalent(const fc_nitsm_state *st, fc_vec3 e_p, fc_vec3 e_q,
+                            const fc_nitsm_neighbour *nb, int n, fc_vec3 q_est_dot)
+{
+    const fc_nitsm_params *p = &st->p;
+    fc_vec3 sum_p = fc_v3_zero(), sum_q = fc_v3_zero();
+    fc_vec3 u;
+    int j;
+    for (j = 0; j < n; ++j) {
+        sum_p = fc_v3_axpy(sum_p, nb[j].weight, fc_v3_sub(e_p, nb[j].e_p));
+        sum_q = fc_v3_axpy(sum_q, nb[j].weight, fc_v3_sub(e_q, nb[j].e_q));
+    }
+    u = fc_v3_axpy(q_est_dot, -p->l3, fc_v3_sig(sum_p, p->beta1));
+    u = fc_v3_axpy(u, -p->l4, fc_v3_sig(sum_q, p->beta2));
+    return u;
+}
+
+fc_vec3 fc_nitsm_surface(const fc_nitsm_state *st, fc_vec3 q)
+{
+    return fc_v3_sub(fc_v3_sub(q, st->q_initial), st->integral);
+}
+
+void fc_nitsm_step(fc_nitsm_state *st, fc_vec3 u_eq, fc_vec3 u_cmd, fc_vec3 u_ach, float dt)
+{
+    fc_vec3 rate = u_eq;
+    if (st->p.integral == FC_NITSM_BACK_CALCULATION) {
+        rate = fc_v3_add(rate, fc_v3_sub(u_ach, u_cmd));
+    }
+    st->integral = fc_v3_axpy(st->integral, dt, rate);
+}
