@@ -1,0 +1,95 @@
+// Eq (1), eq (2) (full form, SPEC E11 disturbance), eq (12), and the trim solver.
+#include "fcswarm/dynamics.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace fcswarm {
+
+Eigen::Vector3d earth_velocity(double V, double theta, double psi)
+{
+    const double ct = std::cos(theta);
+    return {V * ct * std::cos(psi), V * std::sin(theta), -V * ct * std::sin(psi)};
+}
+
+Eigen::Matrix3d path_rotation(double theta, double psi)
+{
+    const double ct = std::cos(theta), st = std::sin(theta);
+    const double cp = std::cos(psi), sp = std::sin(psi);
+    Eigen::Matrix3d r;
+    r << ct * cp, -st * cp, sp,
+         st, ct, 0.0,
+         -ct * sp, st * sp, cp;
+    return r;
+}
+
+StateRate state_rate(const Airframe& af, const UavState& x, const Eigen::Vector3d& mu, double wind_speed,
+                     const Eigen::Vector3d& d_w)
+{
+    const double thrust = mu[0], alpha = mu[1], phi = mu[2];
+    const AeroForces f = aero_forces(af, x.V - wind_speed, alpha);  // eq (4)
+    const double ct = std::cos(x.theta);
+    const double normal = f.lift + thrust * std::sin(alpha);         // L + T sin a
+    StateRate r;
+    r.p_dot = earth_velocity(x.V, x.theta, x.psi);                   // eq (1)
+    r.V_dot = (thrust * std::cos(alpha) - f.drag) / af.mass - af.g * std::sin(x.theta) + d_w[0];
+    r.theta_dot = (normal * std::cos(phi)) / (af.mass * x.V) - af.g * ct / x.V + d_w[1] / x.V;
+    r.psi_dot = -(normal * std::sin(phi)) / (af.mass * x.V * ct) - d_w[2] / (x.V * ct);
+    return r;
+}
+
+Eigen::Vector3d earth_acceleration(const UavState& x, const StateRate& r)
+{
+    const double ct = std::cos(x.theta), st = std::sin(x.theta);
+    const double cp = std::cos(x.psi), sp = std::sin(x.psi);
+    const Eigen::Vector3d dq_dV(ct * cp, st, -ct * sp);
+    const Eigen::Vector3d dq_dtheta(-x.V * st * cp, x.V * ct, x.V * st * sp);
+    const Eigen::Vector3d dq_dpsi(-x.V * ct * sp, 0.0, -x.V * ct * cp);
+    return r.V_dot * dq_dV + r.theta_dot * dq_dtheta + r.psi_dot * dq_dpsi;
+}
+
+namespace {
+
+// f(alpha) = L + D tan(alpha) - m g, i.e. the normal-force balance with T = D / cos(alpha).
+// Strictly increasing on (-pi/2, pi/2): f' = L' + D' tan(a) + D / cos^2(a) > 0.
+double trim_residual(const Airframe& af, double airspeed, double alpha)
+{
+    const AeroForces f = aero_forces(af, airspeed, alpha);
+    return f.lift + f.drag * std::tan(alpha) - af.mass * af.g;
+}
+
+}  // namespace
+
+Trim trim(const Airframe& af, double V, double altitude, const WindConfig& wind)
+{
+    const double airspeed = V - wind_shear(wind, altitude);
+    double lo = -0.5, hi = 0.5;
+    if (!(trim_residual(af, airspeed, lo) < 0.0 && trim_residual(af, airspeed, hi) > 0.0)) {
+        std::ostringstream msg;
+        msg << "trim: no angle of attack in [-0.5, 0.5] rad holds level flight at airspeed "
+            << airspeed << " m/s";
+        throw std::domain_error(msg.str());
+    }
+    // Bisection to the resolution of double.
+    for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi) break;
+        (trim_residual(af, airspeed, mid) < 0.0 ? lo : hi) = mid;
+    }
+    const double alpha = std::fabs(trim_residual(af, airspeed, lo)) <= std::fabs(trim_residual(af, airspeed, hi))
+                             ? lo
+                             : hi;
+    const AeroForces f = aero_forces(af, airspeed, alpha);
+    return {f.drag / std::cos(alpha), alpha};
+}
+
+Trim trim(const Airframe& af, double V)
+{
+    WindConfig off;
+    off.shear_enabled = false;
+    off.gust_enabled = false;
+    return trim(af, V, 0.0, off);
+}
+
+}  // namespace fcswarm

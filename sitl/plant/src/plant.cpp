@@ -1,0 +1,263 @@
+// The plant's step: faults (eq 6, 7), truth record, RK4 of eq (1)-(2), divergence checks.
+#include "fcswarm/plant.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace fcswarm {
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+Vec6 pack(const UavState& x)
+{
+    Vec6 v;
+    v << x.p, x.V, x.theta, x.psi;
+    return v;
+}
+
+UavState unpack(const Vec6& v)
+{
+    UavState x;
+    x.p = v.head<3>();
+    x.V = v[3];
+    x.theta = v[4];
+    x.psi = v[5];
+    return x;
+}
+
+// Right-hand side of eq (1)-(2) for one UAV at time t: inputs and gust held, shear at
+// the (stage) altitude, d_w at the (stage) time.
+Vec6 rhs(const PlantConfig& cfg, const UavConfig& u, double t, const Vec6& xv, const Eigen::Vector3d& mu,
+         double gust)
+{
+    const UavState x = unpack(xv);
+    const double wind = wind_shear(cfg.wind, x.p[1]) + gust;
+    const Eigen::Vector3d d_w = disturbance_accel(cfg.disturbance, u.id, u.airframe.g, t);
+    const StateRate r = state_rate(u.airframe, x, mu, wind, d_w);
+    Vec6 out;
+    out << r.p_dot, r.V_dot, r.theta_dot, r.psi_dot;
+    return out;
+}
+
+// Classical RK4 over [t0, t0 + dt] in n equal sub-steps.
+UavState integrate(const PlantConfig& cfg, const UavConfig& u, double t0, const UavState& x0,
+                   const Eigen::Vector3d& mu, double gust)
+{
+    const int n = cfg.substeps;
+    const double h = cfg.dt / static_cast<double>(n);
+    Vec6 x = pack(x0);
+    for (int s = 0; s < n; ++s) {
+        const double t = t0 + static_cast<double>(s) * h;
+        const Vec6 k1 = rhs(cfg, u, t, x, mu, gust);
+        const Vec6 k2 = rhs(cfg, u, t + 0.5 * h, x + (0.5 * h) * k1, mu, gust);
+        const Vec6 k3 = rhs(cfg, u, t + 0.5 * h, x + (0.5 * h) * k2, mu, gust);
+        const Vec6 k4 = rhs(cfg, u, t + h, x + h * k3, mu, gust);
+        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    return unpack(x);
+}
+
+struct Violation {
+    std::string quantity;
+    double value;
+    std::string what;
+};
+
+// The first bound of DivergenceLimits that x (with the step's gust) violates.
+std::optional<Violation> check_state(const PlantConfig& cfg, const UavState& x, double gust)
+{
+    const DivergenceLimits& lim = cfg.divergence;
+    std::ostringstream m;
+    m.precision(6);
+    const double vals[6] = {x.p[0], x.p[1], x.p[2], x.V, x.theta, x.psi};
+    static const char* const names[6] = {"x", "y", "z", "V", "theta", "psi"};
+    for (int j = 0; j < 6; ++j)
+        if (!std::isfinite(vals[j])) {
+            m << "state " << names[j] << " is not finite (" << vals[j] << ")";
+            return Violation{"nonfinite", vals[j], m.str()};
+        }
+    if (x.V <= lim.min_speed) {
+        m << "V = " << x.V << " m/s <= " << lim.min_speed << " m/s";
+        return Violation{"V", x.V, m.str()};
+    }
+    const double airspeed = x.V - (wind_shear(cfg.wind, x.p[1]) + gust);
+    if (airspeed <= lim.min_airspeed) {
+        m << "airspeed V - V_w = " << airspeed << " m/s <= " << lim.min_airspeed << " m/s";
+        return Violation{"airspeed", airspeed, m.str()};
+    }
+    if (std::fabs(x.theta) >= lim.max_abs_theta) {
+        m << "|theta| = " << std::fabs(x.theta) / kDegToRad << " deg >= " << lim.max_abs_theta / kDegToRad
+          << " deg";
+        return Violation{"theta", x.theta, m.str()};
+    }
+    if (std::fabs(x.p[1]) > lim.max_abs_altitude) {
+        m << "|altitude| = " << std::fabs(x.p[1]) << " m > " << lim.max_abs_altitude << " m";
+        return Violation{"altitude", x.p[1], m.str()};
+    }
+    return std::nullopt;
+}
+
+Eigen::Vector3d actuator_eta(const UavConfig& u, double t, Eigen::Vector3d& bias)
+{
+    Eigen::Vector3d eta;
+    for (int j = 0; j < 3; ++j) {
+        const FaultValue f = fault_at(u.actuator_faults[static_cast<std::size_t>(j)], t);
+        eta[j] = f.eta;
+        bias[j] = f.bias;
+    }
+    return eta;
+}
+
+Eigen::Vector2d sensor_eta(const UavConfig& u, double t, Eigen::Vector2d& bias)
+{
+    Eigen::Vector2d eta;
+    for (int j = 0; j < 2; ++j) {
+        const FaultValue f = fault_at(u.sensor_faults[static_cast<std::size_t>(j)], t);
+        eta[j] = f.eta;
+        bias[j] = f.bias;
+    }
+    return eta;
+}
+
+}  // namespace
+
+PlantDiverged::PlantDiverged(int uav_id_, std::int64_t step_, double time_, std::string quantity_, double value_,
+                             const std::string& message)
+    : std::runtime_error(message),
+      uav_id(uav_id_),
+      step(step_),
+      time(time_),
+      quantity(std::move(quantity_)),
+      value(value_)
+{
+}
+
+Plant::Plant(const PlantConfig& cfg) : cfg_(cfg)
+{
+    validate(cfg_);
+    const std::size_t n = cfg_.uavs.size();
+    x_.reserve(n);
+    gust_src_.reserve(n);
+    gust_.reserve(n);
+    for (const UavConfig& u : cfg_.uavs) {
+        x_.push_back(u.initial);
+        gust_src_.emplace_back(cfg_.wind, cfg_.seed, u.id);
+        gust_.push_back(gust_src_.back().draw());  // step 0 begins: gust(0)
+        if (const auto v = check_state(cfg_, x_.back(), gust_.back()))
+            throw std::invalid_argument("uav " + std::to_string(u.id) + ": initial state invalid: " + v->what);
+    }
+}
+
+double Plant::time() const { return static_cast<double>(k_) * cfg_.dt; }
+
+const UavState& Plant::state(std::size_t i) const { return x_.at(i); }
+
+double Plant::gust(std::size_t i) const { return gust_.at(i); }
+
+Sensors Plant::sensors(std::size_t i) const
+{
+    const UavConfig& u = cfg_.uavs.at(i);
+    const UavState& x = x_[i];
+    Eigen::Vector2d b_m;
+    const Eigen::Vector2d eta_m = sensor_eta(u, time(), b_m);
+    const Eigen::Vector2d meas = apply_sensor_faults(x.theta, x.psi, eta_m, b_m);  // eq (7), E18
+    Sensors s;
+    s.p = x.p;
+    s.q = earth_velocity(x.V, x.theta, x.psi);
+    s.airspeed = x.V - (wind_shear(cfg_.wind, x.p[1]) + gust_[i]);  // E19
+    s.theta_meas = meas[0];
+    s.psi_meas = meas[1];
+    return s;
+}
+
+const UavTruth& Plant::truth(std::size_t i) const
+{
+    if (truth_.empty()) throw std::logic_error("Plant::truth: no step has been taken yet");
+    return truth_.at(i);
+}
+
+const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& commands)
+{
+    if (diverged_) throw *diverged_;
+    const std::size_t n = size();
+    if (commands.size() != n)
+        throw std::invalid_argument("Plant::step: got " + std::to_string(commands.size()) + " commands for " +
+                                    std::to_string(n) + " UAVs");
+    static const char* const channel[3] = {"T", "alpha", "phi"};
+    for (std::size_t i = 0; i < n; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (!std::isfinite(commands[i][j]))
+                throw std::invalid_argument("Plant::step: uav " + std::to_string(cfg_.uavs[i].id) + ": command " +
+                                            channel[j] + " is not finite");
+
+    const double t = time();
+    const Kinematics target = target_at(cfg_.target, t);
+    std::vector<UavTruth> rec(n);
+    std::vector<UavState> next(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const UavConfig& u = cfg_.uavs[i];
+        const UavState& x = x_[i];
+        UavTruth& r = rec[i];
+        r.id = u.id;
+        r.step = k_;
+        r.t = t;
+        r.p = x.p;
+        r.q = earth_velocity(x.V, x.theta, x.psi);
+        r.V = x.V;
+        r.theta = x.theta;
+        r.psi = x.psi;
+
+        // Faults are evaluated once, at the start of the step (t_k), and held over it
+        // together with the command (zero-order hold).
+        r.eta_a = actuator_eta(u, t, r.b_a);
+        r.eta_m = sensor_eta(u, t, r.b_m);
+        r.mu_cmd = commands[i];
+        r.mu = apply_actuator_faults(commands[i], r.eta_a, r.b_a, u.limits);  // eq (6) + E13
+
+        r.wind_norm = wind_shear(cfg_.wind, x.p[1]);
+        r.wind_gust = gust_[i];
+        r.airspeed = x.V - (r.wind_norm + r.wind_gust);
+        const AeroForces f = aero_forces(u.airframe, r.airspeed, r.mu[1]);
+        r.lift = f.lift;
+        r.drag = f.drag;
+        r.d_w = disturbance_accel(cfg_.disturbance, u.id, u.airframe.g, t);
+        r.q_dot = earth_acceleration(x, state_rate(u.airframe, x, r.mu, r.wind_norm + r.wind_gust, r.d_w));
+
+        r.p0 = target.p;
+        r.q0 = target.v;
+        r.a0 = target.a;
+        const Kinematics h = formation_at(u.formation, u.is_leader, t);
+        r.h = h.p;
+        r.h_dot = h.v;
+        r.h_ddot = h.a;
+
+        next[i] = integrate(cfg_, u, t, x, r.mu, gust_[i]);
+    }
+    truth_ = std::move(rec);
+
+    // Step k + 1 begins: draw its gusts, then check every state. Nothing is committed
+    // unless all UAVs are valid, so a diverged plant stays at step k.
+    std::vector<GustSource> src = gust_src_;
+    std::vector<double> gust(n);
+    const double t1 = static_cast<double>(k_ + 1) * cfg_.dt;
+    for (std::size_t i = 0; i < n; ++i) {
+        gust[i] = src[i].draw();
+        if (const auto v = check_state(cfg_, next[i], gust[i])) {
+            std::ostringstream m;
+            m << "plant diverged: uav " << cfg_.uavs[i].id << " at t = " << t1 << " s (step " << (k_ + 1)
+              << "): " << v->what;
+            diverged_.emplace(cfg_.uavs[i].id, k_ + 1, t1, v->quantity, v->value, m.str());
+            throw *diverged_;
+        }
+    }
+    x_ = std::move(next);
+    gust_src_ = std::move(src);
+    gust_ = std::move(gust);
+    ++k_;
+    return truth_;
+}
+
+}  // namespace fcswarm
