@@ -1,0 +1,55 @@
+# tools/: LCM message types (lcmtypes/*.lcm) and the Python analysis package fcswarm.
+#
+#   make lcmtypes     generate C, C++ and Python code of lcmtypes/*.lcm with the lcm
+#                     wheel's lcm-gen into $(BUILD)/lcmgen/{c,cpp,python}, compile the
+#                     C types into $(BUILD)/lcmgen/libfclcmtypes.a and check the C++ headers
+#   make tools-tests  pytest suite of tests/tools (metrics, log reader, analyze)
+#
+# Generated code is never committed; each language directory is regenerated whole
+# (so a type removed from lcmtypes/ disappears from it).
+
+LCM_GEN := $(VENV)/bin/lcm-gen
+LCM_DEFS := $(sort $(wildcard lcmtypes/*.lcm))
+LCM_NAMES := $(basename $(notdir $(LCM_DEFS)))
+LCMGEN_DIR := $(BUILD)/lcmgen
+LCMGEN_PY := $(LCMGEN_DIR)/python
+LCMGEN_C_SRCS := $(patsubst %,$(LCMGEN_DIR)/c/fcswarm_%.c,$(LCM_NAMES))
+LCMGEN_C_OBJS := $(LCMGEN_C_SRCS:.c=.o)
+LCMTYPES_LIB := $(LCMGEN_DIR)/libfclcmtypes.a
+LCMGEN_STAMPS := $(LCMGEN_DIR)/.c.stamp $(LCMGEN_DIR)/.cpp.stamp $(LCMGEN_DIR)/.python.stamp
+LCMGEN_CFLAGS := -std=c99 -O2 -fPIC -Wall -Wextra -Wpedantic -Werror
+
+.PHONY: lcmtypes tools-tests
+lcmtypes: $(LCMTYPES_LIB) $(LCMGEN_DIR)/.cpp.stamp $(LCMGEN_DIR)/.python.stamp
+
+$(LCMGEN_DIR)/.c.stamp: $(LCM_DEFS) tools/tools.mk
+	@rm -rf $(LCMGEN_DIR)/c && mkdir -p $(LCMGEN_DIR)/c
+	$(LCM_GEN) -c --c-cpath $(LCMGEN_DIR)/c --c-hpath $(LCMGEN_DIR)/c $(LCM_DEFS)
+	@touch $@
+
+$(LCMGEN_DIR)/.cpp.stamp: $(LCM_DEFS) tools/tools.mk
+	@rm -rf $(LCMGEN_DIR)/cpp && mkdir -p $(LCMGEN_DIR)/cpp
+	$(LCM_GEN) -x --cpp-std c++11 --cpp-hpath $(LCMGEN_DIR)/cpp $(LCM_DEFS)
+	@printf '#include "fcswarm/%s.hpp"\n' $(LCM_NAMES) > $(LCMGEN_DIR)/cpp/all_types.cpp
+	$(CXX) -std=c++11 -Wall -Wextra -Werror -fsyntax-only -I$(LCM_PREFIX)/include \
+	  -I$(LCMGEN_DIR)/cpp $(LCMGEN_DIR)/cpp/all_types.cpp
+	@touch $@
+
+$(LCMGEN_DIR)/.python.stamp: $(LCM_DEFS) tools/tools.mk
+	@rm -rf $(LCMGEN_PY) && mkdir -p $(LCMGEN_PY)
+	$(LCM_GEN) -p --ppath $(LCMGEN_PY) $(LCM_DEFS)
+	@touch $@
+
+$(LCMGEN_C_SRCS): $(LCMGEN_DIR)/.c.stamp ;
+
+$(LCMGEN_DIR)/c/%.o: $(LCMGEN_DIR)/c/%.c $(LCMGEN_DIR)/.c.stamp
+	$(CC) $(LCMGEN_CFLAGS) -I$(LCM_PREFIX)/include -I$(LCMGEN_DIR)/c -c $< -o $@
+
+$(LCMTYPES_LIB): $(LCMGEN_C_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+tools-tests: lcmtypes
+	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
+	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
+TEST_TARGETS += tools-tests
