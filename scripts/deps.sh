@@ -29,7 +29,9 @@ fi
 
 PY=${PYTHON:-python3}
 stamp=.venv/.deps-stamp
-want=$(cat requirements.txt tools/pyproject.toml 2>/dev/null | sha256sum | cut -d' ' -f1)
+hashed=(requirements.txt)
+[ -f tools/pyproject.toml ] && hashed+=(tools/pyproject.toml)
+want=$(cat "${hashed[@]}" | sha256sum | cut -d' ' -f1)
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && [ -x .venv/bin/python ]; then
   exit 0
 fi

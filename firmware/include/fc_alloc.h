@@ -11,7 +11,7 @@
  *   phi = arctan(u_m3 / u_m2) in (-90, 90) deg, F = m (u_m2 cos phi + u_m3 sin phi)
  *   (negative for a dive: negative lift, wings nearly level),
  *   a = (F/(qS) - CL0)/CLa, T = m u_m1 + D(a).
- * With iterations > 0 the pair (T, a) is then refined by fixed-point iteration so
+ * With iterations > 0 the pair (T, a) is then refined by Newton steps on a so
  * that the exact model above (T cos a, T sin a of eq (2); drag of eq (4)) is
  * inverted, not only its small-angle form; iterations = 0 inverts the
  * small-angle model (cos a = 1, T sin a = 0) exactly.
@@ -64,8 +64,8 @@ typedef struct {
     float phi_max;    /* rad, in (0, pi/2) */
     /* method */
     fc_alloc_mode mode;
-    int iterations;   /* 0..8 fixed-point refinements (exact model); default 3 */
-    float min_airspeed; /* m/s, > 0: floor of the airspeed used for q */
+    int iterations;   /* 0..8 Newton refinements (exact model); default 3 */
+    float min_airspeed; /* m/s, > 0: floor of the airspeed used for q (ceiling: 200 m/s) */
     float trim_airspeed;/* m/s: airspeed of the initial safe (trim) command */
 } fc_alloc_params;
 

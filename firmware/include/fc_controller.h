@@ -51,6 +51,9 @@ typedef struct {
     uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
     float neighbour_weights[FC_MAX_NEIGHBOURS]; /* a_ij > 0 */
     uint32_t max_neighbour_age; /* steps: data of step k-1 .. k-max_age is used (>= 1) */
+    bool predict_neighbours; /* compensate the communication delay: a message of age a
+                                steps is predicted forward, p~ += a dt q~, h += a dt h',
+                                e_p += a dt e_q (project decision D1; default on) */
     float dt;             /* s, fixed step, (0, 1] */
     fc_formation_params formation; /* h_i(t); followers: all zero */
     fc_dfte_params dfte;  /* use_offsets is set from role */

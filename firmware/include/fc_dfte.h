@@ -11,6 +11,9 @@
  *   p~_i' = q~_i - m3 sig^s0( sum_j a_ij (p~_i - p~_j) )
  *   q~_i' =      - m4 sig^s0( sum_j a_ij (q~_i - q~_j) )
  *
+ * (16) has no acceleration term: q~ lags q0 + h' by about (|q0' + h''|/m2)^(1/s0)
+ * in steady state (SPEC sec 8, cause 1).
+ *
  * sigma0 = 0 gives the sliding-mode estimator of [40-42] (Remark 4). Forward
  * Euler at the caller's fixed dt. Initial state p~(0) = p(0), q~(0) = q(0) (SPEC E8).
  *
@@ -22,6 +25,7 @@
 
 #include <stdbool.h>
 
+#include "fc_formation.h"
 #include "fc_math.h"
 #include "fc_status.h"
 
@@ -58,10 +62,10 @@ typedef struct {
 
 fc_status fc_dfte_init(fc_dfte_state *st, const fc_dfte_params *p, fc_vec3 p0, fc_vec3 q0);
 /* Right-hand side of (16)/(22) at the current state; nothing is advanced. */
-fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot,
+fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, const fc_formation_ref *ref,
                                const fc_dfte_neighbour *nb, int n);
 /* One forward-Euler step of length dt; returns the rates it used. */
-fc_dfte_rates fc_dfte_step(fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot,
+fc_dfte_rates fc_dfte_step(fc_dfte_state *st, const fc_formation_ref *ref,
                            const fc_dfte_neighbour *nb, int n, float dt);
 
 #ifdef __cplusplus

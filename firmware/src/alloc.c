@@ -2,6 +2,9 @@
 #include "fc_alloc.h"
 
 #define ALLOC_MAX_ITERATIONS 8
+/* airspeeds above this are sensor faults for any airframe this module is for:
+ * clamping keeps q S finite for any finite input */
+#define ALLOC_MAX_AIRSPEED 200.0f
 
 static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
@@ -83,7 +86,7 @@ static float linear_drag(const fc_alloc_state *st, float alpha, float qs)
 
 static float dynamic_pressure_area(const fc_alloc_state *st, float airspeed)
 {
-    float va = fc_maxf(fc_absf(airspeed), st->p.min_airspeed);
+    float va = fc_satf(fc_absf(airspeed), st->p.min_airspeed, ALLOC_MAX_AIRSPEED);
     return 0.5f * st->p.rho * va * va * st->p.wing_area;
 }
 
@@ -196,14 +199,24 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
         c.thrust = p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs);
     }
     if (exact_model(st)) {
-        /* fixed-point refinement on F = L(a) + T sin a, T cos a = m u_m1 + D(a).
-         * The map contracts strongly: dA/dT = sin a / (qS CLa) ~ 1e-3. */
+        /* Newton refinement on the exact model: with T = (m u_m1 + D(a))/cos a,
+         * g(a) = L(a) + (m u_m1 + D(a)) tan a - F = 0 (eq (2) with T cos a, T sin a).
+         * Starts from the E4 closed form; converges quadratically (g' ~ CLa qS). */
+        float axial = p->mass * um.v[0];
         for (k = 0; k < p->iterations; ++k) {
-            float a = (((normal - c.thrust * fc_sinf(c.alpha)) / qs) - p->cl0) / p->cl_alpha;
-            /* keep the refinement in the branch |a| < 90 deg (saturation clips later) */
-            c.alpha = fc_satf(a, -1.2f, 1.2f);
-            c.thrust = (p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs)) / fc_cosf(c.alpha);
+            float ca = fc_cosf(c.alpha), sa = fc_sinf(c.alpha), ta = sa / ca;
+            float cl = p->cl0 + p->cl_alpha * c.alpha;
+            float drag = (p->cd0 + st->induced_k * cl * cl) * qs;
+            float g = cl * qs + (axial + drag) * ta - normal;
+            float dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +
+                       (axial + drag) / (ca * ca);
+            if (!(dg > 0.5f * p->cl_alpha * qs)) {
+                dg = p->cl_alpha * qs; /* keep the step well posed far from trim */
+            }
+            /* stay in the branch |a| < 69 deg (saturation clips to alpha_max later) */
+            c.alpha = fc_satf(c.alpha - g / dg, -1.2f, 1.2f);
         }
+        c.thrust = (axial + fc_alloc_drag(st, c.alpha, qs)) / fc_cosf(c.alpha);
     }
     res.unsat = c;
     res.cmd = saturate(p, c, &res.saturated);

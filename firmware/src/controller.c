@@ -16,6 +16,7 @@ void fc_controller_default_params(fc_controller_params *p)
         p->neighbour_weights[j] = 1.0f;
     }
     p->max_neighbour_age = 1u;
+    p->predict_neighbours = true;
     p->dt = 0.01f;
     p->formation.radius = 0.0f;
     p->formation.rate = 0.0f;
@@ -83,6 +84,7 @@ void fc_controller_literal_params(fc_controller_params *p)
     p->switching.adaptation = FC_ADAPT_PAPER;
     p->switching.delta_s = 1.0e-3f;
     p->alloc.mode = FC_ALLOC_ATAN2;
+    p->predict_neighbours = false;
 }
 
 static fc_status validate_topology(const fc_controller_params *p)
@@ -322,6 +324,13 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
         dn[m].weight = p->neighbour_weights[j];
         nn[m].e_p = msg->e_p;
         nn[m].e_q = msg->e_q;
+        if (p->predict_neighbours) {
+            /* D1: bring the neighbour's step k - a values to step k (first order) */
+            float lead = (float)(k - msg->step) * p->dt;
+            dn[m].p_est = fc_v3_axpy(dn[m].p_est, lead, msg->q_est);
+            dn[m].h = fc_v3_axpy(dn[m].h, lead, msg->h_dot);
+            nn[m].e_p = fc_v3_axpy(nn[m].e_p, lead, msg->e_q);
+        }
         nn[m].weight = p->neighbour_weights[j];
         ++m;
     }
@@ -361,7 +370,7 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
         tel->h = ref.h;
     }
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
-    rates = fc_dfte_step(&c->dfte, ref.h, ref.h_dot, dn, m, p->dt);
+    rates = fc_dfte_step(&c->dfte, &ref, dn, m, p->dt);
 
     /* lower layer: (26), (25), (27)-(29), (30) */
     u_eq = fc_nitsm_equivalent(&c->nitsm, e_p, e_q, nn, m, rates.q_dot);

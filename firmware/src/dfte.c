@@ -24,7 +24,7 @@ fc_status fc_dfte_init(fc_dfte_state *st, const fc_dfte_params *p, fc_vec3 p0, f
     return FC_OK;
 }
 
-fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot,
+fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, const fc_formation_ref *ref,
                                const fc_dfte_neighbour *nb, int n)
 {
     const fc_dfte_params *p = &st->p;
@@ -34,8 +34,8 @@ fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot
     int j;
 
     if (p->use_offsets) { /* (16): compare p~ - h, q~ - h' */
-        own_p = fc_v3_sub(own_p, h);
-        own_q = fc_v3_sub(own_q, h_dot);
+        own_p = fc_v3_sub(own_p, ref->h);
+        own_q = fc_v3_sub(own_q, ref->h_dot);
     }
     for (j = 0; j < n; ++j) {
         fc_vec3 pj = nb[j].p_est, qj = nb[j].q_est;
@@ -51,10 +51,10 @@ fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot
     return r;
 }
 
-fc_dfte_rates fc_dfte_step(fc_dfte_state *st, fc_vec3 h, fc_vec3 h_dot,
+fc_dfte_rates fc_dfte_step(fc_dfte_state *st, const fc_formation_ref *ref,
                            const fc_dfte_neighbour *nb, int n, float dt)
 {
-    fc_dfte_rates r = fc_dfte_rates_at(st, h, h_dot, nb, n);
+    fc_dfte_rates r = fc_dfte_rates_at(st, ref, nb, n);
     st->p_est = fc_v3_axpy(st->p_est, dt, r.p_dot);
     st->q_est = fc_v3_axpy(st->q_est, dt, r.q_dot);
     return r;

@@ -5,11 +5,11 @@ import sys
 
 # Subcommands another engineer wires up; the issue that tracks each one.
 PENDING = {
-    "run": ("run one scenario in the SITL harness", "N"),
-    "batch": ("run several scenarios", "N"),
-    "sweep": ("sweep a parameter", "N"),
-    "montecarlo": ("Monte Carlo campaign (sec 4.4)", "N"),
-    "report": ("build the report", "N"),
+    "run": ("run one scenario in the multi-process SITL", "3"),
+    "batch": ("run one scenario in the in-process batch mode", "3"),
+    "sweep": ("sweep a parameter", "4"),
+    "montecarlo": ("Monte Carlo campaign (sec 4.4)", "4"),
+    "report": ("build the report", "4"),
 }
 
 

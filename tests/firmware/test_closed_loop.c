@@ -1,0 +1,201 @@
+/* Closed loop without plant physics: the 12-UAV canonical swarm as ideal double
+ * integrators (p' = q, q' = u + d) tracking the cubic target; both layers
+ * together, through the controller's law()/commit() halves, with the one-step
+ * neighbour delay of the SITL. */
+#include <math.h>
+#include <string.h>
+
+#include "fc_test.h"
+
+#include "closed_loop.h"
+
+static void cubic_target(double t, double p[3], double q[3])
+{
+    double a = 0.02 * t - M_PI / 6.0;
+    p[0] = 1500 * sin(a);
+    p[1] = 50 + t;
+    p[2] = 1500 * cos(a);
+    q[0] = 30 * cos(a);
+    q[1] = 1;
+    q[2] = -30 * sin(a); /* SPEC E2 */
+}
+
+static void model_disturbance(int id, double t, double d[3])
+{
+    double a = 0.1 * M_PI * t + (id - 1) * M_PI / 6.0, g = 9.81;
+    d[0] = 0.1 * cos(a) * g;
+    d[1] = 0.15 * cos(a) * g;
+    d[2] = 0.15 * sin(a) * g;
+}
+
+cl_result run_closed_loop(const cl_config *cfg)
+{
+    const double accel_limit = cfg->accel_limit, t_from = cfg->t_from;
+    static fc_controller ctl[CANON_N];
+    fc_neighbour_msg prev[CANON_N], cur[CANON_N];
+    double p[CANON_N][3], q[CANON_N][3];
+    cl_result r;
+    const float dt = 0.01f;
+    int i, k, step, n_steps = (int)(cfg->t_end / dt + 0.5);
+    memset(&r, 0, sizeof r);
+    r.convergence_time = -1.0;
+    for (i = 0; i < CANON_N; ++i) {
+        fc_controller_params cp;
+        if (cfg->literal) {
+            fc_controller_literal_params(&cp);
+        } else {
+            fc_controller_default_params(&cp);
+        }
+        canon_topology_params(i + 1, &cp);
+        if (cfg->sigma0 >= 0.0f) {
+            cp.dfte.sigma0 = cfg->sigma0;
+        }
+        canon_cubic_formation(i + 1, &cp.formation);
+        for (k = 0; k < 3; ++k) {
+            p[i][k] = canon_p0[i][k];
+            q[i][k] = k == 0 ? 20.0 : 0.0;
+        }
+        r.init_status = fc_controller_init(&ctl[i], &cp,
+                                           fc_v3((float)p[i][0], (float)p[i][1], (float)p[i][2]),
+                                           fc_v3((float)q[i][0], (float)q[i][1], (float)q[i][2]));
+        if (r.init_status != FC_OK) {
+            return r;
+        }
+    }
+    for (step = 0; step < n_steps; ++step) {
+        double t = step * (double)dt, tp[3], tq[3], worst_form = 0.0, worst_est = 0.0, worst_track = 0.0;
+        double acc[CANON_N][3];
+        cubic_target(t, tp, tq);
+        for (i = 0; i < CANON_N; ++i) {
+            fc_sensors s;
+            fc_telemetry tel;
+            fc_vec3 u, ua;
+            double d[3];
+            memset(&s, 0, sizeof s);
+            s.step = (uint32_t)step;
+            s.p = fc_v3((float)p[i][0], (float)p[i][1], (float)p[i][2]);
+            s.q = fc_v3((float)q[i][0], (float)q[i][1], (float)q[i][2]);
+            s.airspeed = 20.0f;
+            s.target_valid = ctl[i].p.hears_target;
+            s.target_p = fc_v3((float)tp[0], (float)tp[1], (float)tp[2]);
+            s.target_q = fc_v3((float)tq[0], (float)tq[1], (float)tq[2]);
+            u = fc_controller_law(&ctl[i], &s, step > 0 ? prev : 0, step > 0 ? CANON_N : 0, &tel);
+            ua = u;
+            if (accel_limit > 0.0) {
+                for (k = 0; k < 3; ++k) {
+                    ua.v[k] = fc_satf(u.v[k], (float)-accel_limit, (float)accel_limit);
+                }
+            }
+            fc_controller_commit(&ctl[i], ua, &tel);
+            fc_controller_message(&ctl[i], &cur[i]);
+            if (!fc_v3_isfinite(u)) {
+                r.nonfinite = 1;
+            }
+            model_disturbance(i + 1, t, d);
+            for (k = 0; k < 3; ++k) {
+                acc[i][k] = ua.v[k] + d[k];
+                r.max_dhat_err = fmax(r.max_dhat_err, fabs(tel.d_hat.v[k] - d[k]));
+            }
+            if (i < CANON_LEADERS) {
+                double e = 0.0, ee = 0.0, et = 0.0;
+                for (k = 0; k < 3; ++k) {
+                    e += pow(p[i][k] - tp[k] - tel.h.v[k], 2);
+                    ee += pow(tel.p_est.v[k] - tp[k] - tel.h.v[k], 2);
+                    et += pow(p[i][k] - tel.p_est.v[k], 2);
+                }
+                worst_form = fmax(worst_form, sqrt(e));
+                worst_est = fmax(worst_est, sqrt(ee));
+                worst_track = fmax(worst_track, sqrt(et));
+            }
+        }
+        if (worst_form >= 5.0) {
+            r.convergence_time = -1.0;
+        } else if (r.convergence_time < 0.0) {
+            r.convergence_time = t;
+        }
+        r.leader_est_err_last = worst_est;
+        r.leader_track_err_last = worst_track;
+        if (t >= t_from) {
+            r.leader_form_err_max = fmax(r.leader_form_err_max, worst_form);
+        }
+        if (t >= t_from && step % 100 == 0) { /* containment, checked once a second */
+            for (i = CANON_LEADERS; i < CANON_N; ++i) {
+                r.follower_hull_dist_max = fmax(
+                    r.follower_hull_dist_max, hull_distance((const double(*)[3])p, CANON_LEADERS, p[i]));
+            }
+        }
+        for (i = 0; i < CANON_N; ++i) {
+            for (k = 0; k < 3; ++k) { /* exact double integrator under a held input */
+                p[i][k] += (double)dt * q[i][k] + 0.5 * (double)dt * (double)dt * acc[i][k];
+                q[i][k] += (double)dt * acc[i][k];
+            }
+        }
+        memcpy(prev, cur, sizeof prev);
+    }
+    return r;
+}
+
+START_TEST(swarm_reaches_formation_and_containment_by_150s)
+{
+    /* the default configuration, paper gains (sigma0 = 0.5) */
+    cl_config cfg = {0, 0.0, -1.0f, 200.0, 150.0};
+    cl_result r = run_closed_loop(&cfg);
+    ck_assert_int_eq(r.init_status, FC_OK);
+    ck_assert(!r.nonfinite);
+    /* Measured: 2.54 m at t = 150 s, at most 3.03 m over 150-200 s. What remains is
+     * not the estimate (p~ is within 0.12 m of p0 + h) but the tracking of a
+     * reference whose q~ lags q0 + h' (no acceleration term in (16), SPEC sec 8
+     * cause 1): see the sigma0 = 0.25 case below. */
+    ck_assert_msg(r.leader_form_err_max < 3.5, "leaders' formation error over 150-200 s: %.3f m",
+                  r.leader_form_err_max);
+    ck_assert_msg(r.leader_est_err_last < 0.3, "leaders' DFTE error at 200 s: %.3f m",
+                  r.leader_est_err_last);
+    ck_assert_msg(r.follower_hull_dist_max < 1e-2, "follower distance to hull: %.4f m",
+                  r.follower_hull_dist_max);
+    ck_assert(r.convergence_time > 0.0 && r.convergence_time < 150.0);
+}
+END_TEST
+
+START_TEST(a_smaller_sigma0_shrinks_the_estimator_lag_residual)
+{
+    /* sigma0 = 0.25, inside the paper's recommended [0.25, 0.5]: the lag
+     * (|a|/m2)^(1/sigma0) is several-fold smaller, and so is the residual */
+    cl_config cfg = {0, 0.0, 0.25f, 200.0, 150.0};
+    cl_result r = run_closed_loop(&cfg);
+    ck_assert_int_eq(r.init_status, FC_OK);
+    ck_assert_msg(r.leader_form_err_max < 1.5, "sigma0 = 0.25: %.3f m", r.leader_form_err_max);
+    ck_assert(r.follower_hull_dist_max < 1e-2);
+}
+END_TEST
+
+START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_does_not)
+{
+    cl_config dcfg = {0, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0};
+    cl_config lcfg = {1, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0};
+    cl_result def = run_closed_loop(&dcfg);
+    cl_result lit = run_closed_loop(&lcfg);
+    ck_assert_int_eq(def.init_status, FC_OK);
+    ck_assert_int_eq(lit.init_status, FC_OK);
+    /* default: converges despite the limit; the FTESO never mistakes the
+     * shortfall for disturbance */
+    ck_assert_msg(def.leader_form_err_max < 3.5, "default: %.3f m", def.leader_form_err_max);
+    ck_assert_msg(def.max_dhat_err < 3.0, "default: |d^ - d| peak %.2f", def.max_dhat_err);
+    /* literal: the observer reads the shortfall as disturbance (wind-up) */
+    ck_assert_msg(lit.max_dhat_err > 10.0 * def.max_dhat_err,
+                  "literal |d^ - d| peak %.2f vs default %.2f", lit.max_dhat_err, def.max_dhat_err);
+    /* and the swarm never comes together */
+    ck_assert_msg(lit.leader_form_err_max > 100.0, "literal: %.1f m", lit.leader_form_err_max);
+}
+END_TEST
+
+Suite *closed_loop_suite(void)
+{
+    Suite *s = suite_create("closed_loop");
+    TCase *tc = tcase_create("double_integrators");
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, swarm_reaches_formation_and_containment_by_150s);
+    tcase_add_test(tc, a_smaller_sigma0_shrinks_the_estimator_lag_residual);
+    tcase_add_test(tc, with_acceleration_limits_the_literal_design_winds_up_and_the_default_does_not);
+    suite_add_tcase(s, tc);
+    return s;
+}

@@ -1,0 +1,335 @@
+/* controller: parameter validation, neighbour data hygiene, non-finite inputs,
+ * the outgoing message, and the command always inside the limits. */
+#include <math.h>
+#include <string.h>
+
+#include "fc_test.h"
+
+static fc_controller_params leader_params(int id)
+{
+    fc_controller_params p;
+    fc_controller_default_params(&p);
+    canon_topology_params(id, &p);
+    canon_cubic_formation(id, &p.formation);
+    return p;
+}
+
+static fc_sensors sensors_at(uint32_t step, int id)
+{
+    fc_sensors s;
+    memset(&s, 0, sizeof s);
+    s.step = step;
+    s.p = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1], (float)canon_p0[id - 1][2]);
+    s.q = fc_v3(20.0f, 0.0f, 0.0f);
+    s.airspeed = 18.0f;
+    s.target_valid = true;
+    s.target_p = fc_v3(-750.0f, 50.0f, 1299.0f);
+    s.target_q = fc_v3(26.0f, 1.0f, 15.0f);
+    return s;
+}
+
+static fc_neighbour_msg message_from(int id, uint32_t step)
+{
+    fc_neighbour_msg m;
+    memset(&m, 0, sizeof m);
+    m.id = (uint16_t)id;
+    m.step = step;
+    m.p_est = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1],
+                    (float)canon_p0[id - 1][2]);
+    m.q_est = fc_v3(20.0f, 0.0f, 0.0f);
+    m.e_p = fc_v3(1.0f, 0.5f, -0.5f);
+    return m;
+}
+
+static int command_in_limits(const fc_controller_params *p, fc_command c)
+{
+    return isfinite(c.thrust) && isfinite(c.alpha) && isfinite(c.phi) &&
+           c.thrust >= p->alloc.thrust_min && c.thrust <= p->alloc.thrust_max &&
+           fabsf(c.alpha) <= p->alloc.alpha_max && fabsf(c.phi) <= p->alloc.phi_max;
+}
+
+START_TEST(controller_state_fits_in_1k)
+{
+    ck_assert_uint_lt(sizeof(fc_controller), 1024u);
+    ck_assert_int_eq(FC_MAX_NEIGHBOURS, 8);
+}
+END_TEST
+
+START_TEST(each_invalid_field_has_its_own_status)
+{
+    fc_controller c;
+    fc_vec3 z = fc_v3_zero();
+    fc_controller_params p = leader_params(2);
+    struct {
+        fc_status want;
+        const char *field;
+    } cases[16];
+    int n = 0, i;
+    ck_assert_int_eq(fc_controller_init(&c, &p, z, fc_v3(20, 0, 0)), FC_OK);
+#define CASE(mutation, code)                                                         \
+    do {                                                                             \
+        p = leader_params(2);                                                        \
+        mutation;                                                                    \
+        ck_assert_msg(fc_controller_init(&c, &p, z, fc_v3(20, 0, 0)) == (code),      \
+                      "%s: got %s", #mutation,                                       \
+                      fc_status_name(fc_controller_init(&c, &p, z, fc_v3(20, 0, 0)))); \
+        ck_assert(!c.initialised);                                                   \
+        cases[n].want = code;                                                        \
+        cases[n].field = fc_status_field(code);                                      \
+        ++n;                                                                         \
+    } while (0)
+    CASE(p.dt = 0.0f, FC_ERR_DT);
+    CASE(p.role = (fc_role)3, FC_ERR_ROLE);
+    CASE((p.role = FC_ROLE_FOLLOWER, p.formation.radius = 0.0f, p.formation.height = 0.0f,
+          p.hears_target = true),
+         FC_ERR_TARGET_ACCESS);
+    CASE(p.n_neighbours = FC_MAX_NEIGHBOURS + 1, FC_ERR_N_NEIGHBOURS);
+    CASE(p.neighbour_ids[1] = p.neighbour_ids[0], FC_ERR_NEIGHBOUR_ID);
+    CASE(p.neighbour_ids[0] = 2, FC_ERR_NEIGHBOUR_ID); /* itself */
+    CASE(p.neighbour_weights[0] = -1.0f, FC_ERR_NEIGHBOUR_WEIGHT);
+    CASE(p.max_neighbour_age = 0u, FC_ERR_MAX_AGE);
+    CASE(p.dfte.sigma0 = 1.5f, FC_ERR_DFTE_SIGMA0);
+    CASE(p.fteso.k1 = 0.0f, FC_ERR_FTESO_K1);
+    CASE(p.nitsm.l4 = 0.0f, FC_ERR_NITSM_L4);
+    CASE(p.switching.epsilon = 1.0f, FC_ERR_SW_EPSILON);
+    CASE(p.switching.l1_max = 60.0f, FC_ERR_SW_L1_MAX);
+    CASE(p.alloc.thrust_min = 30.0f, FC_ERR_AL_THRUST_LIMITS);
+    CASE(p.formation.radius = -5.0f, FC_ERR_FORM_RADIUS);
+#undef CASE
+    /* every code names a field, and the names differ where the codes differ */
+    for (i = 0; i < n; ++i) {
+        ck_assert(strlen(cases[i].field) > 0);
+        ck_assert(strncmp(fc_status_name(cases[i].want), "FC_ERR_", 7) == 0);
+    }
+    p = leader_params(2);
+    ck_assert_int_eq(fc_controller_init(&c, &p, fc_v3(NAN, 0, 0), z), FC_ERR_INITIAL_STATE);
+    ck_assert_int_eq(fc_controller_init(&c, 0, z, z), FC_ERR_NULL);
+}
+END_TEST
+
+START_TEST(literal_params_differ_in_the_e20_fields)
+{
+    fc_controller_params d, l;
+    fc_controller_default_params(&d);
+    fc_controller_literal_params(&l);
+    ck_assert_int_eq(d.fteso.input, FC_FTESO_INPUT_ACHIEVED);
+    ck_assert_int_eq(l.fteso.input, FC_FTESO_INPUT_COMMANDED);
+    ck_assert_int_eq(l.nitsm.integral, FC_NITSM_LITERAL);
+    ck_assert_int_eq(l.switching.adaptation, FC_ADAPT_PAPER);
+    ck_assert_float_eq(l.switching.delta_s, 1e-3f);
+    ck_assert_int_eq(l.alloc.mode, FC_ALLOC_ATAN2);
+    ck_assert_float_eq(l.switching.sigma1, 0.7f); /* E1 in both */
+    ck_assert_float_eq(d.dfte.sigma0, l.dfte.sigma0);
+}
+END_TEST
+
+/* Two controllers fed the same inputs, one with extra junk messages, must agree exactly. */
+START_TEST(bad_neighbour_data_is_ignored_and_counted)
+{
+    fc_controller a, b;
+    fc_controller_params p = leader_params(2); /* hears 1 and 3 */
+    fc_sensors s0 = sensors_at(0, 2), s1 = sensors_at(1, 2);
+    fc_neighbour_msg good[2], mixed[7];
+    fc_telemetry ta, tb;
+    fc_command ca, cb;
+    ck_assert_int_eq(fc_controller_init(&a, &p, s0.p, s0.q), FC_OK);
+    ck_assert_int_eq(fc_controller_init(&b, &p, s0.p, s0.q), FC_OK);
+    fc_controller_step(&a, &s0, 0, 0, &ta);
+    fc_controller_step(&b, &s0, 0, 0, &tb);
+    ck_assert_uint_eq(ta.step_counts.missing, 2u); /* step 0: nothing yet */
+    good[0] = message_from(1, 0);
+    good[1] = message_from(3, 0);
+    mixed[0] = message_from(7, 0);        /* not a neighbour of 2 */
+    mixed[1] = good[1];
+    mixed[2] = message_from(1, 1);        /* from step k: not older than k - 1 */
+    mixed[3] = message_from(3, 0);
+    mixed[3].q_est.v[1] = NAN;            /* non-finite */
+    mixed[4] = good[0];
+    mixed[5] = message_from(1, 0);
+    mixed[5].p_est.v[0] = INFINITY;       /* non-finite */
+    mixed[6] = message_from(12, 0);       /* not a neighbour */
+    ca = fc_controller_step(&a, &s1, good, 2, &ta);
+    cb = fc_controller_step(&b, &s1, mixed, 7, &tb);
+    ck_assert_uint_eq(ta.step_counts.used, 2u);
+    ck_assert_uint_eq(tb.step_counts.used, 2u);
+    ck_assert_uint_eq(tb.step_counts.unknown, 2u);
+    ck_assert_uint_eq(tb.step_counts.stale, 1u);
+    ck_assert_uint_eq(tb.step_counts.nonfinite, 2u);
+    ck_assert_uint_eq(tb.step_counts.missing, 0u);
+    ck_assert_uint_eq(tb.total_counts.missing, 2u);
+    ck_assert(ca.thrust == cb.thrust && ca.alpha == cb.alpha && ca.phi == cb.phi);
+    ck_assert(memcmp(&a.dfte, &b.dfte, sizeof a.dfte) == 0);
+}
+END_TEST
+
+START_TEST(stale_data_beyond_the_age_limit_is_not_used)
+{
+    fc_controller c;
+    fc_controller_params p = leader_params(2);
+    fc_sensors s = sensors_at(0, 2);
+    fc_neighbour_msg old[2];
+    fc_telemetry t;
+    uint32_t k;
+    p.max_neighbour_age = 3u;
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    for (k = 0; k < 5; ++k) {
+        s.step = k;
+        fc_controller_step(&c, &s, 0, 0, &t);
+    }
+    old[0] = message_from(1, 2); /* age 3 at step 5: used */
+    old[1] = message_from(3, 1); /* age 4: stale */
+    s.step = 5;
+    fc_controller_step(&c, &s, old, 2, &t);
+    ck_assert_uint_eq(t.step_counts.used, 1u);
+    ck_assert_uint_eq(t.step_counts.stale, 1u);
+    ck_assert_uint_eq(t.step_counts.missing, 1u);
+}
+END_TEST
+
+START_TEST(non_finite_sensors_give_a_status_and_a_safe_command)
+{
+    fc_controller c;
+    fc_controller_params p = leader_params(1);
+    fc_sensors s = sensors_at(0, 1);
+    fc_telemetry t;
+    fc_command cmd, before;
+    fc_dfte_state dfte_before;
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    before = fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_OK);
+    dfte_before = c.dfte;
+    s.step = 1;
+    s.airspeed = NAN;
+    cmd = fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_WARN_SENSOR_NONFINITE);
+    ck_assert(command_in_limits(&p, cmd));
+    ck_assert(cmd.thrust == before.thrust && cmd.alpha == before.alpha && cmd.phi == before.phi);
+    ck_assert(memcmp(&dfte_before, &c.dfte, sizeof c.dfte) == 0); /* nothing advanced */
+    s.airspeed = 18.0f;
+    s.p.v[2] = -INFINITY;
+    cmd = fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_WARN_SENSOR_NONFINITE);
+    ck_assert(command_in_limits(&p, cmd));
+    cmd = fc_controller_step(&c, 0, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_ERR_NULL);
+    ck_assert(command_in_limits(&p, cmd));
+}
+END_TEST
+
+START_TEST(a_leader_that_hears_the_target_reports_its_absence)
+{
+    fc_controller c;
+    fc_controller_params p = leader_params(1);
+    fc_sensors s = sensors_at(0, 1);
+    fc_telemetry t;
+    ck_assert(p.hears_target);
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    s.target_valid = false;
+    fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_WARN_TARGET_MISSING);
+}
+END_TEST
+
+START_TEST(outgoing_message_carries_step_k_values)
+{
+    fc_controller c;
+    fc_controller_params p = leader_params(3);
+    fc_sensors s = sensors_at(0, 3);
+    fc_neighbour_msg m;
+    fc_telemetry t;
+    fc_formation_state f;
+    fc_formation_ref ref;
+    int k;
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    fc_controller_step(&c, &s, 0, 0, &t);
+    s.step = 1;
+    s.p.v[0] += 0.2f;
+    fc_controller_step(&c, &s, 0, 0, &t);
+    fc_controller_message(&c, &m);
+    ck_assert_uint_eq(m.id, 3u);
+    ck_assert_uint_eq(m.step, 1u);
+    ck_assert_int_eq(fc_formation_init(&f, &p.formation), FC_OK);
+    ref = fc_formation_eval(&f, 0.01f);
+    for (k = 0; k < 3; ++k) {
+        /* the estimate used at step 1, and the error measured against it */
+        ck_assert_float_eq(m.p_est.v[k], t.p_est.v[k]);
+        ck_assert_float_eq(m.e_p.v[k], s.p.v[k] - t.p_est.v[k]);
+        ck_assert_float_eq(m.e_q.v[k], s.q.v[k] - t.q_est.v[k]);
+        ck_assert_float_eq(m.h.v[k], ref.h.v[k]);
+        ck_assert_float_eq(m.h_dot.v[k], ref.h_dot.v[k]);
+    }
+}
+END_TEST
+
+START_TEST(commands_stay_inside_the_limits_for_any_sensor_values)
+{
+    fc_controller c;
+    fc_controller_params p = leader_params(5);
+    unsigned long long rng = 2024;
+    fc_telemetry t;
+    uint32_t k;
+    fc_sensors s = sensors_at(0, 5);
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    for (k = 0; k < 20000; ++k) {
+        fc_command cmd;
+        int j;
+        s.step = k;
+        for (j = 0; j < 3; ++j) {
+            s.p.v[j] = (float)test_uniform(&rng, -5000, 5000);
+            s.q.v[j] = (float)test_uniform(&rng, -80, 80);
+        }
+        s.airspeed = (float)test_uniform(&rng, -5, 60);
+        s.theta = (float)test_uniform(&rng, -3, 3);
+        s.psi = (float)test_uniform(&rng, -10, 10);
+        if (k % 97 == 0) {
+            s.theta = NAN;
+        }
+        cmd = fc_controller_step(&c, &s, 0, 0, &t);
+        ck_assert_msg(command_in_limits(&p, cmd), "step %u: T %g a %g phi %g", k, cmd.thrust,
+                      cmd.alpha, cmd.phi);
+    }
+}
+END_TEST
+
+START_TEST(the_same_inputs_give_the_same_outputs_bit_for_bit)
+{
+    fc_controller a, b;
+    fc_controller_params p = leader_params(5);
+    fc_sensors s = sensors_at(0, 5);
+    fc_telemetry ta, tb;
+    uint32_t k;
+    ck_assert_int_eq(fc_controller_init(&a, &p, s.p, s.q), FC_OK);
+    ck_assert_int_eq(fc_controller_init(&b, &p, s.p, s.q), FC_OK);
+    for (k = 0; k < 500; ++k) {
+        fc_neighbour_msg m[2];
+        fc_command ca, cb;
+        s.step = k;
+        s.p.v[0] += 0.2f;
+        m[0] = message_from(4, k - 1u);
+        m[1] = message_from(6, k - 1u);
+        ca = fc_controller_step(&a, &s, k ? m : 0, k ? 2 : 0, &ta);
+        cb = fc_controller_step(&b, &s, k ? m : 0, k ? 2 : 0, &tb);
+        ck_assert(memcmp(&ca, &cb, sizeof ca) == 0);
+        ck_assert(memcmp(&ta.u, &tb.u, sizeof ta.u) == 0);
+    }
+}
+END_TEST
+
+Suite *controller_suite(void)
+{
+    Suite *s = suite_create("controller");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, controller_state_fits_in_1k);
+    tcase_add_test(tc, each_invalid_field_has_its_own_status);
+    tcase_add_test(tc, literal_params_differ_in_the_e20_fields);
+    tcase_add_test(tc, bad_neighbour_data_is_ignored_and_counted);
+    tcase_add_test(tc, stale_data_beyond_the_age_limit_is_not_used);
+    tcase_add_test(tc, non_finite_sensors_give_a_status_and_a_safe_command);
+    tcase_add_test(tc, a_leader_that_hears_the_target_reports_its_absence);
+    tcase_add_test(tc, outgoing_message_carries_step_k_values);
+    tcase_add_test(tc, commands_stay_inside_the_limits_for_any_sensor_values);
+    tcase_add_test(tc, the_same_inputs_give_the_same_outputs_bit_for_bit);
+    suite_add_tcase(s, tc);
+    return s;
+}
