@@ -27,7 +27,7 @@ WARN_C := -Wall -Wextra -Wpedantic -Wdouble-promotion -Wconversion -Werror
 # -ffp-contract=off: no fused multiply-add, so host, batch and node builds round alike.
 FW_CFLAGS := -std=c99 -O2 $(WARN_C) -Wshadow -Wstrict-prototypes -ffp-contract=off -Ifirmware/include
 
-.PHONY: all deps test bench clean firmware
+.PHONY: all deps test bench clean firmware demo
 all: firmware
 
 deps:
@@ -45,7 +45,23 @@ test: deps
 test-suites: $(TEST_TARGETS)
 	@echo "make test: all suites passed"
 
-bench: deps $(BENCH_TARGETS)
+# Benchmarks print figures; they are never part of `make test`.
+BENCH_FW := $(BUILD)/bench/bench_firmware
+$(BENCH_FW): bench/bench_firmware.c $(FW_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ifirmware/include $< $(FW_LIB) -lm -o $@
+.PHONY: bench-firmware
+bench-firmware: $(BENCH_FW)
+	@$(BENCH_FW)
+BENCH_TARGETS += bench-firmware
+
+bench: deps
+	@$(MAKE) --no-print-directory $(BENCH_TARGETS)
+
+ifeq ($(DEMO_TARGET),)
+demo: deps
+	@echo "make demo: the multi-process SITL demo arrives with issue #3 (the firmware, plant and tools are in place; run 'make test')"; exit 1
+endif
 
 clean:
 	rm -rf build out
