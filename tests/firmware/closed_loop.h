@@ -17,6 +17,7 @@ typedef struct {
     fc_status init_status;
     int nonfinite;
     double leader_form_err_max;     /* over [t_from, t_end] */
+    double leader_form_err_at_from; /* at t_from */
     double follower_hull_dist_max;  /* over [t_from, t_end] */
     double max_dhat_err;            /* max |d^ - d| over the run */
     double convergence_time;        /* first t after which leaders stay < 5 m; -1 never */

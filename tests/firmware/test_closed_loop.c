@@ -116,6 +116,9 @@ cl_result run_closed_loop(const cl_config *cfg)
         r.leader_est_err_last = worst_est;
         r.leader_track_err_last = worst_track;
         if (t >= t_from) {
+            if (r.leader_form_err_max == 0.0) {
+                r.leader_form_err_at_from = worst_form;
+            }
             r.leader_form_err_max = fmax(r.leader_form_err_max, worst_form);
         }
         if (t >= t_from && step % 100 == 0) { /* containment, checked once a second */
@@ -146,6 +149,8 @@ START_TEST(swarm_reaches_formation_and_containment_by_150s)
      * not the estimate (p~ is within 0.12 m of p0 + h) but the tracking of a
      * reference whose q~ lags q0 + h' (no acceleration term in (16), SPEC sec 8
      * cause 1): see the sigma0 = 0.25 case below. */
+    ck_assert_msg(r.leader_form_err_at_from < 3.0, "leaders' formation error at 150 s: %.3f m",
+                  r.leader_form_err_at_from);
     ck_assert_msg(r.leader_form_err_max < 3.5, "leaders' formation error over 150-200 s: %.3f m",
                   r.leader_form_err_max);
     ck_assert_msg(r.leader_est_err_last < 0.3, "leaders' DFTE error at 200 s: %.3f m",
