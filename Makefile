@@ -35,8 +35,12 @@ deps:
 
 include firmware/firmware.mk
 include tests/firmware/tests.mk
+-include firmware/arm.mk
 -include sitl/sitl.mk
+-include sitl/runtime.mk
 -include tools/tools.mk
+-include tools/demo.mk
+-include tests/e2e/e2e.mk
 
 test: deps
 	@$(MAKE) --no-print-directory test-suites
