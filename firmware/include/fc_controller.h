@@ -103,6 +103,9 @@ typedef struct {
     fc_command cmd;
     fc_vec3 s, l1, l2, d_hat, u_eq, u_sw, u, u_ach;
     fc_vec3 p_est, q_est, h;
+    /* per configured neighbour (order of neighbour_ids): age in steps of the message
+     * used this step, 0 when none was usable */
+    uint16_t neighbour_age[FC_MAX_NEIGHBOURS];
     fc_neighbour_counts step_counts;  /* this step */
     fc_neighbour_counts total_counts; /* since init */
 } fc_telemetry;

@@ -291,6 +291,9 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
     if (!sensors_finite(s)) {
         /* nothing is advanced; the caller holds the last command */
         if (tel != 0) {
+            for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+                tel->neighbour_age[j] = 0u;
+            }
             tel->status = FC_WARN_SENSOR_NONFINITE;
             tel->step = s->step;
             tel->step_counts = cnt;
@@ -311,12 +314,18 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
 
     ref = fc_formation_eval(&c->formation, (float)k * p->dt);
     select_neighbours(c, k, nbrs, n, chosen, &cnt);
+    for (j = 0; j < FC_MAX_NEIGHBOURS && tel != 0; ++j) {
+        tel->neighbour_age[j] = 0u;
+    }
     for (j = 0; j < p->n_neighbours; ++j) {
         const fc_neighbour_msg *msg;
         if (chosen[j] < 0) {
             continue;
         }
         msg = &nbrs[chosen[j]];
+        if (tel != 0) {
+            tel->neighbour_age[j] = (uint16_t)(k - msg->step); /* <= max age <= 1000 */
+        }
         dn[m].p_est = msg->p_est;
         dn[m].q_est = msg->q_est;
         dn[m].h = msg->h;

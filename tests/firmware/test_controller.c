@@ -183,6 +183,10 @@ START_TEST(stale_data_beyond_the_age_limit_is_not_used)
     ck_assert_uint_eq(t.step_counts.used, 1u);
     ck_assert_uint_eq(t.step_counts.stale, 1u);
     ck_assert_uint_eq(t.step_counts.missing, 1u);
+    /* neighbour list of 2 is [1, 3]: 1 used at age 3, 3 not used */
+    ck_assert_uint_eq(p.neighbour_ids[0], 1u);
+    ck_assert_uint_eq(t.neighbour_age[0], 3u);
+    ck_assert_uint_eq(t.neighbour_age[1], 0u);
 }
 END_TEST
 
