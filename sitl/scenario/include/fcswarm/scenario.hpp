@@ -68,15 +68,16 @@ struct Scenario {
 class ScenarioError : public std::runtime_error {
 public:
     ScenarioError(const std::string& file, const std::string& key, const std::string& message,
-                  std::uint32_t line = 0);
+                  std::uint32_t line = 0, std::uint32_t column = 0);
     const std::string& file() const { return file_; }
     const std::string& key() const { return key_; }          // e.g. "uav[3].role", "topology"
     const std::string& message() const { return message_; }  // what follows "file:key: "
     std::uint32_t line() const { return line_; }             // 1-based source line, 0 unknown
+    std::uint32_t column() const { return column_; }         // 1-based (syntax errors), 0 unknown
 
 private:
     std::string file_, key_, message_;
-    std::uint32_t line_;
+    std::uint32_t line_, column_;
 };
 
 // Reads and validates a scenario file (errors are prefixed with `path` as given).
