@@ -238,6 +238,19 @@ START_TEST(test_canonical_controllers_initialise)
 }
 END_TEST
 
+START_TEST(test_table_style_equals_inline_style)
+{
+    // The same scenario written with [uav.formation] / [[faults.actuator]] tables.
+    const Scenario a = load_scenario(canonical_path("cubic"));
+    const Scenario b = load_scenario("tests/sitl/scenario/good/cubic_tables.toml");
+    ck_assert_str_eq(b.name.c_str(), "cubic_tables");
+    const std::vector<std::string> d = diff_plant(a.plant, b.plant);
+    ck_assert_msg(d.empty(), "%s", joined(d).c_str());
+    for (std::size_t i = 0; i < a.size(); ++i) ck_assert(diff_params(a.controllers[i], b.controllers[i]).empty());
+    ck_assert_uint_eq(b.edges.size(), a.edges.size());
+}
+END_TEST
+
 Suite* scenario_canonical_suite()
 {
     Suite* s = suite_create("scenario_canonical");
@@ -253,6 +266,7 @@ Suite* scenario_canonical_suite()
     tcase_add_test(tc, test_canonical_topology_is_spec_section_3);
     tcase_add_test(tc, test_canonical_plants_step_alike);
     tcase_add_test(tc, test_canonical_controllers_initialise);
+    tcase_add_test(tc, test_table_style_equals_inline_style);
     suite_add_tcase(s, tc);
     return s;
 }
