@@ -1,0 +1,236 @@
+// fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]
+//
+// The plant and every UAV's firmware in one process, no bus, with the same one-step
+// neighbour delay and the same per-step code as the multi-process run (SwarmStep for
+// the plant side, fc_node for each UAV). Writes an LCM event log with the channels and
+// messages lcm-logger records from the control group of a multi-process run:
+//   FCS_RUN_INFO (START), FCS_HELLO and FCS_READY of each UAV, then per step k
+//   FCS_TEL and FCS_CMD of each UAV and FCS_TRUTH, then FCS_RUN_INFO (END) and FCS_SHUTDOWN.
+// Event timestamps are the messages' simulated utime.
+//
+// Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
+// 3 plant diverged (the PlantDiverged message), 1 other errors.
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fc_node.h"
+#include "fcswarm/scenario.hpp"
+#include "fcswarm_command_t.h"
+#include "fcswarm_hello_t.h"
+#include "fcswarm_ready_t.h"
+#include "fcswarm_telemetry_t.h"
+#include "run_io.hpp"
+#include "swarm_step.hpp"
+
+#include "fc_bus.h"
+
+using namespace fcswarm;
+
+namespace {
+
+const char* kUsage =
+    "usage: fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]\n"
+    "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
+    "  LCM log a multi-process run records. --duration overrides the scenario's.\n";
+
+struct Args {
+    std::string scenario, log;
+    long progress_every = 500;
+    double duration = -1.0;
+};
+
+bool parse_number(const char* s, double& out)
+{
+    char* end = nullptr;
+    errno = 0;
+    out = std::strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
+}
+
+int parse_args(int argc, char** argv, Args& a)
+{
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&](const char* name) -> const char* {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "fcswarm-batch: %s needs a value\n%s", name, kUsage);
+                return nullptr;
+            }
+            return argv[++i];
+        };
+        if (arg == "--help" || arg == "-h") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else if (arg == "--log") {
+            const char* v = value("--log");
+            if (!v) return kExitUsage;
+            a.log = v;
+        } else if (arg == "--progress-every") {
+            const char* v = value("--progress-every");
+            double d;
+            if (!v) return kExitUsage;
+            if (!parse_number(v, d) || d < 0 || d != std::floor(d)) {
+                std::fprintf(stderr, "fcswarm-batch: --progress-every: '%s' is not a whole number >= 0\n", v);
+                return kExitUsage;
+            }
+            a.progress_every = static_cast<long>(d);
+        } else if (arg == "--duration") {
+            const char* v = value("--duration");
+            if (!v) return kExitUsage;
+            if (!parse_number(v, a.duration) || a.duration <= 0) {
+                std::fprintf(stderr, "fcswarm-batch: --duration: '%s' is not a positive number of seconds\n", v);
+                return kExitUsage;
+            }
+        } else if (!arg.empty() && arg[0] == '-') {
+            std::fprintf(stderr, "fcswarm-batch: unknown option %s\n%s", arg.c_str(), kUsage);
+            return kExitUsage;
+        } else if (a.scenario.empty()) {
+            a.scenario = arg;
+        } else {
+            std::fprintf(stderr, "fcswarm-batch: unexpected argument %s\n%s", arg.c_str(), kUsage);
+            return kExitUsage;
+        }
+    }
+    if (a.scenario.empty() || a.log.empty()) {
+        std::fprintf(stderr, "fcswarm-batch: %s\n%s", a.scenario.empty() ? "no scenario given" : "no --log given",
+                     kUsage);
+        return kExitUsage;
+    }
+    return 0;
+}
+
+int run(const Args& args)
+{
+    Scenario sc;
+    try {
+        sc = load_scenario(args.scenario);
+    } catch (const ScenarioError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return kExitUsage;
+    }
+    const std::int64_t n_steps =
+        args.duration > 0 ? static_cast<std::int64_t>(std::llround(args.duration / sc.dt_s)) : sc.n_steps;
+    const double dt = sc.dt_s;
+    SwarmStep ss(sc);
+    std::unique_ptr<Plant> plant_ptr;
+    try {
+        plant_ptr = std::make_unique<Plant>(sc.plant);
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "%s: %s\n", args.scenario.c_str(), e.what());
+        return kExitUsage;
+    }
+    Plant& plant = *plant_ptr;
+    const std::size_t n = ss.size();
+
+    // Each UAV is configured from the same node_config_t a node receives.
+    std::vector<fc_node> nodes(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        fc_config_msg cm;
+        fc_controller_params p;
+        fc_vec3 p0, q0;
+        char err[256];
+        ss.config(i, cm);
+        if (fc_params_from_msg(&cm.msg, &p, &p0, &q0, nullptr, err, sizeof err) != 0) {
+            std::fprintf(stderr, "%s\n", err);
+            return kExitError;
+        }
+        const fc_status st = fc_node_init(&nodes[i], &p, p0, q0);
+        if (st != FC_OK) {
+            std::fprintf(stderr, "uav %d: configuration refused: %s (%s)\n", ss.id(i), fc_status_name(st),
+                         fc_status_field(st));
+            return kExitError;
+        }
+    }
+
+    EventLogWriter log(args.log);
+    RunInfoMsg ri;
+    ss.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
+    log.write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        fcswarm_hello_t h{};
+        h.id = ss.id(i);
+        log.write(FC_CH_HELLO, FCS_ENCODE(fcswarm_hello_t, &h), 0);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        fcswarm_ready_t r{};
+        r.id = ss.id(i);
+        r.status = FC_OK;
+        log.write(FC_CH_READY, FCS_ENCODE(fcswarm_ready_t, &r), 0);
+    }
+
+    Progress progress(static_cast<int>(args.progress_every), dt);
+    progress.start();
+    std::vector<fcswarm_neighbour_t> nbr(n);
+    std::vector<fcswarm_telemetry_t> tel(n);
+    std::vector<fcswarm_command_t> cmd(n);
+    std::vector<Eigen::Vector3d> commands(n);
+    const std::vector<bool> held(n, false);
+    fcswarm_target_t target{};
+    fcswarm_sensors_t sens{};
+    TruthMsg truth;
+    std::string status = "ok", word = "ok";
+    int code = kExitOk;
+    std::int64_t steps = 0;
+    const bool any_target = ss.any_hears_target();
+
+    for (std::int64_t k = 0; k < n_steps; ++k) {
+        if (any_target) ss.target(plant, target);
+        for (std::size_t i = 0; i < n; ++i) {
+            ss.sensors(plant, i, sens);
+            fc_node_compute(&nodes[i], &sens, ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i], &cmd[i]);
+            log.write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &tel[i]), sens.utime);
+            log.write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &cmd[i]), sens.utime);
+            commands[i] = SwarmStep::command(cmd[i]);
+        }
+        // neighbour(k) reaches the receivers for their step k + 1
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t r : ss.receivers(i)) fc_node_put_neighbour(&nodes[r], &nbr[i]);
+        try {
+            ss.truth(plant.step(commands), held, truth);
+        } catch (const PlantDiverged& e) {
+            std::vector<UavTruth> rec;
+            for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));
+            ss.truth(rec, held, truth);
+            log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+            steps = k + 1;
+            std::fprintf(stderr, "%s\n", e.what());
+            status = std::string("diverged: ") + e.what();
+            word = "diverged";
+            code = kExitDiverged;
+            break;
+        }
+        log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        steps = k + 1;
+        progress.step_done(k);
+    }
+
+    const std::int64_t t_end = sim_utime(steps, dt);
+    ss.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
+    log.write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), t_end);
+    const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps, status);
+    log.write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
+    log.close();
+    progress.done(word, steps);
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Args args;
+    if (const int rc = parse_args(argc, argv, args)) return rc;
+    try {
+        return run(args);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fcswarm-batch: %s\n", e.what());
+        return kExitError;
+    }
+}

@@ -1,0 +1,89 @@
+/*
+ * fc_bus: the bus layout of the multi-process SITL (sitl/common/PROTOCOL.md).
+ *
+ * `--bus URL` is a base URL udpm://GROUP:PORT[?options]. One LCM udpm group per
+ * traffic class is derived from it, all on GROUP, each on its own port:
+ *
+ *   control            PORT            hello, ready, command, telemetry, truth,
+ *                                      run_info, shutdown: the plant and lcm-logger
+ *   inbound of UAV i   PORT + i        config, sensors, target, shutdown for UAV i:
+ *                                      joined by UAV i only
+ *   neighbour of UAV i PORT + 512 + i  UAV i's neighbour messages: joined by the UAVs
+ *                                      whose neighbour list names i
+ *
+ * The port, not the address, separates the classes: LCM binds its receive socket to
+ * INADDR_ANY:port, and Linux hands such a socket every datagram sent to that port
+ * for any group some socket of the host has joined. For the same reason a run
+ * occupies the ports PORT .. PORT + 1023 whatever GROUP is: two runs on one host need
+ * base ports at least FC_BUS_SPAN apart (fc_bus_overlap).
+ *
+ * UAV ids on a bus are 1 .. FC_BUS_MAX_ID. Options (`?ttl=0&recv_buf_size=...`) are
+ * passed unchanged to every derived URL. With `single` set (the benchmark's
+ * comparison layout) every class maps to the base URL itself.
+ */
+#ifndef FC_BUS_H
+#define FC_BUS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FC_BUS_MAX_ID 511
+#define FC_BUS_NBR_OFFSET 512
+#define FC_BUS_SPAN 1024
+
+/* Channels of the control group */
+#define FC_CH_HELLO "FCS_HELLO"
+#define FC_CH_READY "FCS_READY"
+#define FC_CH_CMD "FCS_CMD"
+#define FC_CH_TEL "FCS_TEL"
+#define FC_CH_TRUTH "FCS_TRUTH"
+#define FC_CH_RUN_INFO "FCS_RUN_INFO"
+/* on the control group (for the log) and on every inbound group (for the nodes) */
+#define FC_CH_SHUTDOWN "FCS_SHUTDOWN"
+/* Per-UAV channels: prefix + id (fc_bus_channel) */
+#define FC_CH_CONFIG "FCS_CONFIG_"   /* inbound group of the UAV */
+#define FC_CH_SENSORS "FCS_SENSORS_" /* inbound group of the UAV */
+#define FC_CH_TARGET "FCS_TARGET_"   /* inbound group of a UAV that hears the target */
+#define FC_CH_NBR "FCS_NBR_"         /* neighbour group of the sending UAV */
+
+typedef enum {
+    FC_BUS_CONTROL = 0,
+    FC_BUS_INBOUND = 1,  /* of one UAV */
+    FC_BUS_NEIGHBOUR = 2 /* outbound neighbour messages of one UAV */
+} fc_bus_class;
+
+typedef struct {
+    char addr[16];    /* dotted quad of a multicast group, 224.0.0.0 .. 239.255.255.255 */
+    int port;         /* base port */
+    char options[192];/* "" or the query string, '?' included */
+    bool single;      /* every class on the base URL (comparison layout) */
+} fc_bus;
+
+/* Parses a base URL. Returns 0, or -1 with a one-line message in err (which may be
+ * NULL), e.g. "bus URL 'udpm://1.2.3.4:7667': 1.2.3.4 is not a multicast group". */
+int fc_bus_parse(const char *url, fc_bus *bus, char *err, size_t errlen);
+
+/* Port of a class (id ignored for FC_BUS_CONTROL); -1 for an id outside
+ * 1 .. FC_BUS_MAX_ID. */
+int fc_bus_port(const fc_bus *bus, fc_bus_class cls, int id);
+
+/* Full URL of a class, e.g. "udpm://239.255.76.67:7670?ttl=0". Returns 0, or -1
+ * with a message (bad id, buffer too small). */
+int fc_bus_url(const fc_bus *bus, fc_bus_class cls, int id, char *out, size_t outlen, char *err,
+               size_t errlen);
+
+/* Channel name prefix + id, e.g. fc_bus_channel(buf, n, FC_CH_SENSORS, 3) = "FCS_SENSORS_3". */
+void fc_bus_channel(char *out, size_t outlen, const char *prefix, int id);
+
+/* True when two runs' port ranges intersect (they would hear each other). */
+bool fc_bus_overlap(const fc_bus *a, const fc_bus *b);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FC_BUS_H */

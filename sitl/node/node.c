@@ -1,0 +1,580 @@
+/*
+ * fcswarm-node --id N --bus URL [--timeout S] [--single-group]
+ *
+ * One UAV's flight software over LCM (sitl/common/PROTOCOL.md). It reads no scenario:
+ * it says hello until the plant sends its node_config_t, initialises the firmware from
+ * it, joins its neighbours' groups, acknowledges, then runs the lockstep:
+ *   step k: wait for sensors(k) (and target(k) if it hears the target) and, for k >= 1,
+ *   neighbour(k-1) of every neighbour; fc_controller_step (through fc_node_compute,
+ *   shared with fcswarm-batch); publish neighbour(k), then telemetry(k), then command(k).
+ * Exit codes: 0 on the plant's shutdown, 4 on a timeout (the message names what it
+ * waited for), 2 bad arguments or a refused configuration, 1 other errors, 130 signal.
+ *
+ * --timeout S: how long to wait for the configuration (default 30 s). The lockstep waits
+ * use the scenario's bus.timeout_s from the configuration: neighbours timeout_s (with
+ * on_timeout = "hold": timeout_s / 2, then the node goes on without the silent
+ * neighbour); sensors 2 timeout_s + 1 s, since the plant may spend one timeout_s on a
+ * silent UAV before it publishes them.
+ */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/select.h>
+#include <time.h>
+
+#include <lcm/lcm.h>
+
+#include "fc_bus.h"
+#include "fc_msgmap.h"
+#include "fc_node.h"
+
+#include "fcswarm_command_t.h"
+#include "fcswarm_hello_t.h"
+#include "fcswarm_neighbour_t.h"
+#include "fcswarm_node_config_t.h"
+#include "fcswarm_ready_t.h"
+#include "fcswarm_sensors_t.h"
+#include "fcswarm_shutdown_t.h"
+#include "fcswarm_target_t.h"
+#include "fcswarm_telemetry_t.h"
+
+enum { EXIT_OK = 0, EXIT_ERR = 1, EXIT_USAGE = 2, EXIT_TIMEOUT = 4, EXIT_SIGNAL = 130 };
+
+#define URL_LEN 256
+#define CH_LEN 64
+#define HELLO_PERIOD_S 0.1
+
+static volatile sig_atomic_t g_signal = 0;
+
+static void on_signal(int sig)
+{
+    g_signal = sig;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+typedef struct {
+    int id;
+    fc_bus bus;
+    double config_timeout;
+
+    lcm_t *inbound;  /* config, sensors, target, shutdown (joined) */
+    lcm_t *control;  /* hello, ready, telemetry, command (publish only) */
+    lcm_t *outbound; /* own neighbour group (publish only) */
+    lcm_t *nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); NULL in single-group mode */
+    int n_nbr_lcm;
+
+    char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN];
+
+    /* received */
+    int have_config;
+    fcswarm_node_config_t *config; /* a copy */
+    int config_repeats;            /* configs received after the first */
+    fcswarm_sensors_t sensors;
+    int have_sensors;
+    fcswarm_target_t target;
+    int have_target;
+    int shutdown;
+    char shutdown_status[256];
+
+    /* after the configuration */
+    fc_node node;
+    fc_bus_policy policy;
+    int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
+    sigset_t wait_mask;            /* signal mask while waiting: SIGINT, SIGTERM open */
+} node_ctx;
+
+/* ---------------------------------------------------------------- handlers */
+
+static void on_config(const lcm_recv_buf_t *rbuf, const char *channel,
+                      const fcswarm_node_config_t *msg, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    (void)rbuf;
+    (void)channel;
+    if (msg->id != c->id) {
+        return;
+    }
+    if (c->have_config) {
+        ++c->config_repeats;
+        return;
+    }
+    c->config = fcswarm_node_config_t_copy(msg);
+    c->have_config = c->config != NULL;
+}
+
+static void on_sensors(const lcm_recv_buf_t *rbuf, const char *channel,
+                       const fcswarm_sensors_t *msg, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    (void)rbuf;
+    (void)channel;
+    if (msg->id != c->id) {
+        return;
+    }
+    if (!c->have_sensors || msg->step > c->sensors.step) {
+        c->sensors = *msg;
+        c->have_sensors = 1;
+    }
+}
+
+static void on_target(const lcm_recv_buf_t *rbuf, const char *channel,
+                      const fcswarm_target_t *msg, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    (void)rbuf;
+    (void)channel;
+    if (!c->have_target || msg->step > c->target.step) {
+        c->target = *msg;
+        c->have_target = 1;
+    }
+}
+
+static void on_neighbour(const lcm_recv_buf_t *rbuf, const char *channel,
+                         const fcswarm_neighbour_t *msg, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    int slot;
+    (void)rbuf;
+    (void)channel;
+    if (!c->have_config) {
+        return;
+    }
+    slot = fc_node_put_neighbour(&c->node, msg);
+    if (slot >= 0 && c->silent[slot]) {
+        fprintf(stderr, "uav %d: neighbour %d is back (message of step %d)\n", c->id, (int)msg->id,
+                (int)msg->step);
+        c->silent[slot] = 0;
+    }
+}
+
+static void on_shutdown(const lcm_recv_buf_t *rbuf, const char *channel,
+                        const fcswarm_shutdown_t *msg, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    (void)rbuf;
+    (void)channel;
+    c->shutdown = 1;
+    (void)snprintf(c->shutdown_status, sizeof c->shutdown_status, "%s",
+                   msg->status != NULL ? msg->status : "");
+}
+
+/* ---------------------------------------------------------------- waiting */
+
+/* Waits until `deadline` (monotonic seconds) for messages on every joined instance and
+ * dispatches whatever arrives; returns 1 if something was handled, 0 at the deadline,
+ * -1 on a signal or an error. No busy loop: pselect() on the LCM file descriptors. */
+static int pump(node_ctx *c, double deadline)
+{
+    lcm_t *all[FC_MAX_NEIGHBOURS + 1];
+    int fds[FC_MAX_NEIGHBOURS + 1];
+    int n = 0, i, maxfd = -1, rc;
+    fd_set set;
+    struct timespec ts;
+    double left = deadline - now_s();
+
+    if (left < 0.0) {
+        left = 0.0;
+    }
+    all[n++] = c->inbound;
+    for (i = 0; i < c->n_nbr_lcm; ++i) {
+        if (c->nbr[i] != NULL) {
+            all[n++] = c->nbr[i];
+        }
+    }
+    FD_ZERO(&set);
+    for (i = 0; i < n; ++i) {
+        fds[i] = lcm_get_fileno(all[i]);
+        FD_SET(fds[i], &set);
+        if (fds[i] > maxfd) {
+            maxfd = fds[i];
+        }
+    }
+    ts.tv_sec = (time_t)left;
+    ts.tv_nsec = (long)((left - (double)ts.tv_sec) * 1e9);
+    /* pselect: SIGINT/SIGTERM are blocked except here (LCM's threads never see them) */
+    rc = pselect(maxfd + 1, &set, NULL, NULL, &ts, &c->wait_mask);
+    if (g_signal) {
+        return -1;
+    }
+    if (rc < 0) {
+        if (errno == EINTR) {
+            return 0;
+        }
+        perror("pselect");
+        return -1;
+    }
+    if (rc == 0) {
+        return 0;
+    }
+    for (i = 0; i < n; ++i) {
+        if (FD_ISSET(fds[i], &set) && lcm_handle(all[i]) != 0) {
+            fprintf(stderr, "uav %d: lcm_handle failed\n", c->id);
+            return -1;
+        }
+    }
+    return 1;
+}
+
+/* ---------------------------------------------------------------- setup */
+
+static lcm_t *open_bus(node_ctx *c, fc_bus_class cls, int id)
+{
+    char url[URL_LEN], err[256];
+    lcm_t *l;
+    if (fc_bus_url(&c->bus, cls, id, url, sizeof url, err, sizeof err) != 0) {
+        fprintf(stderr, "uav %d: %s\n", c->id, err);
+        return NULL;
+    }
+    l = lcm_create(url);
+    if (l == NULL) {
+        fprintf(stderr, "uav %d: cannot open the bus %s\n", c->id, url);
+    }
+    return l;
+}
+
+static void publish_ready(node_ctx *c, fc_status st)
+{
+    fcswarm_ready_t r;
+    memset(&r, 0, sizeof r);
+    r.id = c->id;
+    r.status = (int32_t)st;
+    (void)fcswarm_ready_t_publish(c->control, FC_CH_READY, &r);
+}
+
+/* After the configuration: controller, neighbour groups, ready. */
+static int configure(node_ctx *c)
+{
+    fc_controller_params p;
+    fc_vec3 p0, q0;
+    fc_status st;
+    char err[256], ch[CH_LEN];
+    int j;
+
+    if (fc_params_from_msg(c->config, &p, &p0, &q0, &c->policy, err, sizeof err) != 0) {
+        fprintf(stderr, "uav %d: %s\n", c->id, err);
+        publish_ready(c, FC_ERR_NULL);
+        return EXIT_USAGE;
+    }
+    if (!(c->policy.timeout_s > 0.0) || !isfinite(c->policy.timeout_s)) {
+        fprintf(stderr, "uav %d: configuration has bus timeout %g s, must be > 0\n", c->id,
+                c->policy.timeout_s);
+        publish_ready(c, FC_ERR_NULL);
+        return EXIT_USAGE;
+    }
+    st = fc_node_init(&c->node, &p, p0, q0);
+    if (st != FC_OK) {
+        fprintf(stderr, "uav %d: configuration refused: %s (%s)\n", c->id, fc_status_name(st),
+                fc_status_field(st));
+        publish_ready(c, st);
+        return EXIT_USAGE;
+    }
+    /* join each neighbour's group before saying ready: nothing it sends is missed */
+    c->n_nbr_lcm = 0;
+    for (j = 0; j < p.n_neighbours; ++j) {
+        int nid = (int)p.neighbour_ids[j];
+        lcm_t *l = c->bus.single ? c->inbound : open_bus(c, FC_BUS_NEIGHBOUR, nid);
+        if (l == NULL) {
+            return EXIT_ERR;
+        }
+        fc_bus_channel(ch, sizeof ch, FC_CH_NBR, nid);
+        if (fcswarm_neighbour_t_subscribe(l, ch, on_neighbour, c) == NULL) {
+            fprintf(stderr, "uav %d: cannot subscribe to %s\n", c->id, ch);
+            return EXIT_ERR;
+        }
+        if (!c->bus.single) {
+            c->nbr[c->n_nbr_lcm++] = l;
+            (void)lcm_get_fileno(l); /* sets the receive socket up now */
+        }
+    }
+    if (c->bus.single) {
+        c->outbound = c->inbound;
+    } else {
+        c->outbound = open_bus(c, FC_BUS_NEIGHBOUR, c->id);
+        if (c->outbound == NULL) {
+            return EXIT_ERR;
+        }
+    }
+    publish_ready(c, FC_OK);
+    return EXIT_OK;
+}
+
+/* ---------------------------------------------------------------- the run */
+
+static int wait_config(node_ctx *c)
+{
+    const double start = now_s(), deadline = start + c->config_timeout;
+    double next_hello = start;
+    fcswarm_hello_t h;
+    memset(&h, 0, sizeof h);
+    h.id = c->id;
+    while (!c->have_config && !c->shutdown) {
+        double t = now_s(), until;
+        if (t >= deadline) {
+            fprintf(stderr, "uav %d: timeout after %.1f s waiting for its configuration from the plant\n",
+                    c->id, c->config_timeout);
+            return EXIT_TIMEOUT;
+        }
+        if (t >= next_hello) {
+            (void)fcswarm_hello_t_publish(c->control, FC_CH_HELLO, &h);
+            next_hello = t + HELLO_PERIOD_S;
+        }
+        until = next_hello < deadline ? next_hello : deadline;
+        if (pump(c, until) < 0) {
+            return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+        }
+    }
+    return EXIT_OK;
+}
+
+/* Waits for sensors(k) and, if the UAV hears the target, target(k). */
+static int wait_sensors(node_ctx *c, int32_t k)
+{
+    const int hears = c->node.ctl.p.hears_target;
+    const double limit = 2.0 * c->policy.timeout_s + 1.0;
+    const double deadline = now_s() + limit;
+    for (;;) {
+        int got_s = c->have_sensors && c->sensors.step == k;
+        int got_t = !hears || (c->have_target && c->target.step == k);
+        int rc;
+        if (c->shutdown) {
+            return EXIT_OK;
+        }
+        if (got_s && got_t) {
+            return EXIT_OK;
+        }
+        if (c->config_repeats > 0 && k == 0) {
+            /* the plant did not hear our ready: say it again */
+            c->config_repeats = 0;
+            publish_ready(c, FC_OK);
+        }
+        if (now_s() >= deadline) {
+            fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %d\n", c->id, limit,
+                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (int)k);
+            return EXIT_TIMEOUT;
+        }
+        rc = pump(c, deadline);
+        if (rc < 0) {
+            return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+        }
+    }
+}
+
+/* Waits for neighbour(k-1) of every neighbour that is not silent. */
+static int wait_neighbours(node_ctx *c, int32_t k)
+{
+    const int hold = c->policy.on_timeout == FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD;
+    const double limit = hold ? 0.5 * c->policy.timeout_s : c->policy.timeout_s;
+    const double deadline = now_s() + limit;
+    const int n = c->node.ctl.p.n_neighbours;
+    int j;
+    if (k == 0) {
+        return EXIT_OK;
+    }
+    for (;;) {
+        int missing = 0, rc;
+        for (j = 0; j < n; ++j) {
+            if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+                ++missing;
+            }
+        }
+        if (c->shutdown || missing == 0) {
+            return EXIT_OK;
+        }
+        if (now_s() >= deadline) {
+            char ids[128];
+            size_t len = 0;
+            ids[0] = '\0';
+            for (j = 0; j < n; ++j) {
+                if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+                    int w = snprintf(ids + len, sizeof ids - len, "%s%d", len ? ", " : "",
+                                     (int)c->node.ctl.p.neighbour_ids[j]);
+                    if (w > 0 && (size_t)w < sizeof ids - len) {
+                        len += (size_t)w;
+                    }
+                    if (hold) {
+                        c->silent[j] = 1;
+                    }
+                }
+            }
+            if (hold) {
+                fprintf(stderr,
+                        "uav %d: no message of step %d from neighbour %s after %.1f s; going on "
+                        "without it (on_timeout = hold)\n",
+                        c->id, (int)(k - 1), ids, limit);
+                return EXIT_OK;
+            }
+            fprintf(stderr, "uav %d: timeout after %.1f s waiting for neighbour %s of step %d\n", c->id,
+                    limit, ids, (int)(k - 1));
+            return EXIT_TIMEOUT;
+        }
+        rc = pump(c, deadline);
+        if (rc < 0) {
+            return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+        }
+    }
+}
+
+static int run(node_ctx *c)
+{
+    int rc;
+    int32_t k;
+    fc_bus_channel(c->ch_config, sizeof c->ch_config, FC_CH_CONFIG, c->id);
+    fc_bus_channel(c->ch_sensors, sizeof c->ch_sensors, FC_CH_SENSORS, c->id);
+    fc_bus_channel(c->ch_target, sizeof c->ch_target, FC_CH_TARGET, c->id);
+    fc_bus_channel(c->ch_nbr_out, sizeof c->ch_nbr_out, FC_CH_NBR, c->id);
+
+    c->inbound = open_bus(c, FC_BUS_INBOUND, c->id);
+    if (c->inbound == NULL) {
+        return EXIT_ERR;
+    }
+    c->control = c->bus.single ? c->inbound : open_bus(c, FC_BUS_CONTROL, 0);
+    if (c->control == NULL) {
+        return EXIT_ERR;
+    }
+    /* subscribe first, then say hello */
+    if (fcswarm_node_config_t_subscribe(c->inbound, c->ch_config, on_config, c) == NULL ||
+        fcswarm_sensors_t_subscribe(c->inbound, c->ch_sensors, on_sensors, c) == NULL ||
+        fcswarm_target_t_subscribe(c->inbound, c->ch_target, on_target, c) == NULL ||
+        fcswarm_shutdown_t_subscribe(c->inbound, FC_CH_SHUTDOWN, on_shutdown, c) == NULL) {
+        fprintf(stderr, "uav %d: cannot subscribe on the inbound group\n", c->id);
+        return EXIT_ERR;
+    }
+    (void)lcm_get_fileno(c->inbound);
+
+    rc = wait_config(c);
+    if (rc != EXIT_OK || c->shutdown) {
+        return rc;
+    }
+    rc = configure(c);
+    if (rc != EXIT_OK) {
+        return rc;
+    }
+    for (k = 0;; ++k) {
+        fcswarm_neighbour_t nb;
+        fcswarm_telemetry_t tel;
+        fcswarm_command_t cmd;
+        rc = wait_sensors(c, k);
+        if (rc != EXIT_OK || c->shutdown) {
+            return rc;
+        }
+        rc = wait_neighbours(c, k);
+        if (rc != EXIT_OK || c->shutdown) {
+            return rc;
+        }
+        fc_node_compute(&c->node, &c->sensors, c->node.ctl.p.hears_target ? &c->target : NULL, &nb,
+                        &tel, &cmd);
+        /* neighbour first, so that it is out before the plant can start step k + 1 */
+        if (fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, &nb) != 0 ||
+            fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &tel) != 0 ||
+            fcswarm_command_t_publish(c->control, FC_CH_CMD, &cmd) != 0) {
+            fprintf(stderr, "uav %d: publishing step %d failed\n", c->id, (int)k);
+            return EXIT_ERR;
+        }
+    }
+}
+
+static const char *usage =
+    "usage: fcswarm-node --id N --bus URL [--timeout S] [--single-group]\n"
+    "  One UAV's firmware over LCM. URL: udpm://GROUP:PORT[?options], the base URL of the\n"
+    "  run (sitl/common/PROTOCOL.md). --timeout: wait for the configuration (default 30 s).\n"
+    "  --single-group: every class on the base URL (benchmark comparison layout).\n";
+
+static int parse_double(const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    *out = strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && isfinite(*out);
+}
+
+int main(int argc, char **argv)
+{
+    static node_ctx ctx;
+    node_ctx *c = &ctx;
+    const char *bus_url = NULL;
+    char err[256];
+    double v;
+    int i, rc, single = 0;
+    struct sigaction sa;
+    sigset_t block, old;
+
+    c->id = -1;
+    c->config_timeout = 30.0;
+    for (i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage, stdout);
+            return EXIT_OK;
+        } else if (strcmp(a, "--single-group") == 0) {
+            single = 1;
+        } else if ((strcmp(a, "--id") == 0 || strcmp(a, "--bus") == 0 || strcmp(a, "--timeout") == 0)) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "fcswarm-node: %s needs a value\n%s", a, usage);
+                return EXIT_USAGE;
+            }
+            ++i;
+            if (strcmp(a, "--bus") == 0) {
+                bus_url = argv[i];
+            } else if (!parse_double(argv[i], &v)) {
+                fprintf(stderr, "fcswarm-node: %s: '%s' is not a number\n", a, argv[i]);
+                return EXIT_USAGE;
+            } else if (strcmp(a, "--id") == 0) {
+                if (v != floor(v) || v < 1 || v > FC_BUS_MAX_ID) {
+                    fprintf(stderr, "fcswarm-node: --id %s: must be a whole number in 1..%d\n", argv[i],
+                            FC_BUS_MAX_ID);
+                    return EXIT_USAGE;
+                }
+                c->id = (int)v;
+            } else {
+                if (!(v > 0.0)) {
+                    fprintf(stderr, "fcswarm-node: --timeout %s: must be > 0\n", argv[i]);
+                    return EXIT_USAGE;
+                }
+                c->config_timeout = v;
+            }
+        } else {
+            fprintf(stderr, "fcswarm-node: unexpected argument %s\n%s", a, usage);
+            return EXIT_USAGE;
+        }
+    }
+    if (c->id < 0 || bus_url == NULL) {
+        fprintf(stderr, "fcswarm-node: %s\n%s", c->id < 0 ? "no --id given" : "no --bus given", usage);
+        return EXIT_USAGE;
+    }
+    if (fc_bus_parse(bus_url, &c->bus, err, sizeof err) != 0) {
+        fprintf(stderr, "fcswarm-node: %s\n", err);
+        return EXIT_USAGE;
+    }
+    c->bus.single = single != 0;
+
+    /* SIGINT/SIGTERM stay blocked (LCM's receive threads inherit that) and are let in
+     * only by pselect() in pump(), which they then interrupt */
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    (void)sigaction(SIGINT, &sa, NULL);
+    (void)sigaction(SIGTERM, &sa, NULL);
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    (void)sigprocmask(SIG_BLOCK, &block, &old);
+    sigdelset(&old, SIGINT);
+    sigdelset(&old, SIGTERM);
+    c->wait_mask = old;
+    rc = run(c);
+    if (rc == EXIT_SIGNAL || g_signal) {
+        fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
+        rc = EXIT_SIGNAL;
+    }
+    return rc;
+}

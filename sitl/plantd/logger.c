@@ -1,0 +1,190 @@
+/*
+ * fcswarm-logger [-l URL | --lcm-url=URL] [-f] [-q] [-c REGEX] FILE
+ *
+ * An LCM event logger for the control group of a run, a drop-in for the options of
+ * lcm-logger that a launcher uses. The difference: its subscription queue is
+ * unbounded (lcm_subscription_set_queue_capacity 0). lcm-logger keeps LCM's default of
+ * 30 queued messages, and a lockstep publishes 2 N + 1 messages per step on the control
+ * group at hundreds of steps per second, so whenever lcm-logger's thread is
+ * descheduled for a few milliseconds (a busy host, N + 2 processes) it silently drops
+ * commands, telemetry and truth records. This one never drops a message it received.
+ *
+ * Events are written as received (timestamp = receive time, like lcm-logger), through
+ * stdio, flushed every 100 ms and at exit (SIGINT, SIGTERM). Exit code 0, 1 on errors.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/select.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include <lcm/eventlog.h>
+#include <lcm/lcm.h>
+
+static volatile sig_atomic_t g_signal = 0;
+
+static void on_signal(int sig)
+{
+    g_signal = sig;
+}
+
+typedef struct {
+    lcm_eventlog_t *log;
+    long long events;
+    int failed;
+} logger;
+
+static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    logger *lg = (logger *)user;
+    lcm_eventlog_event_t ev;
+    memset(&ev, 0, sizeof ev);
+    ev.eventnum = lg->events;
+    ev.timestamp = rbuf->recv_utime;
+    ev.channellen = (int32_t)strlen(channel);
+    ev.datalen = (int32_t)rbuf->data_size;
+    ev.channel = (char *)channel;
+    ev.data = rbuf->data;
+    if (lcm_eventlog_write_event(lg->log, &ev) != 0) {
+        lg->failed = 1;
+        return;
+    }
+    ++lg->events;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static const char *usage =
+    "usage: fcswarm-logger [-l URL | --lcm-url=URL] [-f|--force] [-q|--quiet] [-c REGEX] FILE\n"
+    "  Records every message on URL to FILE (an LCM event log), with an unbounded\n"
+    "  subscription queue. Stops on SIGINT or SIGTERM.\n";
+
+int main(int argc, char **argv)
+{
+    const char *url = NULL, *path = NULL, *regex = ".*";
+    int force = 0, quiet = 0, i;
+    logger lg;
+    lcm_t *lcm;
+    lcm_subscription_t *sub;
+    struct sigaction sa;
+    sigset_t block, wait_mask;
+    struct stat st;
+    double next_flush;
+
+    for (i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            fputs(usage, stdout);
+            return 0;
+        } else if (strcmp(a, "-f") == 0 || strcmp(a, "--force") == 0) {
+            force = 1;
+        } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+        } else if (strncmp(a, "--lcm-url=", 10) == 0) {
+            url = a + 10;
+        } else if ((strcmp(a, "-l") == 0 || strcmp(a, "--lcm-url") == 0 || strcmp(a, "-c") == 0 ||
+                    strcmp(a, "--channel") == 0) &&
+                   i + 1 < argc) {
+            if (a[1] == 'l' || a[2] == 'l') {
+                url = argv[++i];
+            } else {
+                regex = argv[++i];
+            }
+        } else if (strncmp(a, "--channel=", 10) == 0) {
+            regex = a + 10;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "fcswarm-logger: unknown option %s\n%s", a, usage);
+            return 2;
+        } else if (path == NULL) {
+            path = a;
+        } else {
+            fprintf(stderr, "fcswarm-logger: unexpected argument %s\n%s", a, usage);
+            return 2;
+        }
+    }
+    if (path == NULL) {
+        fprintf(stderr, "fcswarm-logger: no FILE given\n%s", usage);
+        return 2;
+    }
+    if (!force && stat(path, &st) == 0) {
+        fprintf(stderr, "fcswarm-logger: refusing to overwrite %s (use -f)\n", path);
+        return 1;
+    }
+
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    (void)sigaction(SIGINT, &sa, NULL);
+    (void)sigaction(SIGTERM, &sa, NULL);
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    (void)sigprocmask(SIG_BLOCK, &block, &wait_mask);
+    sigdelset(&wait_mask, SIGINT);
+    sigdelset(&wait_mask, SIGTERM);
+
+    memset(&lg, 0, sizeof lg);
+    lg.log = lcm_eventlog_create(path, "w");
+    if (lg.log == NULL) {
+        fprintf(stderr, "fcswarm-logger: cannot create %s: %s\n", path, strerror(errno));
+        return 1;
+    }
+    lcm = lcm_create(url);
+    if (lcm == NULL) {
+        fprintf(stderr, "fcswarm-logger: cannot open the bus %s\n", url != NULL ? url : "(default)");
+        return 1;
+    }
+    sub = lcm_subscribe(lcm, regex, on_message, &lg);
+    if (sub == NULL) {
+        fprintf(stderr, "fcswarm-logger: cannot subscribe to %s\n", regex);
+        return 1;
+    }
+    (void)lcm_subscription_set_queue_capacity(sub, 0);
+    if (!quiet) {
+        fprintf(stderr, "fcswarm-logger: recording %s to %s\n", url != NULL ? url : "(default)", path);
+    }
+    next_flush = now_s() + 0.1;
+    while (!g_signal && !lg.failed) {
+        const int fd = lcm_get_fileno(lcm);
+        fd_set set;
+        struct timespec ts = {0, 100000000L};
+        int rc;
+        FD_ZERO(&set);
+        FD_SET(fd, &set);
+        rc = pselect(fd + 1, &set, NULL, NULL, &ts, &wait_mask);
+        if (rc > 0 && lcm_handle(lcm) != 0) {
+            fprintf(stderr, "fcswarm-logger: lcm_handle failed\n");
+            break;
+        }
+        if (rc < 0 && errno != EINTR) {
+            perror("fcswarm-logger: pselect");
+            break;
+        }
+        if (now_s() >= next_flush) {
+            (void)fflush(lg.log->f);
+            next_flush = now_s() + 0.1;
+        }
+    }
+    /* what is already queued is written too */
+    while (!lg.failed && lcm_handle_timeout(lcm, 0) > 0) {
+    }
+    lcm_destroy(lcm);
+    (void)fflush(lg.log->f);
+    lcm_eventlog_destroy(lg.log);
+    if (lg.failed) {
+        fprintf(stderr, "fcswarm-logger: cannot write %s\n", path);
+        return 1;
+    }
+    if (!quiet) {
+        fprintf(stderr, "fcswarm-logger: %lld events\n", lg.events);
+    }
+    return 0;
+}

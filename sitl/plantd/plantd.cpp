@@ -1,0 +1,560 @@
+// fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]
+//               [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]
+//
+// The plant process of a multi-process run (sitl/common/PROTOCOL.md): loads the scenario,
+// waits for every UAV process's hello, sends each its node_config_t, waits for every
+// ready, publishes run_info START, then drives the lockstep: sensors(k) (and target(k))
+// to each UAV's inbound group, wait for every command(k), step the plant, publish
+// truth(k) on the control group. At the end (and on every error after start-up that can
+// still write it) run_info END with the status, then shutdown so the nodes exit 0.
+//
+// stdout: `progress step=N t=T rtf=R` every N steps, `done status=WORD steps=N t=T wall=W`.
+// Exit codes: 0 ok; 2 bad arguments or refused scenario (`file:key: message` on stderr);
+// 3 plant diverged (the PlantDiverged message); 4 timeout (`timeout after 5.0 s waiting
+// for command of step 1234 from UAV 3, 7`); 1 other errors; 130 interrupted.
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/select.h>
+
+#include <lcm/lcm.h>
+
+#include "fc_bus.h"
+#include "fc_msgmap.h"
+#include "fcswarm/scenario.hpp"
+#include "fcswarm_command_t.h"
+#include "fcswarm_hello_t.h"
+#include "fcswarm_node_config_t.h"
+#include "fcswarm_ready_t.h"
+#include "fcswarm_sensors_t.h"
+#include "fcswarm_shutdown_t.h"
+#include "fcswarm_target_t.h"
+#include "fcswarm_truth_t.h"
+#include "run_io.hpp"
+#include "swarm_step.hpp"
+
+using namespace fcswarm;
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+double now_s()
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+const char* kUsage =
+    "usage: fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]\n"
+    "                     [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]\n"
+    "  The plant process of a multi-process run; URL: udpm://GROUP:PORT[?options], the\n"
+    "  base URL (sitl/common/PROTOCOL.md). Start lcm-logger on URL and one fcswarm-node per\n"
+    "  UAV with the same URL. --duration overrides the scenario's; --startup-timeout is the\n"
+    "  wait for hello/ready (default max(10 s, bus.timeout_s)); --max-rtf paces the run to\n"
+    "  at most R times real time (1: real time); --single-group puts every\n"
+    "  class on URL itself (benchmark comparison); --print-layout prints the groups as JSON\n"
+    "  and exits.\n";
+
+struct Args {
+    std::string scenario, bus;
+    long progress_every = 500;
+    double duration = -1.0, startup_timeout = -1.0, max_rtf = -1.0;
+    bool single = false, print_layout = false;
+};
+
+bool parse_number(const char* s, double& out)
+{
+    char* end = nullptr;
+    errno = 0;
+    out = std::strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
+}
+
+int parse_args(int argc, char** argv, Args& a)
+{
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&](const char* name) -> const char* {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "fcswarm-plant: %s needs a value\n%s", name, kUsage);
+                return nullptr;
+            }
+            return argv[++i];
+        };
+        double d = 0.0;
+        if (arg == "--help" || arg == "-h") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else if (arg == "--bus") {
+            const char* v = value("--bus");
+            if (!v) return kExitUsage;
+            a.bus = v;
+        } else if (arg == "--progress-every") {
+            const char* v = value("--progress-every");
+            if (!v) return kExitUsage;
+            if (!parse_number(v, d) || d < 0 || d != std::floor(d)) {
+                std::fprintf(stderr, "fcswarm-plant: --progress-every: '%s' is not a whole number >= 0\n", v);
+                return kExitUsage;
+            }
+            a.progress_every = static_cast<long>(d);
+        } else if (arg == "--duration" || arg == "--startup-timeout" || arg == "--max-rtf") {
+            const char* v = value(arg.c_str());
+            if (!v) return kExitUsage;
+            if (!parse_number(v, d) || d <= 0) {
+                std::fprintf(stderr, "fcswarm-plant: %s: '%s' is not a positive number of seconds\n", arg.c_str(), v);
+                return kExitUsage;
+            }
+            (arg == "--duration" ? a.duration : arg == "--max-rtf" ? a.max_rtf : a.startup_timeout) = d;
+        } else if (arg == "--single-group") {
+            a.single = true;
+        } else if (arg == "--print-layout") {
+            a.print_layout = true;
+        } else if (!arg.empty() && arg[0] == '-') {
+            std::fprintf(stderr, "fcswarm-plant: unknown option %s\n%s", arg.c_str(), kUsage);
+            return kExitUsage;
+        } else if (a.scenario.empty()) {
+            a.scenario = arg;
+        } else {
+            std::fprintf(stderr, "fcswarm-plant: unexpected argument %s\n%s", arg.c_str(), kUsage);
+            return kExitUsage;
+        }
+    }
+    if (a.scenario.empty() || a.bus.empty()) {
+        std::fprintf(stderr, "fcswarm-plant: %s\n%s", a.scenario.empty() ? "no scenario given" : "no --bus given",
+                     kUsage);
+        return kExitUsage;
+    }
+    return 0;
+}
+
+std::string id_list(const std::vector<int>& ids)
+{
+    std::ostringstream o;
+    for (std::size_t i = 0; i < ids.size(); ++i) o << (i ? ", " : "") << ids[i];
+    return o.str();
+}
+
+std::string seconds(double s)
+{
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", s);
+    return b;
+}
+
+// What the control-group handlers collect.
+struct Inbox {
+    std::map<int, std::size_t> index;  // id -> UAV index
+    std::vector<bool> hello, ready;
+    std::vector<int> ready_status;
+    std::int64_t step = -1;  // the step whose commands are awaited
+    std::vector<fcswarm_command_t> cmd;
+    std::vector<bool> got;
+    long ignored = 0;  // commands of unknown ids or other steps
+
+    long find(int id) const
+    {
+        auto it = index.find(id);
+        return it == index.end() ? -1 : static_cast<long>(it->second);
+    }
+};
+
+extern "C" void on_hello(const lcm_recv_buf_t*, const char*, const fcswarm_hello_t* m, void* u)
+{
+    Inbox& in = *static_cast<Inbox*>(u);
+    const long i = in.find(m->id);
+    if (i >= 0) in.hello[static_cast<std::size_t>(i)] = true;
+}
+
+extern "C" void on_ready(const lcm_recv_buf_t*, const char*, const fcswarm_ready_t* m, void* u)
+{
+    Inbox& in = *static_cast<Inbox*>(u);
+    const long i = in.find(m->id);
+    if (i < 0) return;
+    in.ready[static_cast<std::size_t>(i)] = true;
+    in.ready_status[static_cast<std::size_t>(i)] = m->status;
+}
+
+extern "C" void on_command(const lcm_recv_buf_t*, const char*, const fcswarm_command_t* m, void* u)
+{
+    Inbox& in = *static_cast<Inbox*>(u);
+    const long i = in.find(m->id);
+    if (i < 0 || m->step != in.step) {
+        ++in.ignored;
+        return;
+    }
+    in.cmd[static_cast<std::size_t>(i)] = *m;
+    in.got[static_cast<std::size_t>(i)] = true;
+}
+
+class PlantProcess {
+public:
+    PlantProcess(const Args& a, Scenario& sc, const fc_bus& bus) : args_(a), sc_(sc), bus_(bus), ss_(sc) {}
+    ~PlantProcess()
+    {
+        for (lcm_t* l : owned_) lcm_destroy(l);
+    }
+
+    int run();
+    static int print_layout(const Scenario& sc, const SwarmStep& ss, const fc_bus& bus);
+
+private:
+    lcm_t* open(fc_bus_class cls, int id);
+    int pump(double deadline);  // 1 handled, 0 deadline, -1 signal/error
+    void publish(lcm_t* l, const char* ch, const std::vector<std::uint8_t>& b)
+    {
+        lcm_publish(l, ch, b.data(), static_cast<unsigned int>(b.size()));
+    }
+    void send_config(std::size_t i);
+    void ensure_start();
+    int finish(const std::string& status, const std::string& word, int code, const std::string& err);
+    std::vector<int> missing(const std::vector<bool>& have, const std::vector<bool>* skip = nullptr) const;
+
+    const Args& args_;
+    Scenario& sc_;
+    fc_bus bus_;
+    SwarmStep ss_;
+    std::unique_ptr<Plant> plant_;
+    std::vector<lcm_t*> owned_;
+    lcm_t* control_ = nullptr;
+    std::vector<lcm_t*> inbound_;
+    Inbox in_;
+    sigset_t wait_mask_{};
+    bool started_ = false;
+    std::int64_t steps_ = 0;
+    Progress progress_{500, 0.01};
+};
+
+lcm_t* PlantProcess::open(fc_bus_class cls, int id)
+{
+    if (bus_.single && control_ != nullptr) return control_;
+    char url[256], err[256];
+    if (fc_bus_url(&bus_, cls, id, url, sizeof url, err, sizeof err) != 0) throw std::runtime_error(err);
+    lcm_t* l = lcm_create(url);
+    if (l == nullptr) throw std::runtime_error(std::string("cannot open the bus ") + url);
+    owned_.push_back(l);
+    return l;
+}
+
+int PlantProcess::pump(double deadline)
+{
+    const int fd = lcm_get_fileno(control_);
+    double left = std::max(0.0, deadline - now_s());
+    fd_set set;
+    FD_ZERO(&set);
+    FD_SET(fd, &set);
+    timespec ts;
+    ts.tv_sec = static_cast<time_t>(left);
+    ts.tv_nsec = static_cast<long>((left - static_cast<double>(ts.tv_sec)) * 1e9);
+    const int rc = pselect(fd + 1, &set, nullptr, nullptr, &ts, &wait_mask_);
+    if (g_signal) return -1;
+    if (rc < 0) return errno == EINTR ? 0 : -1;
+    if (rc == 0) return 0;
+    return lcm_handle(control_) == 0 ? 1 : -1;
+}
+
+std::vector<int> PlantProcess::missing(const std::vector<bool>& have, const std::vector<bool>* skip) const
+{
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < have.size(); ++i)
+        if (!have[i] && !(skip && (*skip)[i])) ids.push_back(ss_.id(i));
+    return ids;
+}
+
+void PlantProcess::send_config(std::size_t i)
+{
+    fc_config_msg cm;
+    ss_.config(i, cm);
+    char ch[64];
+    fc_bus_channel(ch, sizeof ch, FC_CH_CONFIG, ss_.id(i));
+    fcswarm_node_config_t_publish(inbound_[i], ch, &cm.msg);
+}
+
+void PlantProcess::ensure_start()
+{
+    if (started_) return;
+    started_ = true;
+    RunInfoMsg ri;
+    ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
+    fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+}
+
+// END record, shutdown to the log and every node, the done line, the error line.
+int PlantProcess::finish(const std::string& status, const std::string& word, int code, const std::string& err)
+{
+    ensure_start();
+    const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
+    RunInfoMsg ri;
+    ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
+    fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+    const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps_, status);
+    fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
+    if (!bus_.single)
+        for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+    if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
+    progress_.done(word, steps_);
+    return code;
+}
+
+int PlantProcess::print_layout(const Scenario& sc, const SwarmStep& ss, const fc_bus& bus)
+{
+    char url[256], err[256];
+    auto u = [&](fc_bus_class c, int id) -> std::string {
+        if (fc_bus_url(&bus, c, id, url, sizeof url, err, sizeof err) != 0) throw std::runtime_error(err);
+        return url;
+    };
+    std::printf("{\"single\": %s, \"groups\": [\n", bus.single ? "true" : "false");
+    std::printf("  {\"class\": \"control\", \"id\": 0, \"url\": \"%s\", \"port\": %d, \"joined_by\": [\"plant\", \"logger\"]}",
+                u(FC_BUS_CONTROL, 0).c_str(), fc_bus_port(&bus, FC_BUS_CONTROL, 0));
+    for (std::size_t i = 0; i < sc.size(); ++i)
+        std::printf(",\n  {\"class\": \"inbound\", \"id\": %d, \"url\": \"%s\", \"port\": %d, \"joined_by\": [\"node%d\"]}",
+                    ss.id(i), u(FC_BUS_INBOUND, ss.id(i)).c_str(), fc_bus_port(&bus, FC_BUS_INBOUND, ss.id(i)),
+                    ss.id(i));
+    for (std::size_t i = 0; i < sc.size(); ++i) {
+        std::printf(",\n  {\"class\": \"neighbour\", \"id\": %d, \"url\": \"%s\", \"port\": %d, \"joined_by\": [",
+                    ss.id(i), u(FC_BUS_NEIGHBOUR, ss.id(i)).c_str(), fc_bus_port(&bus, FC_BUS_NEIGHBOUR, ss.id(i)));
+        const auto& r = ss.receivers(i);
+        for (std::size_t j = 0; j < r.size(); ++j) std::printf("%s\"node%d\"", j ? ", " : "", ss.id(r[j]));
+        std::printf("]}");
+    }
+    std::printf("\n]}\n");
+    return kExitOk;
+}
+
+int PlantProcess::run()
+{
+    const std::size_t n = ss_.size();
+    const double dt = sc_.dt_s;
+    const std::int64_t n_steps =
+        args_.duration > 0 ? static_cast<std::int64_t>(std::llround(args_.duration / dt)) : sc_.n_steps;
+    const double timeout = sc_.bus.timeout_s;
+    const bool hold = sc_.bus.on_timeout == OnTimeout::Hold;
+    const double startup = args_.startup_timeout > 0 ? args_.startup_timeout : std::max(10.0, timeout);
+    progress_ = Progress(static_cast<int>(args_.progress_every), dt);
+
+    // every UAV id must fit the layout before anything is opened
+    for (std::size_t i = 0; i < n; ++i)
+        if (fc_bus_port(&bus_, FC_BUS_NEIGHBOUR, ss_.id(i)) < 0) {
+            std::fprintf(stderr, "%s: uav %d: id cannot be on the bus (ids must be 1 .. %d)\n", sc_.path.c_str(),
+                         ss_.id(i), FC_BUS_MAX_ID);
+            return kExitUsage;
+        }
+    plant_ = std::make_unique<Plant>(sc_.plant);
+
+    // SIGINT/SIGTERM stay blocked (LCM's threads inherit that) and are let in by pselect only
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    sigset_t block;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    sigprocmask(SIG_BLOCK, &block, &wait_mask_);
+    sigdelset(&wait_mask_, SIGINT);
+    sigdelset(&wait_mask_, SIGTERM);
+
+    control_ = open(FC_BUS_CONTROL, 0);
+    for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
+    for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
+    in_.hello.assign(n, false);
+    in_.ready.assign(n, false);
+    in_.ready_status.assign(n, 0);
+    in_.cmd.assign(n, fcswarm_command_t{});
+    in_.got.assign(n, false);
+    fcswarm_hello_t_subscribe(control_, FC_CH_HELLO, on_hello, &in_);
+    fcswarm_ready_t_subscribe(control_, FC_CH_READY, on_ready, &in_);
+    fcswarm_command_t_subscription_t* cs = fcswarm_command_t_subscribe(control_, FC_CH_CMD, on_command, &in_);
+    fcswarm_command_t_subscription_set_queue_capacity(cs, static_cast<int>(4 * n + 64));
+    progress_.start();
+
+    auto interrupted = [&]() {
+        const std::string s = "interrupted: signal " + std::to_string(static_cast<int>(g_signal));
+        return finish(s, "interrupted", kExitInterrupted, "fcswarm-plant: " + s);
+    };
+    auto bus_error = [&]() {
+        return finish("error: bus failure (lcm_handle)", "error", kExitError, "fcswarm-plant: bus failure (lcm_handle)");
+    };
+
+    // --- start-up: hello from everyone, configs, ready from everyone
+    double deadline = now_s() + startup;
+    while (!missing(in_.hello).empty()) {
+        if (now_s() >= deadline) {
+            const std::string m = "timeout after " + seconds(startup) + " s waiting for hello from UAV " +
+                                  id_list(missing(in_.hello));
+            return finish("timeout: " + m, "timeout", kExitTimeout, m);
+        }
+        const int rc = pump(deadline);
+        if (rc < 0) return g_signal ? interrupted() : bus_error();
+    }
+    for (std::size_t i = 0; i < n; ++i) send_config(i);
+    deadline = now_s() + startup;
+    double resend = now_s() + 0.5;
+    while (!missing(in_.ready).empty()) {
+        const double t = now_s();
+        if (t >= deadline) {
+            const std::string m = "timeout after " + seconds(startup) + " s waiting for ready from UAV " +
+                                  id_list(missing(in_.ready));
+            return finish("timeout: " + m, "timeout", kExitTimeout, m);
+        }
+        if (t >= resend) {  // a config or a ready was lost: send again
+            for (std::size_t i = 0; i < n; ++i)
+                if (!in_.ready[i]) send_config(i);
+            resend = t + 0.5;
+        }
+        const int rc = pump(std::min(deadline, resend));
+        if (rc < 0) return g_signal ? interrupted() : bus_error();
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        if (in_.ready_status[i] != FC_OK) {
+            const fc_status st = static_cast<fc_status>(in_.ready_status[i]);
+            const std::string m = "UAV " + std::to_string(ss_.id(i)) + " refused its configuration: " +
+                                  fc_status_name(st) + " (" + fc_status_field(st) + ")";
+            return finish("error: " + m, "error", kExitError, m);
+        }
+    ensure_start();
+
+    // --- the lockstep
+    std::vector<Eigen::Vector3d> commands(n, Eigen::Vector3d::Zero());
+    std::vector<bool> have_last(n, false), lost(n, false), held(n, false);
+    std::vector<long> held_count(n, 0);
+    std::vector<std::int64_t> first_held(n, -1);
+    fcswarm_target_t target{};
+    fcswarm_sensors_t sens{};
+    TruthMsg truth;
+    char ch[64];
+    const bool any_target = ss_.any_hears_target();
+    progress_.start();
+
+    const double t_run0 = now_s();
+    for (std::int64_t k = 0; k < n_steps; ++k) {
+        if (args_.max_rtf > 0) {  // pacing: step k starts no earlier than k dt / R after step 0
+            const double due = t_run0 + static_cast<double>(k) * dt / args_.max_rtf;
+            while (now_s() < due)
+                if (pump(due) < 0) return g_signal ? interrupted() : bus_error();
+        }
+        in_.step = k;
+        std::fill(in_.got.begin(), in_.got.end(), false);
+        if (any_target) {
+            ss_.target(*plant_, target);
+            for (std::size_t i = 0; i < n; ++i)
+                if (ss_.hears_target(i)) {
+                    fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
+                    fcswarm_target_t_publish(inbound_[i], ch, &target);
+                }
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            ss_.sensors(*plant_, i, sens);
+            fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
+            fcswarm_sensors_t_publish(inbound_[i], ch, &sens);
+        }
+        // wait for every command(k) (hold: not for the UAVs already found silent)
+        deadline = now_s() + timeout;
+        for (;;) {
+            const std::vector<int> miss = missing(in_.got, &lost);
+            if (miss.empty()) break;
+            if (now_s() >= deadline) {
+                const std::string m = "timeout after " + seconds(timeout) + " s waiting for command of step " +
+                                      std::to_string(k) + " from UAV " + id_list(miss);
+                bool can_hold = hold;
+                for (int id : miss) can_hold = can_hold && have_last[in_.index[id]];
+                if (!can_hold) return finish("timeout: " + m, "timeout", kExitTimeout, m);
+                std::fprintf(stderr, "%s; holding their last command (on_timeout = hold)\n", m.c_str());
+                for (int id : miss) lost[in_.index[id]] = true;
+                break;
+            }
+            const int rc = pump(deadline);
+            if (rc < 0) return g_signal ? interrupted() : bus_error();
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            held[i] = !in_.got[i];
+            if (in_.got[i]) {
+                if (lost[i]) std::fprintf(stderr, "UAV %d is back at step %lld\n", ss_.id(i), static_cast<long long>(k));
+                lost[i] = false;
+                commands[i] = SwarmStep::command(in_.cmd[i]);
+                have_last[i] = true;
+            } else {
+                ++held_count[i];
+                if (first_held[i] < 0) first_held[i] = k;
+            }
+        }
+        try {
+            ss_.truth(plant_->step(commands), held, truth);
+        } catch (const PlantDiverged& e) {
+            std::vector<UavTruth> rec;
+            for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
+            ss_.truth(rec, held, truth);
+            fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+            steps_ = k + 1;
+            return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
+        }
+        fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+        steps_ = k + 1;
+        progress_.step_done(k);
+        if (g_signal) return interrupted();
+    }
+
+    std::string status = "ok";
+    long total_held = 0;
+    std::ostringstream h;
+    for (std::size_t i = 0; i < n; ++i)
+        if (held_count[i] > 0) {
+            h << (total_held ? ", " : "") << "UAV " << ss_.id(i) << ": " << held_count[i] << " from step "
+              << first_held[i];
+            total_held += held_count[i];
+        }
+    if (total_held > 0) status += "; held " + std::to_string(total_held) + " commands (" + h.str() + ")";
+    return finish(status, "ok", kExitOk, "");
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Args args;
+    if (const int rc = parse_args(argc, argv, args)) return rc;
+    fc_bus bus;
+    char err[256];
+    if (fc_bus_parse(args.bus.c_str(), &bus, err, sizeof err) != 0) {
+        std::fprintf(stderr, "fcswarm-plant: %s\n", err);
+        return kExitUsage;
+    }
+    bus.single = args.single;
+    Scenario sc;
+    try {
+        sc = load_scenario(args.scenario);
+    } catch (const ScenarioError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return kExitUsage;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", args.scenario.c_str(), e.what());
+        return kExitUsage;
+    }
+    try {
+        if (args.print_layout) {
+            SwarmStep ss(sc);
+            return PlantProcess::print_layout(sc, ss, bus);
+        }
+        PlantProcess p(args, sc, bus);
+        return p.run();
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "%s: %s\n", args.scenario.c_str(), e.what());
+        return kExitUsage;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "fcswarm-plant: %s\n", e.what());
+        return kExitError;
+    }
+}

@@ -1,0 +1,106 @@
+# sitl/runtime.mk: the multi-process SITL runtime (sitl/common/PROTOCOL.md).
+#
+#   $(BUILD)/sitl/fcswarm-node    one process per UAV: the firmware over LCM (C99)
+#   $(BUILD)/sitl/fcswarm-plant   the plant process: scenario, lockstep, truth, run_info (C++17)
+#   $(BUILD)/sitl/fcswarm-batch   plant and firmware in one process, writes the same log (C++17)
+#   $(BUILD)/sitl/fcswarm-logger  lcm-logger without its 30-message queue limit (drops nothing)
+#   $(BUILD)/sitl/libfcruntime.a  sitl/common: bus layout, message mapping, node step, SwarmStep
+#
+#   make sitl-runtime        the three binaries
+#   make sitl-runtime-tests  Check suites of tests/sitl/runtime/ (in TEST_TARGETS)
+#   make bench-bus           packets per step per process class, own layout vs one shared
+#                            group, 12-UAV cubic, 5 s (in BENCH_TARGETS; prints figures)
+
+RT_BIN_DIR := $(BUILD)/sitl
+RT_NODE := $(RT_BIN_DIR)/fcswarm-node
+RT_PLANT := $(RT_BIN_DIR)/fcswarm-plant
+RT_BATCH := $(RT_BIN_DIR)/fcswarm-batch
+RT_LOGGER := $(RT_BIN_DIR)/fcswarm-logger
+RT_LIB := $(BUILD)/sitl/libfcruntime.a
+
+# tools/tools.mk (LCMGEN_DIR, LCMTYPES_LIB) is included after this file, so its paths
+# are spelled out here for use in prerequisites.
+RT_LCMGEN := $(BUILD)/lcmgen
+RT_LCMTYPES := $(RT_LCMGEN)/libfclcmtypes.a
+# -isystem: the LCM headers do not build under -Wconversion
+RT_LCM_CFLAGS = -isystem $(LCM_PREFIX)/include -isystem $(RT_LCMGEN)/c
+RT_LCM_LIBS = $(RT_LCMTYPES) -L$(LCM_PREFIX)/lib -llcm -Wl,-rpath,$(abspath $(LCM_PREFIX)/lib)
+RT_CFLAGS = -std=c99 -O2 -Wall -Wextra -Wpedantic -Wdouble-promotion -Wconversion -Wshadow \
+  -Wstrict-prototypes -Werror -ffp-contract=off -D_POSIX_C_SOURCE=200809L \
+  -Ifirmware/include -Isitl/common $(RT_LCM_CFLAGS)
+RT_CXXFLAGS = $(SCN_CXXFLAGS) -Isitl/common $(RT_LCM_CFLAGS)
+
+RT_C_SRCS := $(wildcard sitl/common/*.c)
+RT_CXX_SRCS := $(wildcard sitl/common/*.cpp)
+RT_HDRS := $(wildcard sitl/common/*.h sitl/common/*.hpp)
+RT_OBJS := $(patsubst sitl/common/%.c,$(BUILD)/sitl/common/%.o,$(RT_C_SRCS)) \
+           $(patsubst sitl/common/%.cpp,$(BUILD)/sitl/common/%.o,$(RT_CXX_SRCS))
+# Generated C headers must exist before anything includes them.
+RT_GEN := $(RT_LCMGEN)/.c.stamp
+
+.PHONY: sitl-runtime sitl-runtime-tests bench-bus
+sitl-runtime: $(RT_NODE) $(RT_PLANT) $(RT_BATCH) $(RT_LOGGER)
+all: sitl-runtime
+
+$(BUILD)/sitl/common/%.o: sitl/common/%.c $(RT_HDRS) $(FW_HDRS) $(RT_GEN)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) -c $< -o $@
+
+$(BUILD)/sitl/common/%.o: sitl/common/%.cpp $(RT_HDRS) $(FW_HDRS) $(SCN_HDRS) $(PLANT_HDRS) $(RT_GEN)
+	@mkdir -p $(dir $@)
+	$(CXX) $(RT_CXXFLAGS) -c $< -o $@
+
+$(RT_LIB): $(RT_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(RT_NODE): sitl/node/node.c $(RT_LIB) $(FW_LIB) $(RT_LCMTYPES) $(RT_HDRS) $(FW_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(FW_LIB) $(RT_LCM_LIBS) -lm -o $@
+
+$(RT_LOGGER): sitl/plantd/logger.c $(RT_LCMTYPES)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) $< $(RT_LCM_LIBS) -o $@
+
+$(RT_PLANT): sitl/plantd/plantd.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
+             $(RT_HDRS) $(SCN_HDRS) $(PLANT_HDRS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(RT_CXXFLAGS) $< $(RT_LIB) $(SCN_LINK) $(RT_LCM_LIBS) -o $@
+
+$(RT_BATCH): sitl/batch/batch.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
+             $(RT_HDRS) $(SCN_HDRS) $(PLANT_HDRS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(RT_CXXFLAGS) $< $(RT_LIB) $(SCN_LINK) $(RT_LCM_LIBS) -o $@
+
+# --- tests/sitl/runtime/: Check suites (C for the mappings, C++ for the processes) ---
+RTT_DIR := $(BUILD)/tests/sitl/runtime
+RTT_BIN := $(RTT_DIR)/runtime_tests
+RTT_C_SRCS := $(wildcard tests/sitl/runtime/*.c)
+RTT_CXX_SRCS := $(wildcard tests/sitl/runtime/*.cpp)
+RTT_OBJS := $(patsubst tests/sitl/runtime/%.c,$(RTT_DIR)/%.o,$(RTT_C_SRCS)) \
+            $(patsubst tests/sitl/runtime/%.cpp,$(RTT_DIR)/%.o,$(RTT_CXX_SRCS))
+RTT_CHECK_CFLAGS := $(shell pkg-config --cflags check 2>/dev/null)
+RTT_CHECK_LIBS := $(shell pkg-config --libs check 2>/dev/null)
+RTT_HDRS := $(wildcard tests/sitl/runtime/*.h tests/sitl/runtime/*.hpp)
+
+$(RTT_DIR)/%.o: tests/sitl/runtime/%.c $(RTT_HDRS) $(RT_HDRS) $(FW_HDRS) $(RT_GEN)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) -Wno-conversion -Itests/sitl/runtime $(RTT_CHECK_CFLAGS) -c $< -o $@
+
+$(RTT_DIR)/%.o: tests/sitl/runtime/%.cpp $(RTT_HDRS) $(RT_HDRS) $(FW_HDRS) $(SCN_HDRS) $(RT_GEN)
+	@mkdir -p $(dir $@)
+	$(CXX) $(RT_CXXFLAGS) -Itests/sitl/runtime $(RTT_CHECK_CFLAGS) -c $< -o $@
+
+$(RTT_BIN): $(RTT_OBJS) $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES)
+	$(CXX) $(RTT_OBJS) $(RT_LIB) $(SCN_LINK) $(RT_LCM_LIBS) $(RTT_CHECK_LIBS) -o $@
+
+# Run from the top directory (the suites read sitl/scenarios/ and tests/sitl/runtime/).
+sitl-runtime-tests: $(RTT_BIN) $(RT_NODE) $(RT_PLANT) $(RT_BATCH) $(RT_LOGGER)
+	@CK_FORK=yes FCSWARM_SITL_BIN=$(RT_BIN_DIR) $(RTT_BIN)
+TEST_TARGETS += sitl-runtime-tests
+
+# --- bench-bus: packets received per step by each process class ---
+bench-bus: $(RT_NODE) $(RT_PLANT) $(RT_BATCH)
+	@$(PY) tests/sitl/runtime/bench_bus.py --bin $(RT_BIN_DIR) --logger $(VENV)/bin/lcm-logger \
+	  --scenario sitl/scenarios/cubic.toml --duration 5
+BENCH_TARGETS += bench-bus

@@ -1,0 +1,20 @@
+/* Check suites of the SITL runtime (tests/sitl/runtime/). */
+#ifndef RUNTIME_TEST_H
+#define RUNTIME_TEST_H
+
+#include <check.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+Suite *msgmap_suite(void);   /* test_msgmap.c: config round trip, the other mappings, fc_node */
+Suite *bus_suite(void);      /* test_bus.c: URL derivation */
+Suite *batch_suite(void);    /* test_batch.cpp: fcswarm-batch and its log */
+Suite *protocol_suite(void); /* test_protocol.cpp: plant + nodes as real processes */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
