@@ -99,8 +99,13 @@ sitl-runtime-tests: $(RTT_BIN) $(RT_NODE) $(RT_PLANT) $(RT_BATCH) $(RT_LOGGER)
 	@CK_FORK=yes FCSWARM_SITL_BIN=$(RT_BIN_DIR) $(RTT_BIN)
 TEST_TARGETS += sitl-runtime-tests
 
-# --- bench-bus: packets received per step by each process class ---
-bench-bus: $(RT_NODE) $(RT_PLANT) $(RT_BATCH)
-	@$(PY) tests/sitl/runtime/bench_bus.py --bin $(RT_BIN_DIR) --logger $(VENV)/bin/lcm-logger \
-	  --scenario sitl/scenarios/cubic.toml --duration 5
+# --- bench-bus: datagrams received per step by each process class (tests/sitl/runtime/bench/) ---
+RT_BUSCOUNT := $(BUILD)/tests/sitl/runtime/buscount
+$(RT_BUSCOUNT): tests/sitl/runtime/bench/buscount.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -D_DEFAULT_SOURCE $< -o $@
+
+bench-bus: $(RT_NODE) $(RT_PLANT) $(RT_LOGGER) $(RT_BUSCOUNT)
+	@$(PY) tests/sitl/runtime/bench/bench_bus.py --bin $(RT_BIN_DIR) --buscount $(RT_BUSCOUNT) \
+	  --logger $(RT_LOGGER) --scenario sitl/scenarios/cubic.toml --duration 5
 BENCH_TARGETS += bench-bus

@@ -90,13 +90,17 @@ int fc_bus_parse(const char *url, fc_bus *bus, char *err, size_t errlen)
                     url, port, FC_BUS_SPAN - 1, 65535 - (FC_BUS_SPAN - 1));
     }
     optlen = strlen(end);
-    if (optlen >= sizeof bus->options) {
+    if (optlen >= sizeof bus->options - 40u) {
         return fail(err, errlen, "bus URL '%s': options longer than %u characters", url,
-                    (unsigned)(sizeof bus->options - 1u));
+                    (unsigned)(sizeof bus->options - 41u));
     }
     (void)snprintf(bus->addr, sizeof bus->addr, "%d.%d.%d.%d", o[0], o[1], o[2], o[3]);
     bus->port = (int)port;
     memcpy(bus->options, end, optlen + 1u);
+    if (strstr(end, "recv_buf_size=") == NULL) {
+        (void)snprintf(bus->options + optlen, sizeof bus->options - optlen, "%srecv_buf_size=%d",
+                       optlen > 1u ? "&" : (optlen == 1u ? "" : "?"), FC_BUS_RECV_BUF);
+    }
     bus->single = false;
     return 0;
 }

@@ -18,8 +18,11 @@
  * base ports at least FC_BUS_SPAN apart (fc_bus_overlap).
  *
  * UAV ids on a bus are 1 .. FC_BUS_MAX_ID. Options (`?ttl=0&recv_buf_size=...`) are
- * passed unchanged to every derived URL. With `single` set (the benchmark's
- * comparison layout) every class maps to the base URL itself.
+ * passed unchanged to every derived URL; without a recv_buf_size option,
+ * recv_buf_size=FC_BUS_RECV_BUF is added (the kernel's default receive buffer of
+ * ~200 kB overflows when a receiving thread is descheduled for a few ms at hundreds of
+ * steps per second; the kernel caps the request at net.core.rmem_max). With `single`
+ * set (the benchmark's comparison layout) every class maps to the base URL itself.
  */
 #ifndef FC_BUS_H
 #define FC_BUS_H
@@ -34,6 +37,7 @@ extern "C" {
 #define FC_BUS_MAX_ID 511
 #define FC_BUS_NBR_OFFSET 512
 #define FC_BUS_SPAN 1024
+#define FC_BUS_RECV_BUF 4194304 /* bytes, SO_RCVBUF asked for when the URL does not say */
 
 /* Channels of the control group */
 #define FC_CH_HELLO "FCS_HELLO"
@@ -59,7 +63,7 @@ typedef enum {
 typedef struct {
     char addr[16];    /* dotted quad of a multicast group, 224.0.0.0 .. 239.255.255.255 */
     int port;         /* base port */
-    char options[192];/* "" or the query string, '?' included */
+    char options[224];/* the query string, '?' included (recv_buf_size always present) */
     bool single;      /* every class on the base URL (comparison layout) */
 } fc_bus;
 

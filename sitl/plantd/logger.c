@@ -9,6 +9,7 @@
  * descheduled for a few milliseconds (a busy host, N + 2 processes) it silently drops
  * commands, telemetry and truth records. This one never drops a message it received.
  *
+ * Without a recv_buf_size option in URL it asks for a 4 MiB kernel receive buffer.
  * Events are written as received (timestamp = receive time, like lcm-logger), through
  * stdio, flushed every 100 ms and at exit (SIGINT, SIGTERM). Exit code 0, 1 on errors.
  */
@@ -78,6 +79,7 @@ int main(int argc, char **argv)
     sigset_t block, wait_mask;
     struct stat st;
     double next_flush;
+    static char url_buf[512];
 
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -136,6 +138,13 @@ int main(int argc, char **argv)
     if (lg.log == NULL) {
         fprintf(stderr, "fcswarm-logger: cannot create %s: %s\n", path, strerror(errno));
         return 1;
+    }
+    if (url != NULL && strstr(url, "recv_buf_size=") == NULL && strlen(url) < sizeof url_buf - 40u) {
+        /* a large kernel receive buffer unless the URL says otherwise (capped at rmem_max) */
+        (void)snprintf(url_buf, sizeof url_buf, "%s%srecv_buf_size=%d", url,
+                       strchr(url, '?') == NULL ? "?" : (url[strlen(url) - 1] == '?' ? "" : "&"),
+                       4194304);
+        url = url_buf;
     }
     lcm = lcm_create(url);
     if (lcm == NULL) {

@@ -21,20 +21,24 @@ START_TEST(urls_of_the_three_classes)
     char url[256], err[256];
     ck_assert_str_eq(b.addr, "239.255.76.67");
     ck_assert_int_eq(b.port, 7667);
-    ck_assert_str_eq(b.options, "?ttl=0");
+    ck_assert_str_eq(b.options, "?ttl=0&recv_buf_size=4194304"); /* added when not given */
     ck_assert_int_eq(fc_bus_url(&b, FC_BUS_CONTROL, 0, url, sizeof url, err, sizeof err), 0);
-    ck_assert_str_eq(url, "udpm://239.255.76.67:7667?ttl=0");
+    ck_assert_str_eq(url, "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
     ck_assert_int_eq(fc_bus_url(&b, FC_BUS_INBOUND, 3, url, sizeof url, err, sizeof err), 0);
-    ck_assert_str_eq(url, "udpm://239.255.76.67:7670?ttl=0");
+    ck_assert_str_eq(url, "udpm://239.255.76.67:7670?ttl=0&recv_buf_size=4194304");
     ck_assert_int_eq(fc_bus_url(&b, FC_BUS_NEIGHBOUR, 5, url, sizeof url, err, sizeof err), 0);
-    ck_assert_str_eq(url, "udpm://239.255.76.67:8184?ttl=0");
-    b = parse_ok("udpm://239.1.2.3:20000");
+    ck_assert_str_eq(url, "udpm://239.255.76.67:8184?ttl=0&recv_buf_size=4194304");
+    b = parse_ok("udpm://239.1.2.3:20000?recv_buf_size=1000000");
     ck_assert_int_eq(fc_bus_url(&b, FC_BUS_INBOUND, 511, url, sizeof url, err, sizeof err), 0);
-    ck_assert_str_eq(url, "udpm://239.1.2.3:20511");
+    ck_assert_str_eq(url, "udpm://239.1.2.3:20511?recv_buf_size=1000000"); /* kept as given */
+    b = parse_ok("udpm://239.1.2.3:20000");
+    ck_assert_str_eq(b.options, "?recv_buf_size=4194304");
+    b = parse_ok("udpm://239.1.2.3:20000?");
+    ck_assert_str_eq(b.options, "?recv_buf_size=4194304");
     /* the comparison layout: everything on the base URL */
     b.single = true;
     ck_assert_int_eq(fc_bus_url(&b, FC_BUS_NEIGHBOUR, 5, url, sizeof url, err, sizeof err), 0);
-    ck_assert_str_eq(url, "udpm://239.1.2.3:20000");
+    ck_assert_str_eq(url, "udpm://239.1.2.3:20000?recv_buf_size=4194304");
 }
 END_TEST
 
