@@ -1,0 +1,19 @@
+# tests/e2e/: end-to-end tests of the launcher (`fcswarm run`, `fcswarm batch`) on the real
+# SITL binaries, and the real-time-factor benchmark.
+#
+#   make e2e-tests    pytest suite of tests/e2e (multi-process vs batch bit for bit, two
+#                     runs at once, refused scenarios, a node killed, Ctrl-C); ~1-2 min
+#   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch
+LAUNCH_BINS ?= $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch)
+E2E_ENV = FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) \
+  PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} MPLBACKEND=Agg
+
+.PHONY: e2e-tests bench-rtf
+e2e-tests: lcmtypes $(LAUNCH_BINS)
+	$(E2E_ENV) $(PY) -m pytest -q -p no:cacheprovider tests/e2e
+TEST_TARGETS += e2e-tests
+
+BENCH_RTF_SCENARIO ?= sitl/scenarios/cubic.toml
+bench-rtf: lcmtypes $(LAUNCH_BINS)
+	@$(E2E_ENV) $(PY) tests/e2e/bench_rtf.py $(BENCH_RTF_SCENARIO) --out $(BUILD)/bench/rtf
+BENCH_TARGETS += bench-rtf

@@ -1,0 +1,100 @@
+"""The launcher's parts without the SITL: process groups and the stop sequence, the bus
+URL, port reservations, status lines, --nodes."""
+
+import os
+import random
+import signal
+import sys
+import time
+
+import pytest
+
+from conftest import alive
+from fcswarm import launch, procs
+
+
+def test_stop_sequence_escalates_and_reaps(tmp_path):
+    says = []
+    kids = procs.Children(say=says.append)
+    with kids:
+        polite = kids.start(procs.Child("polite", ["sleep", "30"], tmp_path / "polite.log"))
+        # ignores SIGINT and SIGTERM, and has a grandchild in its group
+        stubborn = kids.start(procs.Child(
+            "stubborn", ["sh", "-c", "trap '' INT TERM; sleep 30 & wait; sleep 30"],
+            tmp_path / "stubborn.log"))
+        time.sleep(0.2)
+        grand = [int(x) for x in os.popen(f"pgrep -g {stubborn.pid}").read().split()]
+        assert len(grand) >= 2
+        killed = procs.stop(kids.all, say=says.append,
+                            sequence=((signal.SIGINT, 0.5), (signal.SIGTERM, 0.5),
+                                      (signal.SIGKILL, 1.0)))
+    assert polite.returncode == -signal.SIGINT
+    assert stubborn.returncode == -signal.SIGKILL and killed == ["stubborn"]
+    assert any("stubborn" in s and "SIGINT" in s for s in says), says
+    assert not any(alive(p) for p in grand)
+
+
+def test_children_stopped_on_exception(tmp_path):
+    with pytest.raises(RuntimeError):
+        with procs.Children() as kids:
+            c = kids.start(procs.Child("c", ["sleep", "30"], tmp_path / "c.log"))
+            raise RuntimeError("boom")
+    assert c.returncode is not None and not alive(c.pid)
+
+
+def test_child_log_and_lines(tmp_path):
+    lines = []
+    c = procs.Child("echo", [sys.executable, "-c", "import sys; print('progress step=1 t=0.01 rtf=2');"
+                             "print('oops', file=sys.stderr)"], tmp_path / "e.log",
+                    on_line=lines.append).start()
+    assert c.wait(10) == 0
+    c.close()
+    assert "progress step=1 t=0.01 rtf=2" in lines
+    assert "oops" in (tmp_path / "e.log").read_text()
+    assert procs.describe_exit(-9) == "killed by SIGKILL" and procs.exit_status(-9) == 137
+
+
+def test_bus_parse():
+    b = launch.Bus("udpm://239.255.76.67:7667?ttl=1")
+    assert (b.group, b.port, b.options) == ("239.255.76.67", 7667, {"ttl": "1"})
+    assert b.with_options(recv_buf_size=10) == "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=10"
+    for bad in ("udp://1.2.3.4:5", "udpm://10.0.0.1:7667", "udpm://239.1.1.1", "udpm://x:1"):
+        with pytest.raises(launch.LaunchError):
+            launch.Bus(bad)
+
+
+def test_private_buses_are_disjoint():
+    ids = list(range(1, 13))
+    got = [launch.private_bus(ids, random.Random(7)) for _ in range(6)]  # same seed: collisions
+    try:
+        ranges = sorted((b.port, b.port + launch.SPAN_MIN - 1) for b, _ in got)
+        for (a0, a1), (b0, b1) in zip(ranges, ranges[1:]):
+            assert a1 < b0, ranges
+        lo, hi = launch._ephemeral_range()
+        for a0, a1 in ranges:
+            assert a1 < lo or a0 > hi
+        assert all(b.options == {"ttl": "0"} for b, _ in got)
+    finally:
+        for _, r in got:
+            r.release()
+
+
+def test_status_lines_and_progress(capsys):
+    assert launch.parse_kv("progress step=50 t=0.5 rtf=3.2") == \
+        ("progress", {"step": "50", "t": "0.5", "rtf": "3.2"})
+    assert launch.parse_kv("done status=ok steps=300 t=3 wall=1.5")[0] == "done"
+    assert launch.parse_kv("something else") is None
+    p = launch.Progress("cubic", 10.0)
+    for k in range(1, 101):
+        p.feed(f"progress step={k * 10} t={k * 0.1:.1f} rtf=2")
+        p.show()
+    out = capsys.readouterr().out.splitlines()
+    assert 9 <= len(out) <= 11 and out[-1].startswith("cubic: t =   10.00 / 10 s (100 %)"), out
+
+
+def test_parse_ids():
+    ids = list(range(1, 13))
+    assert launch.parse_ids("all", ids) == ids and launch.parse_ids("none", ids) == []
+    assert launch.parse_ids("1-3,9", ids) == [1, 2, 3, 9]
+    with pytest.raises(launch.LaunchError):
+        launch.parse_ids("13", ids)

@@ -1,0 +1,318 @@
+"""Child processes of a run: one process group each, a log file each, an orderly stop,
+always reaped.
+
+- Every child is the leader of its own process group (so a terminal's Ctrl-C reaches the
+  launcher only, which then stops the children in its own order) and is signalled through
+  its group (so whatever it starts goes too).
+- On Linux every child also gets PR_SET_PDEATHSIG = SIGTERM: if the launcher itself is
+  killed (SIGKILL, crash) its children do not outlive it.
+- `stop()` sends SIGINT, then SIGTERM, then SIGKILL, each after a grace period, waits for
+  each child and says what it is waiting for.
+- A child's stdout and stderr go to one log file; with `on_line` they go through a pipe
+  and a reader thread that copies every line to the log and hands it to `on_line`.
+"""
+
+import collections
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+_PR_SET_PDEATHSIG = 1
+_libc = None
+if sys.platform.startswith("linux"):
+    try:
+        _libc = ctypes.CDLL(None, use_errno=True)
+    except OSError:  # pragma: no cover
+        _libc = None
+
+
+def _raise_priority():
+    """The best scheduling this process may have: SCHED_RR 1, else nice -10, else as is."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(1))
+        return
+    except (OSError, AttributeError):
+        pass
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, -10)
+    except OSError:
+        pass
+
+
+def is_prioritised(pid):
+    """True if pid runs under a real-time policy or at a negative nice value."""
+    try:
+        if os.sched_getscheduler(pid) in (os.SCHED_RR, os.SCHED_FIFO):
+            return True
+        return os.getpriority(os.PRIO_PROCESS, pid) < 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _preexec(parent_pid, nice=0):
+    def setup():
+        if nice == "high":
+            _raise_priority()
+        elif nice:
+            os.nice(nice)
+        if _libc is not None:
+            _libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+            if os.getppid() != parent_pid:  # the launcher died before prctl
+                os._exit(1)
+    return setup
+
+
+def describe_exit(code):
+    """'exited with code 3', 'killed by SIGKILL', 'still running'."""
+    if code is None:
+        return "still running"
+    if code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return f"killed by {name}"
+    return f"exited with code {code}"
+
+
+def exit_status(code):
+    """A shell-style exit status for a child's return code (128 + N if killed by signal N)."""
+    if code is None:
+        return 1
+    return 128 - code if code < 0 else code
+
+
+def tail(path, n=12):
+    """The last n lines of a text file (empty list if unreadable)."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            size = f.tell()
+            f.seek(max(0, size - 64 * 1024))
+            data = f.read()
+    except OSError:
+        return []
+    lines = data.decode("utf-8", "replace").splitlines()
+    return lines[-n:]
+
+
+class Child:
+    """One child process: name (e.g. 'node 3'), argv, log file."""
+
+    def __init__(self, name, argv, log_path, on_line=None, env=None, nice=0):
+        self.name = name
+        self.nice = nice
+        self.argv = [str(a) for a in argv]
+        self.log_path = os.fspath(log_path)
+        self.on_line = on_line
+        self.env = env
+        self.proc = None
+        self.started_at = None
+        self.ended_at = None
+        self.returncode = None
+        self._log = None
+        self._reader = None
+
+    # -------------------------------------------------------------- life cycle
+    def start(self):
+        self._log = open(self.log_path, "wb", buffering=0)
+        out = subprocess.PIPE if self.on_line else self._log
+        try:
+            self.proc = subprocess.Popen(
+                self.argv, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT,
+                env=self.env, close_fds=True, process_group=0,
+                preexec_fn=_preexec(os.getpid(), self.nice))
+        except OSError as e:
+            self._log.write(f"cannot start {self.argv[0]}: {e}\n".encode())
+            self._log.close()
+            raise
+        self.started_at = time.monotonic()
+        if self.on_line:
+            self._reader = threading.Thread(target=self._read, name=f"read {self.name}",
+                                            daemon=True)
+            self._reader.start()
+        return self
+
+    def _read(self):
+        stream = self.proc.stdout
+        try:
+            for raw in iter(stream.readline, b""):
+                try:
+                    self._log.write(raw)
+                except (OSError, ValueError):
+                    pass
+                try:
+                    self.on_line(raw.decode("utf-8", "replace").rstrip("\r\n"))
+                except Exception:  # a display problem must not stop the copying
+                    pass
+        finally:
+            stream.close()
+
+    @property
+    def pid(self):
+        return self.proc.pid if self.proc else None
+
+    def poll(self):
+        """The return code once the child has ended (it is then reaped), else None."""
+        if self.proc is None:
+            return self.returncode
+        if self.returncode is None:
+            rc = self.proc.poll()
+            if rc is not None:
+                self._ended(rc)
+        return self.returncode
+
+    def running(self):
+        return self.proc is not None and self.poll() is None
+
+    def _ended(self, rc):
+        self.returncode = rc
+        self.ended_at = time.monotonic()
+        self._kill_group_rest()
+
+    def _kill_group_rest(self):
+        """After the leader has gone, anything it left in its group goes too."""
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+    def signal(self, sig):
+        """Sends sig to the child's process group (if the child still runs)."""
+        if not self.running():
+            return
+        try:
+            os.killpg(self.proc.pid, sig)
+        except ProcessLookupError:
+            pass
+        except PermissionError:  # pragma: no cover
+            self.proc.send_signal(sig)
+
+    def wait(self, timeout):
+        """Waits up to timeout s; returns the return code or None."""
+        if self.proc is None:
+            return self.returncode
+        try:
+            rc = self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None
+        if self.returncode is None:
+            self._ended(rc)
+        return self.returncode
+
+    def close(self, reader_timeout=2.0):
+        """Closes the log (after the reader thread has copied everything)."""
+        if self._reader is not None:
+            self._reader.join(reader_timeout)
+        if self._log is not None and not self._log.closed:
+            self._log.close()
+
+    def describe(self):
+        return f"{self.name} (pid {self.pid}) {describe_exit(self.poll())}"
+
+    def tail(self, n=12):
+        return tail(self.log_path, n)
+
+
+STOP_SEQUENCE = ((signal.SIGINT, 3.0), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0))
+
+
+def stop(children, say=None, sequence=STOP_SEQUENCE, hurry=lambda: False):
+    """Stops the children that still run: each signal of sequence, then a grace period
+    for them to end. Every child is reaped. hurry() true (e.g. a second Ctrl-C) skips to
+    SIGKILL. Returns the names of children that had to be killed with SIGKILL."""
+    say = say or (lambda msg: None)
+    pending = [c for c in children if c.running()]
+    killed = []
+    for i, (sig, grace) in enumerate(sequence):
+        if not pending:
+            break
+        if hurry() and sig != signal.SIGKILL:
+            continue
+        if sig == signal.SIGKILL:
+            killed = [c.name for c in pending]
+        for c in pending:
+            c.signal(sig)
+        deadline = time.monotonic() + grace
+        while pending and time.monotonic() < deadline:
+            pending = [c for c in pending if c.poll() is None]
+            if pending:
+                time.sleep(0.02)
+            if hurry() and sig != signal.SIGKILL:
+                break
+        if pending:
+            names = ", ".join(c.name for c in pending)
+            nxt = sequence[i + 1][0].name if i + 1 < len(sequence) else None
+            say(f"waited {grace:g} s for {names} to end after {sig.name}"
+                + (f"; sending {nxt}" if nxt else ""))
+    for c in pending:  # after SIGKILL: the kernel ends them; reap them
+        if c.wait(5.0) is None:
+            say(f"{c.name} (pid {c.pid}) did not end within 5 s of SIGKILL")
+    return killed
+
+
+class Children:
+    """The set of a run's children; a context manager that stops (and reaps) every one
+    that still runs when the block ends, normally or by an exception."""
+
+    def __init__(self, say=None):
+        self.all = []
+        self.say = say
+        self.hurry = lambda: False
+
+    def start(self, child):
+        self.all.append(child)
+        return child.start()
+
+    def running(self):
+        return [c for c in self.all if c.running()]
+
+    def stop(self, children=None):
+        return stop(self.all if children is None else children, say=self.say, hurry=self.hurry)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        try:
+            self.stop()
+        finally:
+            for c in self.all:
+                c.close()
+        return False
+
+
+def udp_ports_of(pid):
+    """The local UDP ports the process pid has sockets bound to (Linux /proc), or None
+    when that cannot be known."""
+    try:
+        inodes = set()
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                link = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if link.startswith("socket:["):
+                inodes.add(link[8:-1])
+    except OSError:
+        return None
+    ports = set()
+    for table in ("/proc/net/udp", "/proc/net/udp6"):
+        try:
+            with open(table) as f:
+                next(f)
+                for line in f:
+                    cols = line.split()
+                    if len(cols) > 9 and cols[9] in inodes:
+                        ports.add(int(cols[1].rsplit(":", 1)[1], 16))
+        except (OSError, StopIteration):
+            continue
+    return ports
+
+
+__all__ = ["Child", "Children", "describe_exit", "exit_status", "stop", "tail", "udp_ports_of",
+           "STOP_SEQUENCE"]
