@@ -9,8 +9,10 @@
 // Event timestamps are the messages' simulated utime.
 //
 // Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
-// 3 plant diverged (the PlantDiverged message), 1 other errors.
+// 3 plant diverged (the PlantDiverged message), 1 other errors, 130 SIGINT/SIGTERM (after
+// the END record `interrupted: signal N`).
 #include <cerrno>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +36,9 @@
 using namespace fcswarm;
 
 namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
 
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]\n"
@@ -180,7 +185,16 @@ int run(const Args& args)
     std::int64_t steps = 0;
     const bool any_target = ss.any_hears_target();
 
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
     for (std::int64_t k = 0; k < n_steps; ++k) {
+        if (g_signal) {
+            status = "interrupted: signal " + std::to_string(static_cast<int>(g_signal));
+            std::fprintf(stderr, "fcswarm-batch: %s\n", status.c_str());
+            word = "interrupted";
+            code = kExitInterrupted;
+            break;
+        }
         if (any_target) ss.target(plant, target);
         for (std::size_t i = 0; i < n; ++i) {
             ss.sensors(plant, i, sens);

@@ -1,5 +1,8 @@
 // fcswarm-batch: the shared step logic in one process, and the log it writes.
 #include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -134,6 +137,23 @@ START_TEST(batch_refuses_a_bad_scenario_with_file_key_message)
 }
 END_TEST
 
+START_TEST(an_interrupted_batch_writes_the_end_record)
+{
+    const std::string dir = rt::temp_dir(), log = dir + "/run.lcmlog";
+    rt::Proc p = rt::spawn({rt::bin("fcswarm-batch"), "sitl/scenarios/cubic.toml", "--log", log,
+                            "--progress-every", "100"},
+                           dir, "batch");
+    for (int i = 0; i < 1000 && p.stdout_text().find("progress") == std::string::npos; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    rt::kill_proc(p, SIGINT);
+    ck_assert_int_eq(rt::wait_exit(p, 30.0), 130);
+    const rt::LogSummary s = rt::read_log(log);
+    ck_assert(!s.truth_steps.empty());
+    ck_assert_int_eq(static_cast<int>(s.run_info.size()), 2);
+    ck_assert_str_eq(s.run_info[1].second.c_str(), "interrupted: signal 2");
+}
+END_TEST
+
 Suite* batch_suite(void)
 {
     Suite* s = suite_create("batch");
@@ -144,6 +164,7 @@ Suite* batch_suite(void)
     tcase_add_test(tc, batch_is_deterministic);
     tcase_add_test(tc, batch_literal_preset_diverges_and_says_so);
     tcase_add_test(tc, batch_refuses_a_bad_scenario_with_file_key_message);
+    tcase_add_test(tc, an_interrupted_batch_writes_the_end_record);
     suite_add_tcase(s, tc);
     return s;
 }
