@@ -1,4 +1,4 @@
-// fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]
+// fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S] [--log-every N]
 //
 // The plant and every UAV's firmware in one process, no bus, with the same one-step
 // neighbour delay and the same per-step code as the multi-process run (SwarmStep for
@@ -6,7 +6,9 @@
 // messages lcm-logger records from the control group of a multi-process run:
 //   FCS_RUN_INFO (START), FCS_HELLO and FCS_READY of each UAV, then per step k
 //   FCS_TEL and FCS_CMD of each UAV and FCS_TRUTH, then FCS_RUN_INFO (END) and FCS_SHUTDOWN.
-// Event timestamps are the messages' simulated utime.
+// Event timestamps are the messages' simulated utime. --log-every N records the per-step
+// messages of every N-th step only (and of the last one), for campaigns whose analysis
+// needs no per-step resolution (Monte Carlo); the run itself is unchanged.
 //
 // Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
 // 3 plant diverged (the PlantDiverged message), 1 other errors, 130 SIGINT/SIGTERM (after
@@ -42,12 +44,15 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]\n"
+    "                     [--log-every N]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
-    "  LCM log a multi-process run records. --duration overrides the scenario's.\n";
+    "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
+    "  --log-every N records the per-step messages of every N-th step only.\n";
 
 struct Args {
     std::string scenario, log;
     long progress_every = 500;
+    long log_every = 1;
     double duration = -1.0;
 };
 
@@ -86,6 +91,15 @@ int parse_args(int argc, char** argv, Args& a)
                 return kExitUsage;
             }
             a.progress_every = static_cast<long>(d);
+        } else if (arg == "--log-every") {
+            const char* v = value("--log-every");
+            double d;
+            if (!v) return kExitUsage;
+            if (!parse_number(v, d) || d < 1 || d != std::floor(d)) {
+                std::fprintf(stderr, "fcswarm-batch: --log-every: '%s' is not a whole number >= 1\n", v);
+                return kExitUsage;
+            }
+            a.log_every = static_cast<long>(d);
         } else if (arg == "--duration") {
             const char* v = value("--duration");
             if (!v) return kExitUsage;
@@ -195,12 +209,15 @@ int run(const Args& args)
             code = kExitInterrupted;
             break;
         }
+        const bool record = k % args.log_every == 0 || k == n_steps - 1;
         if (any_target) ss.target(plant, target);
         for (std::size_t i = 0; i < n; ++i) {
             ss.sensors(plant, i, sens);
             fc_node_compute(&nodes[i], &sens, ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i], &cmd[i]);
-            log.write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &tel[i]), sens.utime);
-            log.write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &cmd[i]), sens.utime);
+            if (record) {
+                log.write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &tel[i]), sens.utime);
+                log.write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &cmd[i]), sens.utime);
+            }
             commands[i] = SwarmStep::command(cmd[i]);
         }
         // neighbour(k) reaches the receivers for their step k + 1
@@ -220,7 +237,7 @@ int run(const Args& args)
             code = kExitDiverged;
             break;
         }
-        log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        if (record) log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
         steps = k + 1;
         progress.step_done(k);
     }
