@@ -1,0 +1,282 @@
+"""Campaigns of batch runs: scenario variants (sweeps, Monte Carlo), run in parallel.
+
+A variant is the base scenario file parsed with tomllib, edited, and written back
+(tomlwrite) into the campaign directory, so every run keeps the exact file it ran.
+Runs are executed by the in-process batch binary (fcswarm-batch), one process per
+run, `jobs` at a time; a run whose `summary.json` exists is not redone (resumable).
+"""
+
+import concurrent.futures as cf
+import copy
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+import tomllib
+
+import numpy as np
+
+from .tomlwrite import dumps
+
+# --- scenario documents ------------------------------------------------------------
+
+
+def load_doc(path):
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def set_key(doc, dotted, value):
+    """Sets doc[a][b][c] = value for "a.b.c", creating tables on the way."""
+    parts = dotted.split(".")
+    node = doc
+    for p in parts[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise KeyError(f"{dotted}: {p} is not a table")
+        node = nxt
+    node[parts[-1]] = value
+
+
+def get_key(doc, dotted, default=None):
+    node = doc
+    for p in dotted.split("."):
+        if not isinstance(node, dict) or p not in node:
+            return default
+        node = node[p]
+    return node
+
+
+def parse_value(text):
+    """A command-line value: number, bool, or string."""
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _limit_scale(doc, v):
+    lim = doc["limits"]
+    for k in ("thrust_max_n", "alpha_max_deg", "phi_max_deg"):
+        lim[k] = lim[k] * float(v)
+
+
+def _sigma1(doc, v):
+    v = float(v)  # sigma2 = 2 sigma1 - 1 and epsilon = 4/sigma1 follow (sec 4.1, SPEC sec 5)
+    set_key(doc, "controller.switching.sigma1", v)
+    set_key(doc, "controller.switching.sigma2", 2.0 * v - 1.0)
+    set_key(doc, "controller.switching.epsilon", 4.0 / v)
+
+
+def _estimator(doc, v):
+    if v not in ("dfte", "smc"):
+        raise ValueError(f"estimator: 'dfte' or 'smc', got {v!r}")
+    if v == "smc":  # Remark 4: sigma0 = 0 is the sliding-mode estimator of [40-42]
+        set_key(doc, "controller.dfte.sigma0", 0.0)
+
+
+# Named parameters of `fcswarm sweep`; anything else is a dotted scenario key.
+ALIASES = {
+    "sigma0": lambda d, v: set_key(d, "controller.dfte.sigma0", float(v)),
+    "sigma1": _sigma1,
+    "estimator": _estimator,
+    "law": lambda d, v: set_key(d, "controller.switching.law", str(v)),
+    "limit_scale": _limit_scale,
+    "preset": lambda d, v: set_key(d, "controller.preset", str(v)),
+    "seed": lambda d, v: set_key(d, "run.seed", int(v)),
+}
+
+
+def derive(base, param, value, name=None):
+    """A deep copy of `base` with `param` set to `value` (an alias or a dotted key)."""
+    doc = copy.deepcopy(base)
+    if param in ALIASES:
+        ALIASES[param](doc, value)
+    else:
+        if get_key(doc, param) is None and "." not in param:
+            raise KeyError(f"{param}: not a sweep parameter ({', '.join(sorted(ALIASES))}) "
+                           "nor a dotted scenario key")
+        set_key(doc, param, value)
+    if name:
+        doc["run"]["name"] = name
+    return doc
+
+
+def set_duration(doc, seconds):
+    doc["run"]["duration_s"] = float(seconds)
+    return doc
+
+
+# --- Monte Carlo (sec 4.4, SPEC sec 4) -------------------------------------------------
+
+MC_AERO_SPREAD = 0.30                 # C_D0, C_L0, C_L^alpha: uniform +-30 %
+MC_ACT_LOSS = (0.30, 0.25, 0.25)      # efficiency losses up to 30 / 25 / 25 %
+MC_ACT_BIAS = (5.0, 2.0, 5.0)         # biases up to 5 N / 2 deg / 5 deg
+# Thrust bias with Table 3's sign (a loss, -5 N there): uniform in [-5, 0] N. A positive
+# bias of newtons is a runaway engine no T >= 0 command can cancel (the UAV cannot slow
+# down below ~40 m/s); alpha and phi biases are uniform in [-b, b].
+MC_THRUST_BIAS_SIGN = -1.0
+MC_SEN_LOSS = (0.20, 0.20)            # sensor losses up to 20 %
+MC_SEN_BIAS = (5.0, 5.0)              # sensor biases up to 5 deg (uniform +-)
+MC_ONSET_FRACTION = (0.05, 0.75)      # fault instants uniform over this part of the run
+
+
+def run_seeds(base_seed, n):
+    """Independent, reproducible seeds of the n runs (numpy SeedSequence)."""
+    ss = np.random.SeedSequence(int(base_seed))
+    return [int(c.generate_state(1, dtype=np.uint32)[0]) for c in ss.spawn(n)]
+
+
+def draw_montecarlo(base, seed):
+    """A Monte Carlo variant of `base` and the parameters drawn for it.
+
+    Every UAV gets its own aerodynamic coefficients (the plant's; the controller
+    keeps the nominal [airframe]: that is the model uncertainty), one actuator
+    fault and one sensor fault at random instants, with random floors and biases.
+    """
+    rng = np.random.default_rng(seed)
+    doc = copy.deepcopy(base)
+    doc["run"]["seed"] = int(seed)
+    T = float(doc["run"]["duration_s"])
+    nominal = doc["airframe"]
+    act0 = doc["faults"]["actuator"]
+    sen0 = doc["faults"]["sensor"]
+    drawn = {"seed": int(seed), "uavs": []}
+    for uav in doc["uav"]:
+        aero = {k: float(nominal[k] * rng.uniform(1 - MC_AERO_SPREAD, 1 + MC_AERO_SPREAD))
+                for k in ("cd0", "cl0", "cl_alpha_per_deg")}
+        t_act = float(rng.uniform(*MC_ONSET_FRACTION) * T)
+        t_sen = float(rng.uniform(*MC_ONSET_FRACTION) * T)
+        act = []
+        for j, f0 in enumerate(act0):
+            f = dict(f0)
+            f["onset_s"] = t_act
+            f["eta_min"] = float(1.0 - rng.uniform(0.0, MC_ACT_LOSS[j]))
+            if j == 0:
+                f["bias_n"] = float(MC_THRUST_BIAS_SIGN * rng.uniform(0.0, MC_ACT_BIAS[0]))
+            else:
+                f["bias_deg"] = float(rng.uniform(-MC_ACT_BIAS[j], MC_ACT_BIAS[j]))
+            act.append(f)
+        sen = []
+        for j, f0 in enumerate(sen0):
+            f = dict(f0)
+            f["onset_s"] = t_sen
+            f["eta_min"] = float(1.0 - rng.uniform(0.0, MC_SEN_LOSS[j]))
+            f["bias_deg"] = float(rng.uniform(-MC_SEN_BIAS[j], MC_SEN_BIAS[j]))
+            sen.append(f)
+        uav["airframe"] = aero
+        uav["faults"] = {"enabled": True, "actuator": act, "sensor": sen}
+        drawn["uavs"].append({"id": uav["id"], "airframe": aero, "actuator": act, "sensor": sen})
+    doc["faults"]["enabled"] = True
+    return doc, drawn
+
+
+# --- running -------------------------------------------------------------------------
+
+
+def repo_root():
+    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def batch_binary():
+    env = os.environ.get("FCSWARM_BATCH")
+    if env:
+        return env
+    return os.path.join(repo_root(), "build", "host", "sitl", "fcswarm-batch")
+
+
+def write_scenario(doc, path, header=None):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(dumps(doc, header=header))
+    os.replace(tmp, path)
+
+
+def run_batch(scenario_path, log_path, log_every=1, timeout=None):
+    """Runs fcswarm-batch; returns (returncode, stderr tail)."""
+    cmd = [batch_binary(), scenario_path, "--log", log_path]
+    if log_every and log_every > 1:
+        cmd += ["--log-every", str(int(log_every))]
+    with open(log_path + ".out", "w") as out:
+        p = subprocess.run(cmd, stdout=out, stderr=subprocess.PIPE, text=True, timeout=timeout)
+    return p.returncode, p.stderr.strip().splitlines()[-3:]
+
+
+class Progress:
+    """A one-line progress bar with ETA on stderr (plain lines when not a TTY)."""
+
+    def __init__(self, total, label, stream=sys.stderr):
+        self.total, self.label, self.stream = total, label, stream
+        self.done = 0
+        self.t0 = time.monotonic()
+        self.tty = stream.isatty()
+        self.last_print = 0.0
+
+    def update(self, n=1, note=""):
+        self.done += n
+        now = time.monotonic()
+        if not self.tty and now - self.last_print < 5.0 and self.done < self.total:
+            return
+        self.last_print = now
+        el = now - self.t0
+        rate = self.done / el if el > 0 else 0.0
+        eta = (self.total - self.done) / rate if rate > 0 else float("nan")
+        width = 30
+        fill = int(width * self.done / max(self.total, 1))
+        bar = "#" * fill + "-" * (width - fill)
+        eta_s = "?" if math.isnan(eta) else f"{eta:5.0f}s"
+        line = (f"{self.label} [{bar}] {self.done}/{self.total} {rate:5.2f} runs/s "
+                f"ETA {eta_s} {note}")
+        if self.tty:
+            self.stream.write("\r" + line[:150].ljust(150))
+            if self.done >= self.total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+def run_many(jobs_list, work, jobs, label):
+    """Runs work(job) for every job, `jobs` in parallel; returns results in order."""
+    results = [None] * len(jobs_list)
+    prog = Progress(len(jobs_list), label)
+    with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+        futs = {ex.submit(work, j): i for i, j in enumerate(jobs_list)}
+        for fut in cf.as_completed(futs):
+            i = futs[fut]
+            results[i] = fut.result()
+            prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+    return results
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def write_json(path, obj):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=1, sort_keys=True, allow_nan=False, default=_jsonable)
+    os.replace(tmp, path)
+
+
+def _jsonable(x):
+    if isinstance(x, (np.floating,)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(type(x))

@@ -1,0 +1,197 @@
+"""`fcswarm montecarlo`: the robustness campaign of sec 4.4 (SPEC sec 4).
+
+Each run is the base scenario with every UAV's aerodynamic coefficients perturbed
+(uniform +-30 %; the controller keeps the nominal ones) and one actuator and one
+sensor fault per UAV at random instants, with random floors and biases
+(campaign.draw_montecarlo). Runs go through the batch binary in parallel; a run
+whose summary exists is not redone. Each run keeps its scenario file, its drawn
+parameters (params.json, seed included) and a summary; the LCM log, written at a
+reduced rate (--log-every), is deleted after the summary is taken unless --keep-logs.
+"""
+
+import csv
+import math
+import os
+
+import numpy as np
+
+from . import campaign as C
+from . import metrics as M
+from .lcmlog import read_log
+
+LOG_EVERY = 10  # 10 Hz truth/telemetry: enough for final errors and the envelope figure
+
+
+def _summarise(log):
+    """The per-run numbers kept by the campaign, and UAV 1's series for the envelope."""
+    tr, te = log.truth, log.telemetry
+    t = tr.t
+    L = np.nonzero(log.is_leader)[0]
+    F = np.nonzero(~log.is_leader)[0]
+    form = M.formation_error(tr.p[:, L], tr.p0, tr.h[:, L])
+    T = float(t[-1]) if len(t) else 0.0
+    last = t >= 0.75 * T - 1e-9
+    hull = M.hull_distances(tr.p[last][:, F], tr.p[last][:, L]) if len(F) else np.zeros((last.sum(), 0))
+    c1 = int(np.nonzero(log.ids == 1)[0][0]) if (log.ids == 1).any() else int(L[0])
+    e1 = tr.p[:, c1] - tr.p0 - tr.h[:, c1]
+    summary = {
+        "t_end_s": T,
+        "final_leader_formation_err_max_m": float(np.nanmax(form[-1])) if len(t) else None,
+        "last_quarter_leader_formation_err_max_m": float(np.nanmax(form[last])) if last.any() else None,
+        "last_quarter_follower_hull_dist_max_m": float(np.nanmax(hull)) if hull.size else 0.0,
+        "final_uav1_formation_err_m": float(M.norm(e1[-1])) if len(t) else None,
+        "l1_max": float(np.nanmax(te.l1)) if te.present.any() else None,
+        "convergence_time_s": M.convergence_time(t, np.nanmax(form, axis=1), 5.0),
+        "nonfinite": int((~np.isfinite(tr.p)).any(-1).sum()),
+    }
+    series = {"t": t, "uav1_err": e1, "uav1_p": tr.p[:, c1], "uav1_V": tr.V[:, c1],
+              "uav1_thrust": te.thrust[:, c1]}
+    return summary, series
+
+
+def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duration=None,
+                 keep_logs=False, log=print):
+    """Runs (or resumes) the campaign; returns the list of per-run summaries."""
+    base = C.load_doc(scenario)
+    if duration:
+        C.set_duration(base, duration)
+    seeds = C.run_seeds(base_seed, runs)
+    os.makedirs(out_dir, exist_ok=True)
+    C.write_json(os.path.join(out_dir, "campaign.json"),
+                 {"scenario": os.path.abspath(scenario), "runs": runs, "base_seed": base_seed,
+                  "seeds": seeds, "duration_s": base["run"]["duration_s"], "log_every": LOG_EVERY})
+    jobs = jobs or os.cpu_count() or 1
+
+    def work(i):
+        d = os.path.join(out_dir, "runs", f"{i:04d}")
+        summ = os.path.join(d, "summary.json")
+        if os.path.exists(summ):
+            return C.read_json(summ)
+        doc, drawn = C.draw_montecarlo(base, seeds[i])
+        doc["run"]["name"] = f"mc{i:04d}"
+        path = os.path.join(d, "scenario.toml")
+        C.write_scenario(doc, path, header=[f"fcswarm montecarlo run {i} of {runs}, seed {seeds[i]}"])
+        C.write_json(os.path.join(d, "params.json"), drawn)
+        logp = os.path.join(d, "run.lcmlog")
+        rc, tail = C.run_batch(path, logp, log_every=LOG_EVERY)
+        res = {"run": i, "seed": seeds[i], "rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+               "message": " ".join(tail) if rc else ""}
+        if os.path.exists(logp) and os.path.getsize(logp) > 0:
+            s, series = _summarise(read_log(logp))
+            res.update(s)
+            np.savez_compressed(os.path.join(d, "uav1.npz"), **series)
+            if not keep_logs:
+                os.remove(logp)
+        C.write_json(summ, _finite(res))
+        return res
+
+    results = C.run_many(list(range(runs)), work, jobs, f"montecarlo {os.path.basename(scenario)}")
+    _write_table(results, os.path.join(out_dir, "runs.csv"))
+    return results
+
+
+def _finite(d):
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+
+
+COLUMNS = ("run", "seed", "status", "final_leader_formation_err_max_m", "last_quarter_leader_formation_err_max_m",
+           "last_quarter_follower_hull_dist_max_m", "final_uav1_formation_err_m", "l1_max",
+           "convergence_time_s", "t_end_s", "message")
+
+
+def _write_table(results, path):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in results:
+            w.writerow(r)
+
+
+def envelope(out_dir, results):
+    """UAV 1's formation error over all runs on a common time grid: t, stack (runs, K)."""
+    stacks, t_ref = [], None
+    for r in results:
+        p = os.path.join(out_dir, "runs", f"{r['run']:04d}", "uav1.npz")
+        if not os.path.exists(p):
+            continue
+        z = np.load(p)
+        if t_ref is None or len(z["t"]) > len(t_ref):
+            t_ref = z["t"]
+        stacks.append((z["t"], M.norm(z["uav1_err"])))
+    if t_ref is None:
+        return None, None
+    out = np.full((len(stacks), len(t_ref)), np.nan)
+    for i, (t, e) in enumerate(stacks):
+        out[i, :len(e)] = np.interp(t_ref[:len(e)], t, e) if len(t) == len(e) else e[:len(t_ref)]
+    return t_ref, out
+
+
+def figure(out_dir, results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t, E = envelope(out_dir, results)
+    fig, axs = plt.subplots(1, 2, figsize=(13, 4.5))
+    if t is not None:
+        for row in E[: min(len(E), 60)]:
+            axs[0].semilogy(t, row, color="grey", lw=0.3, alpha=0.5)
+        axs[0].semilogy(t, np.nanmax(E, axis=0), color="tab:red", lw=1.2, label="max over runs")
+        axs[0].semilogy(t, np.nanpercentile(E, 95, axis=0), color="tab:orange", lw=1.0, label="95th percentile")
+        axs[0].semilogy(t, np.nanmedian(E, axis=0), color="black", lw=1.2, label="median")
+        axs[0].semilogy(t, np.nanmin(E, axis=0), color="tab:blue", lw=1.0, label="min")
+        axs[0].set_xlabel("t [s]")
+        axs[0].set_ylabel("UAV 1 ||p - p0 - h|| [m]")
+        axs[0].set_title(f"UAV 1's formation error over {len(E)} Monte Carlo runs")
+        axs[0].legend(fontsize=8)
+    fin = np.array([r.get("last_quarter_leader_formation_err_max_m") or np.nan for r in results], float)
+    ok = np.isfinite(fin)
+    if ok.any():
+        axs[1].hist(fin[ok], bins=40, color="tab:gray")
+    axs[1].set_xlabel("leaders' formation error, max over the last quarter [m]")
+    axs[1].set_ylabel("runs")
+    axs[1].set_title("per-run final error")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def stats(results):
+    fin = np.array([r.get("last_quarter_leader_formation_err_max_m") or np.nan for r in results], float)
+    hull = np.array([r.get("last_quarter_follower_hull_dist_max_m") if r.get("last_quarter_follower_hull_dist_max_m")
+                     is not None else np.nan for r in results], float)
+    ok = [r for r in results if r.get("rc") == 0]
+    worst = sorted(results, key=lambda r: -(r.get("last_quarter_leader_formation_err_max_m") or math.inf
+                                            if r.get("rc") == 0 else math.inf))[:5]
+    return {"runs": len(results), "completed": len(ok),
+            "diverged": sum(1 for r in results if r.get("rc") == 3),
+            "median_m": float(np.nanmedian(fin)) if np.isfinite(fin).any() else None,
+            "p95_m": float(np.nanpercentile(fin, 95)) if np.isfinite(fin).any() else None,
+            "max_m": float(np.nanmax(fin)) if np.isfinite(fin).any() else None,
+            "under5": int(np.sum(fin < 5.0)), "hull_max_m": float(np.nanmax(hull)) if np.isfinite(hull).any() else None,
+            "worst": worst}
+
+
+def report_section(out_dir, work_dir, runs=500, jobs=None, duration=None, log=print):
+    scn = os.path.join(C.repo_root(), "sitl", "scenarios", "cubic.toml")
+    import time
+    t0 = time.monotonic()
+    results = run_campaign(scn, work_dir, runs=runs, jobs=jobs, duration=duration, log=log)
+    wall = time.monotonic() - t0
+    figure(work_dir, results, os.path.join(out_dir, "fig15_montecarlo.png"))
+    st = stats(results)
+    fmt = (lambda x, u="m": "n/a" if x is None else f"{x:.3g} {u}")
+    rows = [("runs completed / diverged", f"{st['completed']} / {st['diverged']} of {st['runs']}", "500, consistent"),
+            ("leaders' formation error, max over the last quarter: median / 95th pct / max",
+             f"{fmt(st['median_m'])} / {fmt(st['p95_m'])} / {fmt(st['max_m'])}", ""),
+            ("runs with the leaders' error under 5 m over the last quarter", f"{st['under5']} of {st['runs']}", ""),
+            ("followers' hull distance, max over all runs' last quarters", fmt(st["hull_max_m"]), ""),
+            ("campaign wall time (this machine, resumed runs excluded)", f"{wall:.0f} s", "")]
+    rows += [(f"worst run {w['run']} (seed {w['seed']})",
+              f"{w['status']}, {fmt(w.get('last_quarter_leader_formation_err_max_m'))}"
+              + (f": {w['message']}" if w.get("message") else ""), "") for w in st["worst"]]
+    verdicts = [("good consistency over 500 runs: the response is robust",
+                 st["completed"] == st["runs"] and st["under5"] >= 0.95 * st["runs"],
+                 f"{st['completed']} of {st['runs']} completed; {st['under5']} under 5 m at the end")]
+    return {"id": "fig15", "title": f"Fig. 15 — Monte Carlo, {runs} runs (cubic)", "figure": "fig15_montecarlo.png",
+            "commands": [f"fcswarm montecarlo --scenario sitl/scenarios/cubic.toml --runs {runs}"],
+            "rows": rows, "verdicts": verdicts}
