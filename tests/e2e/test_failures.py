@@ -87,3 +87,41 @@ def test_batch_interrupt(long_scenario, tmp_path):
     assert p.returncode == 130, f"exit {p.returncode}:\n{so}\n{se}"
     assert_no_children(out)
     assert (out / "run.lcmlog").exists()
+
+
+def test_launcher_killed(long_scenario, tmp_path):
+    """Even a SIGKILL of the launcher leaves no child running (PR_SET_PDEATHSIG)."""
+    import os
+    import time
+    from conftest import alive
+    out = tmp_path / "out"
+    p = popen("run", long_scenario, "--out", out)
+    wait_for_progress(out, 0.5, p)
+    pids = [x["pid"] for x in manifest(out)["processes"]]
+    p.kill()
+    p.communicate(timeout=10)
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and any(alive(x) for x in pids):
+        time.sleep(0.1)
+    assert not [x for x in pids if alive(x)], "children outlived the launcher"
+    assert_no_children(out)
+
+
+def test_plant_diverges(tmp_path, binaries):
+    """The literal paper diverges within seconds (SPEC sec 8): both modes exit with the
+    plant's code 3, say so, and record the same truth up to the divergence."""
+    from conftest import REPO, assert_same_records, fcswarm, payloads
+    from fcswarm.lcmlog import read_log
+    scenario = write_scenario(tmp_path / "literal.toml", 10.0,
+                              base=REPO / "sitl" / "scenarios" / "cubic_literal.toml")
+    rec = {}
+    for mode in ("run", "batch"):
+        out = tmp_path / mode
+        r = fcswarm(mode, scenario, "--out", out, timeout=60)
+        assert r.returncode == 3, f"{mode}: exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+        assert "diverged" in r.stderr and ("plant" if mode == "run" else "batch") in r.stderr
+        assert read_log(out / "run.lcmlog").status.startswith("diverged")
+        rec[mode] = payloads(out / "run.lcmlog")
+        if mode == "run":
+            assert_no_children(out)
+    assert_same_records(rec["run"]["truth"], rec["batch"]["truth"], "truth_t")

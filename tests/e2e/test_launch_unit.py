@@ -22,9 +22,14 @@ def test_stop_sequence_escalates_and_reaps(tmp_path):
         stubborn = kids.start(procs.Child(
             "stubborn", ["sh", "-c", "trap '' INT TERM; sleep 30 & wait; sleep 30"],
             tmp_path / "stubborn.log"))
-        time.sleep(0.2)
-        grand = [int(x) for x in os.popen(f"pgrep -g {stubborn.pid}").read().split()]
+        deadline = time.monotonic() + 10
+        while True:  # sh and its background sleep
+            grand = [int(x) for x in os.popen(f"pgrep -g {stubborn.pid}").read().split()]
+            if len(grand) >= 2 or time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
         assert len(grand) >= 2
+        time.sleep(0.2)  # the trap is set before the background sleep starts
         killed = procs.stop(kids.all, say=says.append,
                             sequence=((signal.SIGINT, 0.5), (signal.SIGTERM, 0.5),
                                       (signal.SIGKILL, 1.0)))
@@ -37,9 +42,13 @@ def test_stop_sequence_escalates_and_reaps(tmp_path):
 def test_children_stopped_on_exception(tmp_path):
     with pytest.raises(RuntimeError):
         with procs.Children() as kids:
-            c = kids.start(procs.Child("c", ["sleep", "30"], tmp_path / "c.log"))
+            logger = kids.start(procs.Child("logger", ["sleep", "30"], tmp_path / "l.log", stage=2))
+            node = kids.start(procs.Child("node", ["sleep", "30"], tmp_path / "n.log"))
+            plant = kids.start(procs.Child("plant", ["sleep", "30"], tmp_path / "p.log", stage=0))
             raise RuntimeError("boom")
-    assert c.returncode is not None and not alive(c.pid)
+    for c in (logger, node, plant):
+        assert c.returncode == -signal.SIGINT and not alive(c.pid)
+    assert plant.ended_at <= node.ended_at <= logger.ended_at
 
 
 def test_child_log_and_lines(tmp_path):

@@ -48,11 +48,17 @@ SPAN_MIN = 1101          # the derived ports PORT .. PORT + 1100
 PORT_LOW = 10000         # private base ports: above the registered range LCM's 7667 is in,
 PORT_BLOCK = 100         # ... reserved in blocks of 100 ports
 LOGGER_RCVBUF = 8 << 20
-# lcm-logger keeps at most ~30 received messages waiting for its main thread (LCM's default
-# subscription queue) and drops the rest: when it is not scheduled in time, records are lost.
-# It is started with the best scheduling the user may give (SCHED_RR 1, else nice -10); when it
-# got neither, the plant and nodes run at nice SIM_NICE so that the logger goes first.
+# The logger must be scheduled promptly: lcm-logger keeps at most ~30 received messages waiting
+# for its main thread (LCM's default subscription queue) and drops the rest, and any logger
+# loses datagrams when its kernel receive buffer overflows. It is started with the best
+# scheduling the user may give (SCHED_RR 1, else nice -10); when it got neither, the plant and
+# nodes run at nice SIM_NICE so that the logger goes first.
 SIM_NICE = 5  # lcm-logger's receive buffer wish (the kernel caps it at rmem_max)
+
+
+# What the plant's (batch's) exit codes mean (sitl/common/PROTOCOL.md).
+CODE_MEANING = {1: "error", 2: "scenario refused", 3: "plant diverged", 4: "timeout",
+                130: "interrupted"}
 
 
 class LaunchError(Exception):
@@ -79,16 +85,20 @@ def tool(name):
 
 
 def lcm_logger():
-    """$FCSWARM_LCM_LOGGER, else the lcm wheel's lcm-logger, else PATH.
+    """The logger of the control group: $FCSWARM_LCM_LOGGER, else fcswarm-logger of the
+    SITL binaries, else the lcm wheel's lcm-logger, else lcm-logger on PATH.
 
-    The wheel's console script (.venv/bin/lcm-logger) is a Python wrapper that runs the
-    real program (lcm/../bin/lcm-logger) as its child; the real one is started directly,
-    so that the launcher's pid is the logger's and its sockets can be seen."""
+    fcswarm-logger (sitl/plantd/logger.c) takes lcm-logger's options and never drops a
+    message it received (unbounded LCM subscription queue); lcm-logger keeps LCM's default
+    queue of 30 messages and silently drops the rest whenever it is not scheduled within a
+    few ms (sitl/common/PROTOCOL.md). The wheel's console script .venv/bin/lcm-logger is a
+    Python wrapper around the real program (lcm/../bin/lcm-logger), which is started
+    directly, so that the launcher's pid is the logger's and its sockets can be seen."""
     env = os.environ.get("FCSWARM_LCM_LOGGER")
     if env:
         candidates = [env]
     else:
-        candidates = []
+        candidates = [str(bin_dir() / "fcswarm-logger")]
         try:
             import lcm
             candidates.append(os.path.join(getattr(lcm, "LCM_BIN_DIR", os.path.join(
@@ -99,8 +109,9 @@ def lcm_logger():
     for c in candidates:
         if c and os.path.isfile(c) and os.access(c, os.X_OK):
             return os.path.normpath(c)
-    raise LaunchError("lcm-logger not found (it comes with the lcm wheel: `make deps`; "
-                      "or set FCSWARM_LCM_LOGGER)")
+    raise LaunchError("no logger found: neither fcswarm-logger in "
+                      f"{bin_dir()} nor lcm-logger (it comes with the lcm wheel: `make deps`); "
+                      "or set FCSWARM_LCM_LOGGER")
 
 
 def check_scenario(path):
@@ -476,13 +487,22 @@ class Launch:
             self.say(msg, err=False)
 
     def report_failure(self, child, what=None):
-        what = what or describe_exit(child.poll())
+        if what is None:
+            what = describe_exit(child.poll())
+            meaning = CODE_MEANING.get(child.returncode) if child.name in ("plant", "batch") else None
+            status = (self.progress.done or {}).get("status") if self.progress else None
+            if meaning or status:
+                what += f" ({meaning or ''}{'; ' if meaning and status else ''}"
+                what += f"status={status})" if status else ")"
         when = ""
         if self.progress and self.progress.t is not None:
             when = f" at t = {self.progress.t:g} s"
         uav = f"UAV {child.uav}, " if getattr(child, "uav", None) is not None else ""
         self.say(f"{child.name} ({uav}pid {child.pid}) failed: {what}{when}")
-        lines = child.tail(12)
+        lines = child.tail(60)
+        last_progress = [ln for ln in lines if ln.startswith("progress ")][-1:]
+        lines = [ln for ln in lines if not ln.startswith("progress ")]
+        lines = (last_progress + lines if last_progress and len(lines) < 12 else lines)[-12:]
         if lines:
             self.say(f"last lines of {child.log_path}:")
             for ln in lines:
@@ -670,7 +690,7 @@ class Launch:
         deadline_s = self.timeout_s(info)
         self.manifest = {"mode": "run", "bus": str(bus), "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
-        what = [] if a.no_plant else ["lcm-logger", "plant"]
+        what = [] if a.no_plant else [f"logger ({os.path.basename(self.exe['logger'])})", "plant"]
         self.info(f"{self.summary}")
         self.info(f"bus {bus}; {len(local)} node process(es)"
                   + (f" of {len(ids)}" if len(local) != len(ids) else "")
@@ -684,13 +704,13 @@ class Launch:
             logger_url = bus.with_options(recv_buf_size=LOGGER_RCVBUF)
             logger = self.kids.start(Child(
                 "logger", [self.exe["logger"], f"--lcm-url={logger_url}", "--force",
-                           str(self.log_path)], self.logs / "logger.log", nice="high"))
+                           str(self.log_path)], self.logs / "logger.log", nice="high", stage=2))
             ok = wait_bound(logger, [bus.port], 10.0)
             if ok is False:
                 if not logger.running():
                     self.report_failure(logger)
                     return exit_status(logger.returncode) or EXIT_ERROR
-                raise LaunchError(f"waited 10 s for lcm-logger to listen on port {bus.port} "
+                raise LaunchError(f"waited 10 s for the logger to listen on port {bus.port} "
                                   f"(the control group {bus.url}); see {logger.log_path}")
             if ok is None:
                 time.sleep(0.5)  # no /proc: give it a moment
@@ -735,7 +755,7 @@ class Launch:
         plant = self.kids.start(Child(
             "plant", [self.exe["plant"], str(self.copy), "--bus", str(bus),
                       "--progress-every", str(self.progress_every(info))],
-            self.logs / "plant.log", on_line=self.progress.feed, nice=sim_nice))
+            self.logs / "plant.log", on_line=self.progress.feed, nice=sim_nice, stage=0))
         self.progress.started = time.monotonic()
         self.write_manifest()
 

@@ -103,9 +103,10 @@ def tail(path, n=12):
 class Child:
     """One child process: name (e.g. 'node 3'), argv, log file."""
 
-    def __init__(self, name, argv, log_path, on_line=None, env=None, nice=0):
+    def __init__(self, name, argv, log_path, on_line=None, env=None, nice=0, stage=1):
         self.name = name
         self.nice = nice
+        self.stage = stage  # Children stops lower stages first
         self.argv = [str(a) for a in argv]
         self.log_path = os.fspath(log_path)
         self.on_line = on_line
@@ -257,7 +258,8 @@ def stop(children, say=None, sequence=STOP_SEQUENCE, hurry=lambda: False):
 
 class Children:
     """The set of a run's children; a context manager that stops (and reaps) every one
-    that still runs when the block ends, normally or by an exception."""
+    that still runs when the block ends, normally or by an exception: stage by stage
+    (Child.stage, lowest first), e.g. the plant, then the nodes, then the logger."""
 
     def __init__(self, say=None):
         self.all = []
@@ -279,7 +281,8 @@ class Children:
 
     def __exit__(self, *exc):
         try:
-            self.stop()
+            for stage in sorted({c.stage for c in self.all}):
+                self.stop([c for c in self.all if c.stage == stage])
         finally:
             for c in self.all:
                 c.close()
