@@ -95,3 +95,49 @@ def test_two_runs_at_once(short, batch_run, tmp_path):
         rec = payloads(o / "run.lcmlog")
         assert_same_records(rec["truth"], batch_run[1]["truth"], f"{o.name} truth_t")
         assert_same_records(rec["telemetry"], batch_run[1]["telemetry"], f"{o.name} telemetry_t")
+
+
+def test_split_hosts_on_one_bus(short, batch_run, tmp_path):
+    """The LAN recipe on one host: nodes 7-12 by a --no-plant launcher, the plant, the
+    logger and nodes 1-6 by another, both on the user's --bus."""
+    from fcswarm import launch
+    bus, reservation = launch.private_bus(list(range(1, 13)))
+    reservation.release()  # the user's URL: the launchers do not reserve it
+    try:
+        b = popen("run", short, "--out", tmp_path / "B", "--bus", bus, "--no-plant",
+                  "--nodes", "7-12")
+        a = fcswarm("run", short, "--out", tmp_path / "A", "--bus", bus, "--nodes", "1-6")
+        so, se = b.communicate(timeout=60)
+    finally:
+        if b.poll() is None:
+            b.kill()
+            b.communicate()
+    assert a.returncode == 0, f"{a.stdout}\n{a.stderr}"
+    assert b.returncode == 0, f"{so}\n{se}"
+    assert not (tmp_path / "B" / "run.lcmlog").exists()
+    assert sorted(p.name for p in (tmp_path / "B" / "logs").glob("node-*.log")) == \
+        sorted(f"node-{i}.log" for i in range(7, 13))
+    rec = payloads(tmp_path / "A" / "run.lcmlog")
+    assert_same_records(rec["truth"], batch_run[1]["truth"], "truth_t")
+    for d in ("A", "B"):
+        assert_no_children(tmp_path / d)
+
+
+def test_with_lcm_logger(short, tmp_path):
+    """The lcm wheel's lcm-logger records the run too (it may drop records under load:
+    the launcher counts them)."""
+    import os
+
+    import lcm
+    exe = os.path.normpath(os.path.join(lcm.LCM_BIN_DIR, "lcm-logger"))
+    out = tmp_path / "out"
+    r = fcswarm("run", short, "--out", out, env_extra={"FCSWARM_LCM_LOGGER": exe})
+    assert r.returncode == 0, f"{r.stdout}\n{r.stderr}"
+    m = manifest(out)
+    assert [p["argv"][0] for p in m["processes"] if p["name"] == "logger"] == [exe]
+    rec = payloads(out / "run.lcmlog")
+    check = m["log_check"]
+    assert check["truth_records"] == len(rec["truth"]) and \
+        check["telemetry_records"] == len(rec["telemetry"])
+    assert (check["missing_truth"] + check["missing_telemetry"] == 0) == ("lacks" not in r.stderr)
+    assert_no_children(out)

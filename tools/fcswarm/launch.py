@@ -675,6 +675,9 @@ class Launch:
             bus = Bus(a.bus)
             if bus.last_port(ids) > 65535:
                 raise LaunchError(f"--bus {a.bus}: the derived ports reach {bus.last_port(ids)}")
+            if not _port_free(bus.port):
+                self.say(f"note: port {bus.port} is already bound on this host: another "
+                         "process (or run) is on this bus")
         elif a.no_plant:
             raise LaunchError("--no-plant needs the plant host's --bus URL")
         else:
