@@ -83,25 +83,39 @@ def write_scenario(path, duration_s, base=CUBIC):
 
 def payloads(log_path):
     """{'truth': {step: bytes}, 'telemetry': {(id, step): bytes}} of an LCM log: the raw
-    encoded messages (fingerprint included), as recorded. Duplicates are an error."""
+    encoded messages (fingerprint included), as recorded. Duplicates are an error.
+
+    The keys are read at their fixed offsets (after the 8-byte fingerprint: truth_t utime,
+    step; telemetry_t utime, id, step), checked against a full decode of the first record."""
+    import struct
+
     from fcswarm import lcmgen
     from fcswarm.lcmlog import iter_events
 
     types = lcmgen.load()
     truth_t, tel_t = types["truth_t"], types["telemetry_t"]
+    assert list(truth_t.__slots__[:2]) == ["utime", "step"]
+    assert list(tel_t.__slots__[:3]) == ["utime", "id", "step"]
     fp_truth, fp_tel = truth_t._get_packed_fingerprint(), tel_t._get_packed_fingerprint()
+    one, two = struct.Struct(">i").unpack_from, struct.Struct(">ii").unpack_from
     truth, tel = {}, {}
     for _, _, _, data in iter_events(log_path):
-        data = bytes(data)
-        if data[:8] == fp_truth:
-            step = truth_t.decode(data).step
+        head = data[:8]
+        if head == fp_truth:
+            step = one(data, 16)[0]
             assert step not in truth, f"{log_path}: truth of step {step} twice"
-            truth[step] = data
-        elif data[:8] == fp_tel:
-            m = tel_t.decode(data)
-            key = (m.id, m.step)
-            assert key not in tel, f"{log_path}: telemetry of UAV {m.id} step {m.step} twice"
-            tel[key] = data
+            truth[step] = bytes(data)
+        elif head == fp_tel:
+            key = two(data, 16)
+            assert key not in tel, f"{log_path}: telemetry of UAV {key[0]} step {key[1]} twice"
+            tel[key] = bytes(data)
+    if truth:
+        k = min(truth)
+        assert truth_t.decode(truth[k]).step == k
+    if tel:
+        k = min(tel)
+        m = tel_t.decode(tel[k])
+        assert (m.id, m.step) == k
     return {"truth": truth, "telemetry": tel}
 
 

@@ -2,7 +2,7 @@
 # SITL binaries, and the real-time-factor benchmark.
 #
 #   make e2e-tests    pytest suite of tests/e2e (multi-process vs batch bit for bit, two
-#                     runs at once, refused scenarios, a node killed, Ctrl-C); ~1-2 min
+#                     runs at once, refused scenarios, a node killed, Ctrl-C); ~30 s
 #   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch
 LAUNCH_BINS ?= $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch fcswarm-logger)
 E2E_ENV = FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) \

@@ -69,7 +69,8 @@ def test_interrupt(long_scenario, tmp_path, sig):
     assert p.returncode == 130, f"exit {p.returncode}:\n{so}\n{se}"
     assert "interrupted" in se, se
     assert_no_children(out)
-    _readable(out / "run.lcmlog", tmp_path)
+    log = _readable(out / "run.lcmlog", tmp_path)
+    assert log.status.startswith("interrupted"), log.status  # the plant's END record is in
     assert (out / "scenario.toml").is_file() and (out / "logs" / "plant.log").is_file()
 
 

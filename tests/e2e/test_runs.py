@@ -141,3 +141,20 @@ def test_with_lcm_logger(short, tmp_path):
         check["telemetry_records"] == len(rec["telemetry"])
     assert (check["missing_truth"] + check["missing_telemetry"] == 0) == ("lacks" not in r.stderr)
     assert_no_children(out)
+
+
+FAULTS_DURATION = 125.0  # actuator faults from 60 s, sensor faults from 120 s (Table 3)
+
+
+def test_through_the_faults_bit_identical(tmp_path, binaries):
+    """A run long enough for both fault onsets: multi-process = batch, bit for bit."""
+    scenario = write_scenario(tmp_path / "cubic_125s.toml", FAULTS_DURATION)
+    rec = {}
+    for mode in ("batch", "run"):
+        r = fcswarm(mode, scenario, "--out", tmp_path / mode, "--quiet", timeout=300)
+        assert r.returncode == 0, f"{mode}: exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+        rec[mode] = payloads(tmp_path / mode / "run.lcmlog")
+    n = round(FAULTS_DURATION / 0.01)
+    assert len(rec["batch"]["truth"]) == n and len(rec["batch"]["telemetry"]) == 12 * n
+    assert_same_records(rec["run"]["truth"], rec["batch"]["truth"], "truth_t")
+    assert_same_records(rec["run"]["telemetry"], rec["batch"]["telemetry"], "telemetry_t")

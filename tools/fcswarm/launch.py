@@ -24,7 +24,6 @@ Exit codes: 0 ok; 2 refused scenario; the plant's (or batch's) code when it fail
 
 import fcntl
 import json
-import math
 import os
 import random
 import shutil
@@ -586,7 +585,7 @@ class Launch:
                     if self.kids.all:
                         self.write_manifest()
                     self.progress.clear()
-        except LaunchError as e:
+        except (LaunchError, OSError) as e:
             if self.progress:
                 self.progress.clear()
             print(f"{self.prog}: error: {e}", file=sys.stderr)
@@ -599,9 +598,10 @@ class Launch:
                  + (f"; the log is kept: {self.log_path}" if self.log_path.exists() else ""))
         return EXIT_INTERRUPTED
 
-    def _watch(self, main, others, deadline, what):
-        """Supervises until main ends. Returns None when it did, or the exit code of the run
-        when something else ended it (interrupt, timeout, another child failing)."""
+    def _watch(self, main, others, deadline):
+        """Supervises until main ends. Returns None when it did, else what ended the run
+        first: "interrupt", "timeout", or the child of others that failed (a non-zero exit,
+        or any exit of the logger)."""
         while True:
             self.progress.show()
             if main.poll() is not None:
@@ -617,8 +617,13 @@ class Launch:
             time.sleep(0.05)
 
     def _stop_all(self, order):
+        """Stops group after group; before the logger, lets the log settle (the plant's last
+        records, e.g. its END run_info, are on their way)."""
         for group in order:
-            self.kids.stop([c for c in group if c is not None])
+            group = [c for c in group if c is not None]
+            if any(c.name == "logger" for c in group) and not self.sig.count >= 2:
+                self._settle_log(limit=1.5)
+            self.kids.stop(group)
 
     def _settle_log(self, limit=3.0, quiet_for=0.3):
         """Waits (up to limit s) until run.lcmlog has stopped growing for quiet_for s."""
@@ -704,7 +709,8 @@ class Launch:
         nodes = []
 
         if not a.no_plant:
-            logger_url = bus.with_options(recv_buf_size=LOGGER_RCVBUF)
+            logger_url = (str(bus) if "recv_buf_size" in bus.options
+                          else bus.with_options(recv_buf_size=LOGGER_RCVBUF))
             logger = self.kids.start(Child(
                 "logger", [self.exe["logger"], f"--lcm-url={logger_url}", "--force",
                            str(self.log_path)], self.logs / "logger.log", nice="high", stage=2))
@@ -743,7 +749,7 @@ class Launch:
                             max(0.0, wait_until - time.monotonic()))
             if ok is False:
                 if not n.running():
-                    self._stop_all([[logger], nodes])
+                    self._stop_all([nodes, [logger]])
                     self.report_failure(n)
                     return exit_status(n.returncode) or EXIT_ERROR
                 self.say(f"warning: waited 10 s for {n.name} to bind its LCM ports; starting on")
@@ -762,7 +768,7 @@ class Launch:
         self.progress.started = time.monotonic()
         self.write_manifest()
 
-        how = self._watch(plant, nodes + [logger], deadline, "the plant")
+        how = self._watch(plant, nodes + [logger], deadline)
         if how is not None:
             return self._ended(how, deadline_s, plant, [[plant], nodes, [logger]])
         plant.close()  # its reader has copied the last lines (the done line)
@@ -867,7 +873,7 @@ class Launch:
             self.logs / "batch.log", on_line=self.progress.feed))
         self.progress.started = time.monotonic()
         self.write_manifest()
-        how = self._watch(batch, [], time.monotonic() + deadline_s, "fcswarm-batch")
+        how = self._watch(batch, [], time.monotonic() + deadline_s)
         if how is not None:
             return self._ended(how, deadline_s, batch, [[batch]])
         batch.close()

@@ -12,7 +12,6 @@ always reaped.
   and a reader thread that copies every line to the log and hands it to `on_line`.
 """
 
-import collections
 import ctypes
 import os
 import signal
