@@ -125,7 +125,7 @@ def parser():
     a.add_argument("--no-plots", action="store_true", help="write metrics.json only")
     a.set_defaults(func=_analyze)
     r = sub.add_parser("run", help="run one scenario in the multi-process SITL (plant, one "
-                                   "node per UAV, lcm-logger)")
+                                   "node per UAV, a logger)")
     _launch_args(r)
     r.set_defaults(func=_run)
     b = sub.add_parser("batch", help="run one scenario in the in-process batch mode")

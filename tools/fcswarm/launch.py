@@ -640,6 +640,8 @@ class Launch:
             elif now - since >= quiet_for:
                 return True
             time.sleep(0.05)
+        self.say(f"note: {self.log_path} still grew after {limit:g} s of waiting for the last "
+                 "records; stopping the logger")
         return False
 
     def _ended(self, how, deadline_s, main, groups):
@@ -649,7 +651,7 @@ class Launch:
             return self._interrupted()
         if how == "timeout":
             t = self.progress.t
-            self.say(f"timeout: {main.name} did not finish within {deadline_s:g} s"
+            self.say(f"timeout: the {main.name} did not finish within {deadline_s:g} s"
                      + (f" (reached t = {t:g} of {self.progress.duration:g} s)" if t is not None else "")
                      + "; stopped every process")
             return EXIT_TIMEOUT
@@ -668,7 +670,7 @@ class Launch:
         rtf = f", real-time factor {t / wall:.2f}" if t is not None and wall else ""
         steps = d.get("steps", "?")
         self.info(f"{d.get('status', 'ok')}: {steps} steps, t = {t if t is not None else '?'} s "
-                  f"in {wall:.1f} s{rtf} -> {self.log_path}")
+                  f"in {wall:.2f} s{rtf} -> {self.log_path}")
 
     # -------------------------------------------------------------- multi-process
     def run_multi(self, info):
