@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from conftest import CUBIC, fcswarm
+from e2e_support import CUBIC, fcswarm
 
 # (case, edit of cubic.toml's text, expected key)
 CASES = [

@@ -7,7 +7,7 @@ import warnings
 
 import pytest
 
-from conftest import (assert_no_children, manifest, popen, wait_for_progress, write_scenario)
+from e2e_support import (assert_no_children, manifest, popen, wait_for_progress, write_scenario)
 
 LONG = 60.0  # long enough never to finish while the tests act
 
@@ -94,7 +94,7 @@ def test_launcher_killed(long_scenario, tmp_path):
     """Even a SIGKILL of the launcher leaves no child running (PR_SET_PDEATHSIG)."""
     import os
     import time
-    from conftest import alive
+    from e2e_support import alive
     out = tmp_path / "out"
     p = popen("run", long_scenario, "--out", out)
     wait_for_progress(out, 0.5, p)
@@ -111,7 +111,7 @@ def test_launcher_killed(long_scenario, tmp_path):
 def test_plant_diverges(tmp_path, binaries):
     """The literal paper diverges within seconds (SPEC sec 8): both modes exit with the
     plant's code 3, say so, and record the same truth up to the divergence."""
-    from conftest import REPO, assert_same_records, fcswarm, payloads
+    from e2e_support import REPO, assert_same_records, fcswarm, payloads
     from fcswarm.lcmlog import read_log
     scenario = write_scenario(tmp_path / "literal.toml", 10.0,
                               base=REPO / "sitl" / "scenarios" / "cubic_literal.toml")

@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from conftest import alive
+from e2e_support import alive
 from fcswarm import launch, procs
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import (assert_no_children, assert_same_records, fcswarm, manifest, payloads,
+from e2e_support import (assert_no_children, assert_same_records, fcswarm, manifest, payloads,
                       popen, write_scenario)
 
 DURATION = 3.0
