@@ -1,15 +1,13 @@
 """The fcswarm command: run and batch (launch one scenario), analyze (metrics.json and plots
-of a run's log), summary (a few lines of a metrics.json), and the subcommands to come."""
+of a run's log), summary (a few lines of a metrics.json), sweep (one parameter over several
+values), montecarlo (the robustness campaign of sec 4.4) and report (every experiment)."""
 
 import argparse
+import os
 import sys
 
-# Subcommands another engineer wires up; the issue that tracks each one.
-PENDING = {
-    "sweep": ("sweep a parameter", "4"),
-    "montecarlo": ("Monte Carlo campaign (sec 4.4)", "4"),
-    "report": ("build the report", "4"),
-}
+# Subcommands not implemented yet, and the issue that tracks each one.
+PENDING = {}
 
 
 def _analyze(args):
@@ -112,6 +110,68 @@ def _pending(name):
     return run
 
 
+def _campaign_error(cmd, e):
+    print(f"fcswarm {cmd}: error: {e}", file=sys.stderr)
+    return 2
+
+
+def _check_scenario(cmd, path):
+    """Refuses a bad scenario before any run starts (the loader's file:key: message)."""
+    from . import launch
+    try:
+        launch.check_scenario(path)
+    except Exception as e:  # launch raises its own error type with the loader's message
+        print(f"fcswarm {cmd}: {e}", file=sys.stderr)
+        return False
+    return True
+
+
+def _sweep(args):
+    from . import sweep
+    if not _check_scenario("sweep", args.scenario):
+        return 2
+    out = args.out or os.path.join("out", "sweep_" + args.param.replace(".", "_"))
+    try:
+        results = sweep.run_sweep(args.param, args.values, args.scenario, out, jobs=args.jobs,
+                                  duration=args.duration)
+    except (KeyError, ValueError, TypeError) as e:
+        return _campaign_error("sweep", e)
+    print("\n".join(sweep.table_lines(results, args.param)))
+    print(f"-> {out}/sweep_{args.param.replace('.', '_')}.png, {out}/sweep.json")
+    return 0 if all(r["rc"] in (0, 3) for r in results) else 1
+
+
+def _montecarlo(args):
+    from . import montecarlo as MC
+    if not _check_scenario("montecarlo", args.scenario):
+        return 2
+    if args.runs < 1:
+        return _campaign_error("montecarlo", "--runs must be >= 1")
+    out = args.out or os.path.join("out", "montecarlo")
+    results = MC.run_campaign(args.scenario, out, runs=args.runs, jobs=args.jobs,
+                              base_seed=args.seed, duration=args.duration, keep_logs=args.keep_logs)
+    MC.figure(out, results, os.path.join(out, "montecarlo.png"))
+    st = MC.stats(results)
+    fmt = lambda x: "n/a" if x is None else f"{x:.4g} m"
+    print(f"montecarlo: {st['completed']} of {st['runs']} runs completed, {st['diverged']} diverged; "
+          f"leaders' formation error over the last quarter: median {fmt(st['median_m'])}, "
+          f"95th percentile {fmt(st['p95_m'])}, max {fmt(st['max_m'])}; {st['under5']} runs under 5 m")
+    for w in st["worst"]:
+        print(f"  worst: run {w['run']} seed {w['seed']}: {w['status']}, "
+              f"{fmt(w.get('last_quarter_leader_formation_err_max_m'))} {w.get('message', '')}".rstrip())
+    print(f"-> {out}/runs.csv, {out}/montecarlo.png")
+    return 0
+
+
+def _report(args):
+    from . import report
+    only = set(args.only.split(",")) if args.only else None
+    report.generate(args.out, args.work, duration=args.duration, mc_runs=args.mc_runs, jobs=args.jobs,
+                    only=only)
+    print(f"-> {args.out}/README.md")
+    return 0
+
+
 def parser():
     p = argparse.ArgumentParser(prog="fcswarm", description=__doc__)
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -134,6 +194,32 @@ def parser():
     m = sub.add_parser("summary", help="a short summary of a metrics.json")
     m.add_argument("metrics", metavar="METRICS_JSON", help="metrics.json of fcswarm analyze")
     m.set_defaults(func=_summary)
+    w = sub.add_parser("sweep", help="one batch run per value of a parameter, and the comparison figure")
+    w.add_argument("param", metavar="PARAM", help="sigma0, sigma1, estimator, law, limit_scale, preset, "
+                                                  "seed, or a dotted scenario key (controller.nitsm.l4)")
+    w.add_argument("values", nargs="+", metavar="VALUE")
+    w.add_argument("--scenario", required=True, metavar="S", help="base scenario file")
+    w.add_argument("--out", metavar="DIR", help="output directory (default out/sweep_PARAM)")
+    w.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel runs (default: all cores)")
+    w.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
+    w.set_defaults(func=_sweep)
+    mc = sub.add_parser("montecarlo", help="Monte Carlo campaign of sec 4.4 (resumable)")
+    mc.add_argument("--scenario", required=True, metavar="S", help="base scenario file")
+    mc.add_argument("--runs", type=int, default=500, metavar="N")
+    mc.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel runs (default: all cores)")
+    mc.add_argument("--seed", type=int, default=2024, metavar="SEED", help="campaign seed (each run's seed is derived and recorded)")
+    mc.add_argument("--out", metavar="DIR", help="campaign directory (default out/montecarlo); finished runs are kept")
+    mc.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
+    mc.add_argument("--keep-logs", action="store_true", help="keep every run's (10 Hz) LCM log")
+    mc.set_defaults(func=_montecarlo)
+    rp = sub.add_parser("report", help="regenerate every experiment of SPEC sec 7 and the results README")
+    rp.add_argument("--out", default=os.path.join("docs", "results"), metavar="DIR")
+    rp.add_argument("--work", default=os.path.join("out", "report"), metavar="DIR", help="runs and logs")
+    rp.add_argument("--mc-runs", type=int, default=500, metavar="N", help="Monte Carlo runs (0: skip)")
+    rp.add_argument("--jobs", type=int, default=None, metavar="N")
+    rp.add_argument("--duration", type=float, default=None, metavar="S", help="shorter runs (for tests)")
+    rp.add_argument("--only", default=None, metavar="IDS", help="comma-separated experiment ids, e.g. fig5,fig6")
+    rp.set_defaults(func=_report)
     for name, (help_, _) in PENDING.items():
         s = sub.add_parser(name, help=f"{help_} (not implemented yet)")
         s.add_argument("args", nargs=argparse.REMAINDER)

@@ -1,0 +1,122 @@
+"""`fcswarm sweep PARAM VALUES... --scenario S`: one batch run per value, analysed and compared.
+
+PARAM is a named parameter (campaign.ALIASES: sigma0, sigma1 (with sigma2 = 2 sigma1 - 1 and
+epsilon = 4/sigma1), estimator (dfte | smc), law (aestw | sta | fsta), limit_scale, preset,
+seed) or any dotted scenario key (e.g. controller.nitsm.l4, wind.mean_speed_mps).
+"""
+
+import math
+import os
+
+import numpy as np
+
+from . import campaign as C
+from .analysis import analyze, error_series
+from .lcmlog import read_log
+
+
+def run_sweep(param, values, scenario, out_dir, jobs=None, duration=None, log=print):
+    base = C.load_doc(scenario)
+    if duration:
+        C.set_duration(base, duration)
+    stem = os.path.splitext(os.path.basename(scenario))[0]
+    jobs_list = []
+    for v in values:
+        value = C.parse_value(v) if isinstance(v, str) else v
+        name = f"{stem}_{param.replace('.', '_')}_{v}"
+        doc = C.derive(base, param, value, name=name)  # KeyError/ValueError: bad param or value
+        d = os.path.join(out_dir, name)
+        path = os.path.join(d, "scenario.toml")
+        C.write_scenario(doc, path, header=[f"fcswarm sweep: {stem} with {param} = {v}"])
+        _refuse_bad(path)
+        jobs_list.append({"value": v, "name": name, "dir": d, "scenario": path})
+
+    def work(j):
+        logp = os.path.join(j["dir"], "run.lcmlog")
+        rc, tail = C.run_batch(j["scenario"], logp)
+        res = dict(j, rc=rc, status={0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+                   message=" ".join(tail) if rc else "")
+        if os.path.exists(logp) and os.path.getsize(logp) > 0:
+            res["metrics"] = analyze(logp, j["dir"], plots=False)
+        return res
+
+    results = C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, f"sweep {param}")
+    figure(results, param, os.path.join(out_dir, f"sweep_{param.replace('.', '_')}.png"))
+    C.write_json(os.path.join(out_dir, "sweep.json"),
+                 _clean({"param": param, "scenario": os.path.abspath(scenario),
+                         "runs": [{k: r.get(k) for k in ("value", "name", "status", "message")} |
+                                  {"metrics": _brief(r.get("metrics"))} for r in results]}))
+    return results
+
+
+def _refuse_bad(path):
+    """Every variant is checked by the scenario loader before any run starts."""
+    from .launch import ScenarioRefused, check_scenario
+    try:
+        check_scenario(path)
+    except ScenarioRefused as e:
+        raise ValueError(str(e)) from None
+
+
+def _brief(m):
+    if not m:
+        return None
+    w = m["windows"]
+    last = list(w)[-1]
+    return {"window": last, "leader_formation_err_max_m": w[last]["leader_formation_err_max_m"],
+            "leader_dfte_err_max_m": w[last]["leader_dfte_err_max_m"],
+            "follower_hull_dist_max_m": w[last]["follower_hull_dist_max_m"],
+            "convergence_time_s": m["convergence_time_s"], "final_l1_max": m["final_l1_max"],
+            "u_sw_mean_abs_step": m["chattering"]["u_sw_mean_abs_step"],
+            "mu_mean_abs_step": m["chattering"]["mu_mean_abs_step"]}
+
+
+def _clean(x):
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_clean(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def figure(results, param, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axs = plt.subplots(1, 3, figsize=(16, 4.3))
+    for r in results:
+        logp = os.path.join(r["dir"], "run.lcmlog")
+        if not os.path.exists(logp):
+            continue
+        log = read_log(logp)
+        s = error_series(log)
+        t = log.truth.t
+        k = max(1, len(t) // 4000)
+        lab = f"{param} = {r['value']} ({r['status']})"
+        axs[0].semilogy(t[::k], np.nanmax(s["leader_formation"], axis=1)[::k], lw=0.8, label=lab)
+        axs[1].semilogy(t[::k], np.nanmax(s["leader_dfte"], axis=1)[::k], lw=0.8, label=lab)
+        c = int(np.nonzero(log.ids == log.ids[0])[0][0])
+        axs[2].plot(t[::k], log.telemetry.s[::k, c, 0], lw=0.6, label=lab)
+    axs[0].set_ylabel("max leader formation error [m]")
+    axs[1].set_ylabel("max leader DFTE error [m]")
+    axs[2].set_ylabel("first UAV's s_x [m/s]")
+    for ax in axs:
+        ax.set_xlabel("t [s]")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"sweep of {param}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def table_lines(results, param):
+    fmt = lambda x, u="": "n/a" if x is None else f"{x:.4g}{u}"
+    out = [f"{'value':>10}  {'status':>9}  {'formation max':>14}  {'hull max':>10}  {'conv':>8}  {'l1 end':>7}  {'|du_sw|':>9}"]
+    for r in results:
+        b = _brief(r.get("metrics")) or {}
+        out.append(f"{str(r['value']):>10}  {r['status']:>9}  {fmt(b.get('leader_formation_err_max_m'), ' m'):>14}  "
+                   f"{fmt(b.get('follower_hull_dist_max_m'), ' m'):>10}  {fmt(b.get('convergence_time_s'), ' s'):>8}  "
+                   f"{fmt(b.get('final_l1_max')):>7}  {fmt(b.get('u_sw_mean_abs_step')):>9}")
+    return out
