@@ -82,12 +82,6 @@ def test_bad_log_is_a_clear_error(tmp_path, capsys):
     assert not (tmp_path / "metrics.json").exists()
 
 
-@pytest.mark.parametrize("name", ["sweep", "montecarlo", "report"])
-def test_pending_subcommands_exit_2(name, capsys):
-    assert cli.main([name, "x"]) == 2
-    assert "not implemented yet (see issue" in capsys.readouterr().err
-
-
 def test_module_entry_point(run, tmp_path):
     r = subprocess.run([sys.executable, "-m", "fcswarm", "analyze", run.path, "--out",
                         str(tmp_path), "--no-plots"], capture_output=True, text=True)
