@@ -193,20 +193,25 @@ def write_json(path, obj):
         f.write("\n")
 
 
-def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True):
-    """Reads log_path, writes out_dir/metrics.json, trajectory.png and errors.png.
+def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True, pdf=False):
+    """Reads log_path, writes out_dir/metrics.json and the figures of plots.FIGURES
+    (PNG; and PDF with pdf).
 
-    Returns the metrics dictionary. Raises LogError for a bad log.
+    Returns the metrics dictionary, whose "files" lists what was written (names in
+    out_dir, metrics.json first). Raises LogError for a bad log.
     """
     log = read_log(log_path)
     os.makedirs(out_dir, exist_ok=True)
     series = error_series(log, fteso_input)
     result = compute_metrics(log, threshold, fteso_input, series)
-    write_json(os.path.join(out_dir, "metrics.json"), result)
+    path = os.path.join(out_dir, "metrics.json")
+    result["files"] = ["metrics.json"]
+    write_json(path, result)  # first, so that a plotting failure still leaves the metrics
     if plots:
         from . import plots as P
-        P.trajectory_png(log, os.path.join(out_dir, "trajectory.png"))
-        P.errors_png(series, os.path.join(out_dir, "errors.png"), threshold)
+        written = P.run_figures(log, series, out_dir, threshold, pdf)
+        result["files"] += [os.path.relpath(f, out_dir) for f in written]
+        write_json(path, result)
     return result
 
 

@@ -17,7 +17,7 @@ def _analyze(args):
     fteso = {"auto": None, "achieved": 0, "commanded": 1}[args.fteso_input]
     try:
         m = analyze(args.log, args.out, threshold=args.threshold, fteso_input=fteso,
-                    plots=not args.no_plots)
+                    plots=not args.no_plots, pdf=args.pdf)
     except LogError as e:
         print(f"fcswarm analyze: error: {e}", file=sys.stderr)
         return 1
@@ -28,7 +28,8 @@ def _analyze(args):
     print(f"{args.log}: {m['scenario'] or '?'} status={m['status']} steps={m['steps']} "
           f"convergence={'never' if conv is None else f'{conv:g} s'}; window {last}: "
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
-          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m -> {args.out}/metrics.json")
+          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
+    print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
     return 0
 
 
@@ -183,6 +184,7 @@ def parser():
     a.add_argument("--fteso-input", choices=("auto", "achieved", "commanded"), default="auto",
                    help="u in d = q' - u of the FTESO error (auto: from run_info)")
     a.add_argument("--no-plots", action="store_true", help="write metrics.json only")
+    a.add_argument("--pdf", action="store_true", help="a PDF of every figure too")
     a.set_defaults(func=_analyze)
     r = sub.add_parser("run", help="run one scenario in the multi-process SITL (plant, one "
                                    "node per UAV, a logger)")
