@@ -5,6 +5,11 @@
 #include <stdio.h>
 #include <string.h>
 
+/* telemetry_t carries neighbour_ids[8], neighbour_age[8] */
+#if FC_MAX_NEIGHBOURS > 8
+#error "FC_MAX_NEIGHBOURS > 8: grow telemetry_t.neighbour_ids / neighbour_age"
+#endif
+
 /* The fields of fc_controller_params, one list for both directions:
  * X(message field, params field). */
 #define FC_PARAM_FLOATS(X)                                                                  \
@@ -251,9 +256,10 @@ static void counts_to(const fc_neighbour_counts *c, int32_t *used, int32_t *miss
     *nonfinite = (int32_t)c->nonfinite;
 }
 
-void fc_telemetry_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime,
-                         fcswarm_telemetry_t *out)
+void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,
+                         int64_t utime, fcswarm_telemetry_t *out)
 {
+    int j, n;
     memset(out, 0, sizeof *out);
     out->utime = utime;
     out->id = id;
@@ -278,4 +284,12 @@ void fc_telemetry_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime,
               &out->step_unknown, &out->step_nonfinite);
     counts_to(&tel->total_counts, &out->total_used, &out->total_missing, &out->total_stale,
               &out->total_unknown, &out->total_nonfinite);
+    n = p != NULL ? p->n_neighbours : 0;
+    n = n < 0 ? 0 : (n > FC_MAX_NEIGHBOURS ? FC_MAX_NEIGHBOURS : n);
+    out->n_neighbours = (int16_t)n;
+    for (j = 0; j < n; ++j) {
+        out->neighbour_ids[j] = (int32_t)p->neighbour_ids[j];
+        /* <= max_neighbour_age <= 1000 (fc_controller_init), fits int16 */
+        out->neighbour_age[j] = (int16_t)tel->neighbour_age[j];
+    }
 }

@@ -59,10 +59,12 @@ void fc_sensors_from_msgs(const fcswarm_sensors_t *s, const fcswarm_target_t *t,
 void fc_neighbour_to_msg(const fc_neighbour_msg *m, int64_t utime, fcswarm_neighbour_t *out);
 void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out);
 
-/* The command and the telemetry of a step, from the step's fc_telemetry. */
+/* The command and the telemetry of a step, from the step's fc_telemetry. p (the
+ * controller's parameters, may be NULL: no neighbours) gives the telemetry's
+ * n_neighbours and neighbour_ids; neighbour_age is tel's, in the same order. */
 void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswarm_command_t *out);
-void fc_telemetry_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime,
-                         fcswarm_telemetry_t *out);
+void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,
+                         int64_t utime, fcswarm_telemetry_t *out);
 
 #ifdef __cplusplus
 }

@@ -82,6 +82,6 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     tel.step = k; /* also on the non-finite-sensor path */
     fc_controller_message(&n->ctl, &out);
     fc_neighbour_to_msg(&out, s->utime, nbr_out);
-    fc_telemetry_to_msg(&tel, n->id, s->utime, tel_out);
+    fc_telemetry_to_msg(&tel, &n->ctl.p, n->id, s->utime, tel_out);
     fc_command_to_msg(&tel, n->id, s->utime, cmd_out);
 }
