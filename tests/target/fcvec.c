@@ -1,0 +1,395 @@
+/* fcvec: field-by-field (de)serialisation of the module's structs; see fcvec.h. */
+#include "fcvec.h"
+
+#include <string.h>
+
+void fcv_io_writer(fcv_io *io, uint8_t *buf, size_t cap)
+{
+    io->buf = buf;
+    io->cap = cap;
+    io->pos = 0;
+    io->write = 1;
+    io->error = 0;
+}
+
+void fcv_io_reader(fcv_io *io, const uint8_t *buf, size_t len)
+{
+    io->buf = (uint8_t *)buf; /* a reader never writes through buf */
+    io->cap = len;
+    io->pos = 0;
+    io->write = 0;
+    io->error = 0;
+}
+
+static int room(fcv_io *io, size_t n)
+{
+    if (io->error || io->cap - io->pos < n) {
+        io->error = 1;
+        return 0;
+    }
+    return 1;
+}
+
+void fcv_u32(fcv_io *io, uint32_t *v)
+{
+    uint8_t *b;
+    if (!room(io, 4)) {
+        return;
+    }
+    b = io->buf + io->pos;
+    if (io->write) {
+        b[0] = (uint8_t)(*v & 0xffu);
+        b[1] = (uint8_t)((*v >> 8) & 0xffu);
+        b[2] = (uint8_t)((*v >> 16) & 0xffu);
+        b[3] = (uint8_t)((*v >> 24) & 0xffu);
+    } else {
+        *v = (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) |
+             ((uint32_t)b[3] << 24);
+    }
+    io->pos += 4;
+}
+
+void fcv_u16(fcv_io *io, uint16_t *v)
+{
+    uint8_t *b;
+    if (!room(io, 2)) {
+        return;
+    }
+    b = io->buf + io->pos;
+    if (io->write) {
+        b[0] = (uint8_t)(*v & 0xffu);
+        b[1] = (uint8_t)((*v >> 8) & 0xffu);
+    } else {
+        *v = (uint16_t)((unsigned)b[0] | ((unsigned)b[1] << 8));
+    }
+    io->pos += 2;
+}
+
+void fcv_u8(fcv_io *io, uint8_t *v)
+{
+    if (!room(io, 1)) {
+        return;
+    }
+    if (io->write) {
+        io->buf[io->pos] = *v;
+    } else {
+        *v = io->buf[io->pos];
+    }
+    io->pos += 1;
+}
+
+void fcv_i32(fcv_io *io, int32_t *v)
+{
+    uint32_t u = 0;
+    if (io->write) {
+        memcpy(&u, v, 4);
+    }
+    fcv_u32(io, &u);
+    if (!io->write) {
+        memcpy(v, &u, 4);
+    }
+}
+
+void fcv_f32(fcv_io *io, float *v)
+{
+    uint32_t u = 0;
+    if (io->write) {
+        memcpy(&u, v, 4);
+    }
+    fcv_u32(io, &u);
+    if (!io->write) {
+        memcpy(v, &u, 4);
+    }
+}
+
+void fcv_bool(fcv_io *io, bool *v)
+{
+    uint8_t u = 0;
+    if (io->write) {
+        u = *v ? 1u : 0u;
+    }
+    fcv_u8(io, &u);
+    if (!io->write) {
+        *v = u != 0u;
+    }
+}
+
+/* Enums travel as one byte whatever their size on either side. */
+#define FCV_ENUM(io, lvalue, type)                 \
+    do {                                           \
+        uint8_t e_ = 0;                            \
+        if ((io)->write) {                         \
+            e_ = (uint8_t)(lvalue);                \
+        }                                          \
+        fcv_u8((io), &e_);                         \
+        if (!(io)->write) {                        \
+            (lvalue) = (type)e_;                   \
+        }                                          \
+    } while (0)
+
+static void fcv_int(fcv_io *io, int *v)
+{
+    int32_t t = 0;
+    if (io->write) {
+        t = (int32_t)*v;
+    }
+    fcv_i32(io, &t);
+    if (!io->write) {
+        *v = (int)t;
+    }
+}
+
+static void fcv_f32n(fcv_io *io, float *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        fcv_f32(io, &v[i]);
+    }
+}
+
+void fcv_vec3(fcv_io *io, fc_vec3 *v) { fcv_f32n(io, v->v, 3); }
+
+static void fcv_formation_params(fcv_io *io, fc_formation_params *p)
+{
+    fcv_f32(io, &p->radius);
+    fcv_f32(io, &p->rate);
+    fcv_f32(io, &p->phase);
+    fcv_f32(io, &p->height);
+}
+
+static void fcv_dfte_params(fcv_io *io, fc_dfte_params *p)
+{
+    fcv_f32(io, &p->sigma0);
+    fcv_f32(io, &p->kp);
+    fcv_f32(io, &p->kv);
+    fcv_bool(io, &p->use_offsets);
+}
+
+static void fcv_fteso_params(fcv_io *io, fc_fteso_params *p)
+{
+    fcv_f32(io, &p->kappa);
+    fcv_f32(io, &p->k1);
+    fcv_f32(io, &p->k2);
+    fcv_f32(io, &p->k3);
+    FCV_ENUM(io, p->input, fc_fteso_input);
+}
+
+static void fcv_nitsm_params(fcv_io *io, fc_nitsm_params *p)
+{
+    fcv_f32(io, &p->beta1);
+    fcv_f32(io, &p->beta2);
+    fcv_f32(io, &p->l3);
+    fcv_f32(io, &p->l4);
+    FCV_ENUM(io, p->integral, fc_nitsm_integral);
+}
+
+static void fcv_switching_params(fcv_io *io, fc_switching_params *p)
+{
+    FCV_ENUM(io, p->law, fc_switching_law);
+    FCV_ENUM(io, p->adaptation, fc_adaptation);
+    fcv_f32(io, &p->sigma1);
+    fcv_f32(io, &p->sigma2);
+    fcv_f32(io, &p->l1_init);
+    fcv_f32(io, &p->w1);
+    fcv_f32(io, &p->v1);
+    fcv_f32(io, &p->chi);
+    fcv_f32(io, &p->epsilon);
+    fcv_f32(io, &p->delta_s);
+    fcv_f32(io, &p->leak_rate);
+    fcv_f32(io, &p->l1_max);
+    fcv_f32n(io, p->sta_k, 4);
+}
+
+static void fcv_alloc_params(fcv_io *io, fc_alloc_params *p)
+{
+    fcv_f32(io, &p->mass);
+    fcv_f32(io, &p->gravity);
+    fcv_f32(io, &p->rho);
+    fcv_f32(io, &p->wing_area);
+    fcv_f32(io, &p->cl0);
+    fcv_f32(io, &p->cl_alpha);
+    fcv_f32(io, &p->cd0);
+    fcv_f32(io, &p->chord);
+    fcv_f32(io, &p->span);
+    fcv_f32(io, &p->thrust_min);
+    fcv_f32(io, &p->thrust_max);
+    fcv_f32(io, &p->alpha_max);
+    fcv_f32(io, &p->phi_max);
+    FCV_ENUM(io, p->mode, fc_alloc_mode);
+    fcv_int(io, &p->iterations);
+    fcv_f32(io, &p->min_airspeed);
+    fcv_f32(io, &p->trim_airspeed);
+}
+
+void fcv_params(fcv_io *io, fc_controller_params *p)
+{
+    int j;
+    fcv_u16(io, &p->id);
+    FCV_ENUM(io, p->role, fc_role);
+    fcv_bool(io, &p->hears_target);
+    fcv_f32(io, &p->target_weight);
+    fcv_int(io, &p->n_neighbours);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        fcv_u16(io, &p->neighbour_ids[j]);
+    }
+    fcv_f32n(io, p->neighbour_weights, FC_MAX_NEIGHBOURS);
+    fcv_u32(io, &p->max_neighbour_age);
+    fcv_bool(io, &p->predict_neighbours);
+    fcv_f32(io, &p->dt);
+    fcv_formation_params(io, &p->formation);
+    fcv_dfte_params(io, &p->dfte);
+    fcv_fteso_params(io, &p->fteso);
+    fcv_nitsm_params(io, &p->nitsm);
+    fcv_switching_params(io, &p->switching);
+    fcv_alloc_params(io, &p->alloc);
+}
+
+void fcv_command(fcv_io *io, fc_command *c)
+{
+    fcv_f32(io, &c->thrust);
+    fcv_f32(io, &c->alpha);
+    fcv_f32(io, &c->phi);
+}
+
+void fcv_message(fcv_io *io, fc_neighbour_msg *m)
+{
+    fcv_u16(io, &m->id);
+    fcv_u32(io, &m->step);
+    fcv_vec3(io, &m->p_est);
+    fcv_vec3(io, &m->q_est);
+    fcv_vec3(io, &m->h);
+    fcv_vec3(io, &m->h_dot);
+    fcv_vec3(io, &m->e_p);
+    fcv_vec3(io, &m->e_q);
+}
+
+void fcv_counts(fcv_io *io, fc_neighbour_counts *c)
+{
+    fcv_u32(io, &c->used);
+    fcv_u32(io, &c->missing);
+    fcv_u32(io, &c->stale);
+    fcv_u32(io, &c->unknown);
+    fcv_u32(io, &c->nonfinite);
+}
+
+/* The state in two parts. The constant part is set by fc_controller_init and never
+ * changes; the dynamic part is everything a step may change. A field added to
+ * fc_controller (or a block state) and listed in neither is caught by the generator:
+ * it restores every snapshot into a struct filled with 0xff bytes and requires
+ * bit-identical outputs; a dynamic field listed as constant is caught there too (the
+ * constant part of a live controller must never change). */
+void fcv_controller_const(fcv_io *io, fc_controller *c)
+{
+    fcv_params(io, &c->p);
+    fcv_bool(io, &c->initialised);
+    fcv_formation_params(io, &c->formation.p);
+    fcv_dfte_params(io, &c->dfte.p);
+    fcv_fteso_params(io, &c->fteso.p);
+    fcv_nitsm_params(io, &c->nitsm.p);
+    fcv_vec3(io, &c->nitsm.q_initial);
+    fcv_switching_params(io, &c->switching.p);
+    fcv_f32(io, &c->switching.growth_rate);
+    fcv_alloc_params(io, &c->alloc.p);
+    fcv_f32(io, &c->alloc.induced_k);
+}
+
+void fcv_controller_dyn(fcv_io *io, fc_controller *c)
+{
+    fcv_vec3(io, &c->dfte.p_est);
+    fcv_vec3(io, &c->dfte.q_est);
+    fcv_vec3(io, &c->fteso.p_hat);
+    fcv_vec3(io, &c->fteso.q_hat);
+    fcv_vec3(io, &c->fteso.d_hat);
+    fcv_vec3(io, &c->nitsm.integral);
+    fcv_vec3(io, &c->switching.l1);
+    fcv_vec3(io, &c->switching.l2);
+    fcv_vec3(io, &c->switching.integral);
+    fcv_command(io, &c->alloc.last);
+    fcv_u32(io, &c->next_step);
+    fcv_message(io, &c->out);
+    fcv_vec3(io, &c->pending_u_eq);
+    fcv_vec3(io, &c->pending_u);
+    fcv_vec3(io, &c->pending_p);
+    fcv_bool(io, &c->pending_valid);
+    fcv_counts(io, &c->total_counts);
+}
+
+void fcv_controller(fcv_io *io, fc_controller *c)
+{
+    fcv_controller_const(io, c);
+    fcv_controller_dyn(io, c);
+}
+
+void fcv_sensors(fcv_io *io, fc_sensors *s)
+{
+    fcv_u32(io, &s->step);
+    fcv_vec3(io, &s->p);
+    fcv_vec3(io, &s->q);
+    fcv_f32(io, &s->airspeed);
+    fcv_f32(io, &s->theta);
+    fcv_f32(io, &s->psi);
+    fcv_bool(io, &s->target_valid);
+    if (s->target_valid) {
+        fcv_vec3(io, &s->target_p);
+        fcv_vec3(io, &s->target_q);
+    } else if (!io->write) {
+        s->target_p = fc_v3_zero();
+        s->target_q = fc_v3_zero();
+    }
+}
+
+void fcv_telemetry(fcv_io *io, fc_telemetry *t)
+{
+    int j;
+    fcv_u32(io, &t->step);
+    FCV_ENUM(io, t->status, fc_status);
+    fcv_u32(io, &t->saturated);
+    fcv_command(io, &t->cmd);
+    fcv_vec3(io, &t->s);
+    fcv_vec3(io, &t->l1);
+    fcv_vec3(io, &t->l2);
+    fcv_vec3(io, &t->d_hat);
+    fcv_vec3(io, &t->u_eq);
+    fcv_vec3(io, &t->u_sw);
+    fcv_vec3(io, &t->u);
+    fcv_vec3(io, &t->u_ach);
+    fcv_vec3(io, &t->p_est);
+    fcv_vec3(io, &t->q_est);
+    fcv_vec3(io, &t->h);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        fcv_u16(io, &t->neighbour_age[j]);
+    }
+    fcv_counts(io, &t->step_counts);
+    fcv_counts(io, &t->total_counts);
+}
+
+void fcv_output_io(fcv_io *io, fcv_output *o)
+{
+    fcv_command(io, &o->cmd);
+    fcv_telemetry(io, &o->tel);
+    fcv_message(io, &o->msg);
+}
+
+static int64_t ordered(float x)
+{
+    uint32_t u;
+    memcpy(&u, &x, 4);
+    if (u & 0x80000000u) {
+        return -(int64_t)(u & 0x7fffffffu);
+    }
+    return (int64_t)u;
+}
+
+uint32_t fcv_ulp_diff(float a, float b)
+{
+    int64_t d;
+    int na = a != a, nb = b != b;
+    if (na || nb) {
+        return na && nb ? 0u : 0xffffffffu;
+    }
+    d = ordered(a) - ordered(b);
+    if (d < 0) {
+        d = -d;
+    }
+    return d > 0xffffffffLL ? 0xffffffffu : (uint32_t)d;
+}
