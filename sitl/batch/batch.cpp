@@ -134,8 +134,11 @@ int run(const Args& args)
         std::fprintf(stderr, "%s\n", e.what());
         return kExitUsage;
     }
-    const std::int64_t n_steps =
-        args.duration > 0 ? static_cast<std::int64_t>(std::llround(args.duration / sc.dt_s)) : sc.n_steps;
+    if (args.duration > 0) {  // the run_info record must say how long this run is
+        sc.n_steps = static_cast<std::int64_t>(std::llround(args.duration / sc.dt_s));
+        sc.duration_s = static_cast<double>(sc.n_steps) * sc.dt_s;
+    }
+    const std::int64_t n_steps = sc.n_steps;
     const double dt = sc.dt_s;
     SwarmStep ss(sc);
     std::unique_ptr<Plant> plant_ptr;

@@ -543,6 +543,10 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "%s: %s\n", args.scenario.c_str(), e.what());
         return kExitUsage;
     }
+    if (args.duration > 0) {  // the run_info record must say how long this run is
+        sc.n_steps = static_cast<std::int64_t>(std::llround(args.duration / sc.dt_s));
+        sc.duration_s = static_cast<double>(sc.n_steps) * sc.dt_s;
+    }
     try {
         if (args.print_layout) {
             SwarmStep ss(sc);

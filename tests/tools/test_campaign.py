@@ -53,6 +53,10 @@ def test_sweep_aliases_edit_the_right_keys():
     d = C.derive(base, "sigma1", 0.8)
     sw = d["controller"]["switching"]
     assert sw["sigma1"] == 0.8 and abs(sw["sigma2"] - 0.6) < 1e-12 and abs(sw["epsilon"] - 5.0) < 1e-12
+    assert "l1_max" not in sw  # 48 is inside the E21 bound at sigma1 = 0.8
+    # at sigma1 = 0.6 the E21 bound 0.6 * 2 * 0.05^0.4 / 0.01 = 36.2 is below 48: the clamp follows
+    sw6 = C.derive(base, "sigma1", 0.6)["controller"]["switching"]
+    assert 36.0 <= sw6["l1_max"] <= 0.6 * 2 * 0.05 ** 0.4 / 0.01
     assert C.derive(base, "estimator", "smc")["controller"]["dfte"]["sigma0"] == 0.0
     d = C.derive(base, "limit_scale", 0.8)
     assert d["limits"]["thrust_max_n"] == 20.0 and abs(d["limits"]["phi_max_deg"] - 48.0) < 1e-12

@@ -75,6 +75,14 @@ def _sigma1(doc, v):
     set_key(doc, "controller.switching.sigma1", v)
     set_key(doc, "controller.switching.sigma2", 2.0 * v - 1.0)
     set_key(doc, "controller.switching.epsilon", 4.0 / v)
+    if get_key(doc, "controller.preset", "default") == "default":
+        # E21: the l1 clamp may not exceed 0.6 * 2 ds^(1 - sigma1) / dt, which falls with
+        # sigma1 (36.2 at sigma1 = 0.6, dt = 0.01 s): lower the clamp to it when needed
+        ds = float(get_key(doc, "controller.switching.delta_s", 0.05))
+        bound = 0.6 * 2.0 * ds ** (1.0 - v) / float(doc["run"]["dt_s"])
+        l1_max = float(get_key(doc, "controller.switching.l1_max", 48.0))
+        if l1_max > bound:
+            set_key(doc, "controller.switching.l1_max", math.floor(bound * 100.0) / 100.0)
 
 
 def _estimator(doc, v):

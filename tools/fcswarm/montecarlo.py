@@ -159,6 +159,7 @@ def stats(results):
     fin = np.array([r.get("last_quarter_leader_formation_err_max_m") or np.nan for r in results], float)
     hull = np.array([r.get("last_quarter_follower_hull_dist_max_m") if r.get("last_quarter_follower_hull_dist_max_m")
                      is not None else np.nan for r in results], float)
+    final = np.array([r.get("final_leader_formation_err_max_m") or np.nan for r in results], float)
     ok = [r for r in results if r.get("rc") == 0]
     worst = sorted(results, key=lambda r: -(r.get("last_quarter_leader_formation_err_max_m") or math.inf
                                             if r.get("rc") == 0 else math.inf))[:5]
@@ -167,7 +168,10 @@ def stats(results):
             "median_m": float(np.nanmedian(fin)) if np.isfinite(fin).any() else None,
             "p95_m": float(np.nanpercentile(fin, 95)) if np.isfinite(fin).any() else None,
             "max_m": float(np.nanmax(fin)) if np.isfinite(fin).any() else None,
-            "under5": int(np.sum(fin < 5.0)), "hull_max_m": float(np.nanmax(hull)) if np.isfinite(hull).any() else None,
+            "under5": int(np.sum(fin < 5.0)),
+            "final_median_m": float(np.nanmedian(final)) if np.isfinite(final).any() else None,
+            "final_p95_m": float(np.nanpercentile(final, 95)) if np.isfinite(final).any() else None,
+            "final_under5": int(np.sum(final < 5.0)), "hull_max_m": float(np.nanmax(hull)) if np.isfinite(hull).any() else None,
             "worst": worst}
 
 
@@ -184,6 +188,8 @@ def report_section(out_dir, work_dir, runs=500, jobs=None, duration=None, log=pr
             ("leaders' formation error, max over the last quarter: median / 95th pct / max",
              f"{fmt(st['median_m'])} / {fmt(st['p95_m'])} / {fmt(st['max_m'])}", ""),
             ("runs with the leaders' error under 5 m over the last quarter", f"{st['under5']} of {st['runs']}", ""),
+            ("leaders' formation error at the end of the run: median / 95th pct; runs under 5 m",
+             f"{fmt(st['final_median_m'])} / {fmt(st['final_p95_m'])}; {st['final_under5']} of {st['runs']}", ""),
             ("followers' hull distance, max over all runs' last quarters", fmt(st["hull_max_m"]), ""),
             ("campaign wall time (this machine, resumed runs excluded)", f"{wall:.0f} s", "")]
     rows += [(f"worst run {w['run']} (seed {w['seed']})",

@@ -121,6 +121,21 @@ def _window(t, a, b):
     return (t >= a - 1e-9) & (t <= b + 1e-9)
 
 
+def _late(t):
+    """The last quarter of the run (150-200 s of a 200 s run)."""
+    return _window(t, 0.75 * t[-1], t[-1])
+
+
+def _half(t):
+    """The second half of the run (100-200 s)."""
+    return _window(t, 0.5 * t[-1], t[-1])
+
+
+def _lw(m):
+    """The metrics of the run's last window, [3T/4, T] (SPEC sec 6)."""
+    return m["windows"][list(m["windows"])[-1]]
+
+
 def _fmt(x, unit="", digits=3):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
@@ -189,12 +204,12 @@ def fig5(R, out):
     rows, verdicts = [], []
     for res, name in ((cub, "cubic"), (pla, "planar")):
         m = res["metrics"]
-        w = m["windows"]["150-200"]
+        w = _lw(m)
         rows.append((f"{name}: leaders' formation error, max over 150-200 s",
                      _fmt(w["leader_formation_err_max_m"], "m"), "converged"))
         rows.append((f"{name}: followers' distance to the leaders' hull, max over 150-200 s",
                      _fmt(w["follower_hull_dist_max_m"], "m"), "inside"))
-    wc, wp = cub["metrics"]["windows"]["150-200"], pla["metrics"]["windows"]["150-200"]
+    wc, wp = _lw(cub["metrics"]), _lw(pla["metrics"])
     verdicts.append(("cubic: formation, containment and tracking achieved",
                      wc["leader_formation_err_max_m"] < 5.0 and wc["follower_hull_dist_max_m"] < HULL_TOL_M,
                      f"formation error {_fmt(wc['leader_formation_err_max_m'], 'm')}, hull distance "
@@ -224,9 +239,9 @@ def fig6(R, out):
     _savefig(fig, os.path.join(out, "fig06_relative_errors.png"))
     m = res["metrics"]
     conv = m["convergence_time_s"]
-    ep = float(np.nanmax(s["err_p"][_window(t, 120, 200)]))
-    ep150 = m["windows"]["150-200"]["err_p_max"]
-    eq150 = m["windows"]["150-200"]["err_q_max"]
+    ep = float(np.nanmax(s["err_p"][_window(t, 0.6 * t[-1], t[-1])]))
+    ep150 = _lw(m)["err_p_max"]
+    eq150 = _lw(m)["err_q_max"]
     rows = [("convergence time (leaders' formation error stays < 5 m)", _fmt(conv, "s"), "~120 s"),
             ("Err_p max over 120-200 s", _fmt(ep), "extremely small"),
             ("Err_p max over 150-200 s", _fmt(ep150), ""),
@@ -277,7 +292,7 @@ def fig7(R, out):
     _inputs_figure(log, os.path.join(out, "fig07_states_inputs.png"), "cubic: V, theta, psi and T, alpha, phi")
     tr = log.truth
     t = tr.t
-    late = _window(t, 150, 200)
+    late = _late(t)
     vmin, vmax = float(np.nanmin(tr.V)), float(np.nanmax(tr.V))
     rows = [("V range over the run", f"{vmin:.1f} .. {vmax:.1f} m/s", "steady transients"),
             ("|theta| max over 150-200 s", _fmt(float(np.nanmax(np.abs(tr.theta[late]))) * DEG, "deg"), ""),
@@ -308,14 +323,14 @@ def fig8(R, out):
     f = s["fteso"]
     pre = _window(t, 10, 60)
     rows = [("FTESO error rms, 10-60 s (no faults)", _fmt(M.nanrms(f[pre]), "m/s^2"), "perfectly estimated"),
-            ("FTESO error rms, 0-200 / 100-200 / 150-200 s",
-             " / ".join(_fmt(w[k]["fteso_err_rms_mps2"]) for k in ("0-200", "100-200", "150-200")) + " m/s^2", ""),
-            ("FTESO error max, 150-200 s", _fmt(w["150-200"]["fteso_err_max_mps2"], "m/s^2"), "")]
+            ("FTESO error rms over the windows " + " / ".join(w),
+             " / ".join(_fmt(w[k]["fteso_err_rms_mps2"]) for k in w) + " m/s^2", ""),
+            ("FTESO error max, last window", _fmt(_lw(res["metrics"])["fteso_err_max_mps2"], "m/s^2"), "")]
     good = M.nanrms(f[pre]) < 0.5
     verdicts = [("FTESO converges quickly and estimates the integrated disturbance well",
                  bool(good), f"rms {_fmt(M.nanrms(f[pre]), 'm/s^2')} before the faults; after the sensor "
-                 f"faults {_fmt(w['150-200']['fteso_err_rms_mps2'], 'm/s^2')} rms with spikes of "
-                 f"{_fmt(w['150-200']['fteso_err_max_mps2'], 'm/s^2')} where the wrapped, faulty heading "
+                 f"faults {_fmt(_lw(res['metrics'])['fteso_err_rms_mps2'], 'm/s^2')} rms with spikes of "
+                 f"{_fmt(_lw(res['metrics'])['fteso_err_max_mps2'], 'm/s^2')} where the wrapped, faulty heading "
                  "jumps (E18)")]
     return {"id": "fig8", "title": "Fig. 8 — disturbance estimate error (cubic)", "figure": "fig08_fteso_error.png",
             "commands": [_cmd_batch("cubic", [])], "rows": rows, "verdicts": verdicts}
@@ -367,12 +382,12 @@ def fig10(R, out):
         k = _thin(len(t))
         axs[0].semilogy(t[::k], np.nanmax(ep, axis=1)[::k], lw=0.8, label=f"sigma0 = {s0:g}")
         axs[1].semilogy(t[::k], np.nanmax(eq, axis=1)[::k], lw=0.8, label=f"sigma0 = {s0:g}")
-        late = _window(t, 150, 200)
+        late = _late(t)
         qe = res["log"].telemetry.q_est[:, _leaders(res["log"])]
         stats[s0] = {"ep": float(np.nanmax(ep[late])), "eq": float(np.nanmax(eq[late])),
                      "conv": _time_to_stay_below(t, np.nanmax(ep, axis=1), 1.0),
                      "chat": _chatter(np.diff(qe[late], axis=0)),
-                     "form": res["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"]}
+                     "form": _lw(res["metrics"])["leader_formation_err_max_m"]}
         rows.append((f"sigma0 = {s0:g}: DFTE position / velocity error max 150-200 s; time to < 1 m; "
                      "q~ chattering; formation error",
                      f"{_fmt(stats[s0]['ep'], 'm')} / {_fmt(stats[s0]['eq'], 'm/s')}; "
@@ -413,13 +428,13 @@ def fig11(R, out):
         c = _col(log, 1)
         s1x = log.telemetry.s[:, c, 0]
         axs[0].plot(t, s1x, lw=0.6, label=f"sigma1 = {s1:g}")
-        z = _window(t, 150, 160)
+        z = _window(t, 0.75 * t[-1], 0.75 * t[-1] + 10.0)
         axs[1].plot(t[z], s1x[z], lw=0.8, label=f"sigma1 = {s1:g}")
-        late = _window(t, 150, 200)
+        late = _late(t)
         amp[s1] = float(np.nanmax(np.abs(s1x[late])))
         rows.append((f"sigma1 = {s1:g}: max |s_1x| over 150-200 s; chattering of s_1x; formation error",
                      f"{_fmt(amp[s1], 'm/s')}; {_fmt(_chatter(s1x[late]), 'm/s per step')}; "
-                     f"{_fmt(res['metrics']['windows']['150-200']['leader_formation_err_max_m'], 'm')} ({res['status']})",
+                     f"{_fmt(_lw(res['metrics'])['leader_formation_err_max_m'], 'm')} ({res['status']})",
                      ""))
     for ax in axs:
         ax.set_xlabel("t [s]")
@@ -475,15 +490,15 @@ def fig12(R, out):
              " / ".join(_fmt(float(mask[t > 5.0][..., j].mean())) for j in range(3)), "0 (only 0-5 s)"),
             ("last saturated instant, any UAV and channel", _fmt(float(np.nanmax(last)), "s"), "~5 s"),
             ("run status; leaders' formation error max 150-200 s", f"{res['status']}; "
-             f"{_fmt(res['metrics']['windows']['150-200']['leader_formation_err_max_m'], 'm')}", "works")]
+             f"{_fmt(_lw(res['metrics'])['leader_formation_err_max_m'], 'm')}", "works")]
     verdicts = [("saturation occurs only at the beginning (about 0-5 s)", late_frac < 1e-3,
                  f"{100 * late_frac:.2f} % of UAV-channel-steps saturated after 5 s; last at "
                  f"{_fmt(float(np.nanmax(last)), 's')}"),
                 ("UAV 6's thrust saturation lasts about 4 s", bool(2.0 <= u6 <= 6.0), f"{_fmt(float(u6), 's')}"),
                 ("the controller still works under the narrowed limits", res["rc"] == 0 and
-                 res["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"] < 5.0,
+                 _lw(res["metrics"])["leader_formation_err_max_m"] < 5.0,
                  f"{res['status']}, formation error "
-                 f"{_fmt(res['metrics']['windows']['150-200']['leader_formation_err_max_m'], 'm')} over 150-200 s")]
+                 f"{_fmt(_lw(res['metrics'])['leader_formation_err_max_m'], 'm')} over 150-200 s")]
     return {"id": "fig12", "title": "Fig. 12 — inputs under 80 % limits", "figure": "fig12_inputs_sat80.png",
             "commands": [_cmd_batch("cubic_sat80", [])], "rows": rows, "verdicts": verdicts}
 
@@ -499,7 +514,7 @@ def fig13(R, out):
         axs[0].semilogy(t, np.nanmax(ep, axis=1), lw=0.7, label=lab)
         axs[1].semilogy(t, np.nanmax(eq, axis=1), lw=0.7, label=lab)
         qe = res["log"].telemetry.q_est[:, _leaders(res["log"])]
-        late = _window(t, 100, 200)
+        late = _half(t)
         st[lab] = {"conv": _time_to_stay_below(t, np.nanmax(ep, axis=1), 1.0),
                    "chat": _chatter(np.diff(qe[late], axis=0)),
                    "ep": float(np.nanmax(ep[late])), "eq": float(np.nanmax(eq[late]))}
@@ -536,13 +551,13 @@ def fig14(R, out):
         s1x = log.telemetry.s[:, c, 0]
         usw = log.telemetry.u_sw[:, c, 0]
         axs[0].plot(t, s1x, lw=0.6, label=law.upper())
-        z = _window(t, 150, 155)
+        z = _window(t, 0.75 * t[-1], 0.75 * t[-1] + 5.0)
         axs[1].plot(t[z], usw[z], lw=0.8, label=law.upper())
-        late = _window(t, 100, 200)
+        late = _half(t)
         st[law] = {"s_chat": _chatter(s1x[late]), "usw_chat": _chatter(log.telemetry.u_sw[late]),
                    "usw_all": res["metrics"]["chattering"]["u_sw_mean_abs_step"],
                    "mu": res["metrics"]["chattering"]["mu_mean_abs_step"],
-                   "form": res["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"]}
+                   "form": _lw(res["metrics"])["leader_formation_err_max_m"]}
     axs[0].set_ylabel("s_1x [m/s]")
     axs[1].set_ylabel("u_sw,1x [m/s^2] (150-155 s)")
     for ax in axs:
@@ -578,30 +593,25 @@ def literal_vs_default(R, out):
         ax.set_ylabel("max leader formation error [m]")
         ax.legend(fontsize=8)
         rows.append((f"{d}: default", f"{rd['status']}, formation error max 150-200 s "
-                     f"{_fmt(rd['metrics']['windows']['150-200']['leader_formation_err_max_m'], 'm')}", ""))
+                     f"{_fmt(_lw(rd['metrics'])['leader_formation_err_max_m'], 'm')}", ""))
         rows.append((f"{d}: literal", f"{rl['status']} at t = {_fmt(_fail_time(rl), 's')}: {rl['message']}",
                      "the paper reports convergence"))
         verdicts.append((f"{d}: the literal design converges as the paper shows", rl["rc"] == 0 and
-                         rl["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"] < 5.0,
+                         _lw(rl["metrics"])["leader_formation_err_max_m"] < 5.0,
                          f"literal: {rl['status']} at {_fmt(_fail_time(rl), 's')}"))
     _savefig(fig, os.path.join(out, "literal_vs_default.png"))
     # Which repair fixes which failure: the literal preset with one repair at a time (cubic).
-    repairs = [("E4 arctan allocation", [("controller.alloc.mode", "arctan")]),
-               ("E17 anti-windup", [("controller.fteso.input", "achieved"),
-                                    ("controller.nitsm.integral", "back_calculation")]),
-               ("E21 adaptive law", [("controller.switching.adaptation", "deadzone_leak"),
-                                     ("controller.switching.delta_s", 0.05)]),
-               ("E4 + E17", [("controller.alloc.mode", "arctan"), ("controller.fteso.input", "achieved"),
-                             ("controller.nitsm.integral", "back_calculation")]),
-               ("E4 + E17 + E21 (no D1)", [("controller.alloc.mode", "arctan"),
-                                           ("controller.fteso.input", "achieved"),
-                                           ("controller.nitsm.integral", "back_calculation"),
-                                           ("controller.switching.adaptation", "deadzone_leak"),
-                                           ("controller.switching.delta_s", 0.05)])]
-    for name, ch in repairs:
-        r = R.run("cubic_literal_" + "_".join(name.split()[0].split("+")).lower().replace(" ", ""),
-                  "cubic_literal", ch)
-        form = r["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"] if r["rc"] == 0 else None
+    e4 = [("controller.alloc.mode", "arctan")]
+    e17 = [("controller.fteso.input", "achieved"), ("controller.nitsm.integral", "back_calculation")]
+    e21 = [("controller.switching.adaptation", "deadzone_leak"), ("controller.switching.delta_s", 0.05)]
+    d1 = [("controller.comms.predict_neighbours", True)]
+    repairs = [("e4", "E4 arctan allocation", e4), ("e17", "E17 anti-windup", e17),
+               ("e21", "E21 adaptive law", e21), ("e4_e17", "E4 + E17", e4 + e17),
+               ("e4_e17_e21", "E4 + E17 + E21 (no D1)", e4 + e17 + e21),
+               ("e4_e17_e21_d1", "E4 + E17 + E21 + D1 (= the default)", e4 + e17 + e21 + d1)]
+    for key, name, ch in repairs:
+        r = R.run("cubic_literal_" + key, "cubic_literal", ch)
+        form = _lw(r["metrics"])["leader_formation_err_max_m"] if r["rc"] == 0 else None
         l1 = r["metrics"]["final_l1_max"] if r["metrics"] else None
         rows.append((f"cubic literal + {name}", f"{r['status']}"
                      + (f" at t = {_fmt(_fail_time(r), 's')}" if r["rc"] else "")
@@ -635,7 +645,7 @@ def planar_residual(R, out):
     air_des = v_des - (tr.wind_norm[:, L] + tr.wind_gust[:, L])
     below = air_des < v_stall
     form = np.nanmax(res["series"]["leader_formation"], axis=1)
-    late = _window(t, 100, 200)
+    late = _half(t)
     fig, axs = plt.subplots(4, 1, figsize=(11, 11), sharex=True)
     axs[0].plot(t, form, lw=0.8, label="sigma0 = 0.5 (paper)")
     axs[0].plot(res25["log"].truth.t, np.nanmax(res25["series"]["leader_formation"], axis=1), lw=0.8,
@@ -655,8 +665,8 @@ def planar_residual(R, out):
     fig.suptitle("planar scenario: the residual and its three causes")
     _savefig(fig, os.path.join(out, "planar_residual.png"))
     dt = float(info["dt"])
-    f25 = res25["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"]
-    f50 = res["metrics"]["windows"]["150-200"]["leader_formation_err_max_m"]
+    f25 = _lw(res25["metrics"])["leader_formation_err_max_m"]
+    f50 = _lw(res["metrics"])["leader_formation_err_max_m"]
     lag25 = np.nanmax(M.formation_error(res25["log"].telemetry.q_est[:, L], res25["log"].truth.q0,
                                         res25["log"].truth.h_dot[:, L]), axis=1)
     period = 2 * math.pi / 0.05
@@ -674,10 +684,10 @@ def planar_residual(R, out):
              _fmt(float(below[late].any(axis=1).sum() * dt * period / (late.sum() * dt)), "s"), "a few s"),
             ("(3) lowest desired airspeed of a leader", _fmt(float(np.nanmin(air_des)), "m/s"), "")]
     verdicts = [("planar: bounded — followers inside the hull, gains bounded, formation error < 30 m over 150-200 s",
-                 res["rc"] == 0 and f50 < 30.0 and res["metrics"]["windows"]["150-200"]["follower_hull_dist_max_m"] < HULL_TOL_M
+                 res["rc"] == 0 and f50 < 30.0 and _lw(res["metrics"])["follower_hull_dist_max_m"] < HULL_TOL_M
                  and res["metrics"]["final_l1_max"] <= 48.0,
                  f"{_fmt(f50, 'm')}, hull distance "
-                 f"{_fmt(res['metrics']['windows']['150-200']['follower_hull_dist_max_m'], 'm')}, final l1 "
+                 f"{_fmt(_lw(res['metrics'])['follower_hull_dist_max_m'], 'm')}, final l1 "
                  f"{_fmt(res['metrics']['final_l1_max'])}"),
                 ("sigma0 = 0.25 shrinks the estimator lag several-fold", float(np.nanmax(lag25[late])) * 2 <
                  float(np.nanmax(lag[late])), f"{_fmt(float(np.nanmax(lag[late])), 'm/s')} -> "
@@ -711,6 +721,14 @@ def write_markdown(sections, path, mc_section=None, elapsed=None):
     lines.append(f"Claims checked: {len(held)}; held: {sum(1 for v in held if v[1] is True)}, "
                  f"not held: {sum(1 for v in held if v[1] is False)}.")
     lines.append("")
+    lines += ["## Where this implementation disagrees with the paper", ""]
+    for s in sections:
+        for c, v, e in s["verdicts"]:
+            if v is False:
+                lines.append(f"- {s['title'].split(' — ')[0]}: *{c}* — not held: {e}.")
+    lines += ["", "The repairs of the default configuration (E4, E17, E21, D1) and why each is needed "
+              "are in `docs/interpretations.md`; the section on the literal design below shows what "
+              "each one fixes.", ""]
     for s in sections:
         lines += [f"## {s['title']}", "", f"![{s['id']}]({s['figure']})", "", "Commands:", ""]
         lines += [f"    {c}" for c in s["commands"]]
