@@ -53,3 +53,19 @@ tools-tests: lcmtypes
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
 	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
 TEST_TARGETS += tools-tests
+
+# The 500-run Monte Carlo of the canonical cubic scenario (200 s each), from scratch, on all
+# cores: wall time and runs per second (a benchmark, never a test).
+BENCH_MC_DIR := out/bench-montecarlo
+.PHONY: bench-montecarlo
+bench-montecarlo: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
+	@rm -rf $(BENCH_MC_DIR) && mkdir -p $(dir $(BENCH_MC_DIR))
+	@start=$$(date +%s.%N); \
+	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools MPLBACKEND=Agg $(PY) -m fcswarm montecarlo \
+	  --scenario sitl/scenarios/cubic.toml --runs 500 --out $(BENCH_MC_DIR) > $(BENCH_MC_DIR).log 2>&1 \
+	  || { tail -5 $(BENCH_MC_DIR).log; exit 1; }; \
+	end=$$(date +%s.%N); \
+	awk -v s=$$start -v e=$$end -v c=$$(nproc) 'BEGIN { w = e - s; \
+	  printf "bench montecarlo: 500 runs of cubic (200 s each) on %d cores: %.0f s wall, %.2f runs/s\n", c, w, 500 / w }'; \
+	grep '^montecarlo:' $(BENCH_MC_DIR).log
+BENCH_TARGETS += bench-montecarlo
