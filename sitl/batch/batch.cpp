@@ -56,13 +56,6 @@ struct Args {
     double duration = -1.0;
 };
 
-bool parse_number(const char* s, double& out)
-{
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtod(s, &end);
-    return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
-}
 
 int parse_args(int argc, char** argv, Args& a)
 {

@@ -1,21 +1,13 @@
 /* fc_bus: derivation of the per-class LCM URLs from the base URL (fc_bus.h). */
 #include "fc_bus.h"
 
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (err != NULL && errlen > 0u) {
-        va_list ap;
-        va_start(ap, fmt);
-        (void)vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
+#include "fc_error.h"
+
+#define fail fc_fail /* fc_error.h */
 
 /* Dotted quad a.b.c.d, each 0..255, nothing else; octets into o. */
 static int parse_quad(const char *s, size_t n, int o[4])

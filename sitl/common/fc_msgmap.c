@@ -1,9 +1,10 @@
 /* fc_msgmap: firmware structs <-> LCM messages (fc_msgmap.h). */
 #include "fc_msgmap.h"
 
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+
+#include "fc_error.h"
 
 /* telemetry_t carries neighbour_ids[8], neighbour_age[8] */
 #if FC_MAX_NEIGHBOURS > 8
@@ -76,16 +77,7 @@
     X(alloc_mode, alloc.mode, fc_alloc_mode)                                               \
     X(alloc_iterations, alloc.iterations, int)
 
-static int fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (err != NULL && errlen > 0u) {
-        va_list ap;
-        va_start(ap, fmt);
-        (void)vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
+#define fail fc_fail /* fc_error.h */
 
 void fc_params_to_msg(const fc_controller_params *prm, fc_vec3 p0, fc_vec3 q0,
                       const fc_bus_policy *bus, fc_config_msg *out)

@@ -1,11 +1,15 @@
 // Helpers shared by fcswarm-plant and fcswarm-batch: LCM encoding of the generated C
-// types, an LCM event-log writer, the progress/done lines and the exit codes.
+// types, an LCM event-log writer, the progress/done lines, the exit codes, and the
+// parsing of command-line numbers.
 #ifndef FCSWARM_RUN_IO_HPP
 #define FCSWARM_RUN_IO_HPP
 
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +27,15 @@ enum ExitCode {
     kExitTimeout = 4,   // a lockstep wait ran out
     kExitInterrupted = 130
 };
+
+// A command-line number: the whole of s, finite.
+inline bool parse_number(const char* s, double& out)
+{
+    char* end = nullptr;
+    errno = 0;
+    out = std::strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && std::isfinite(out);
+}
 
 // The LCM encoding of one message of a generated C type T.
 template <class T>
