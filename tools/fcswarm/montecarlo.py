@@ -179,6 +179,49 @@ def stats(results):
             "worst": worst}
 
 
+def _without(doc, what):
+    """A copy of a Monte Carlo run's scenario with one class of its faults removed."""
+    import copy
+    v = copy.deepcopy(doc)
+    for u in v["uav"]:
+        f = u.get("faults", {})
+        if what in ("sensor", "actuator"):
+            for ch in f.get(what, []):
+                ch["eta_min"] = 1.0
+                for k in [k for k in ch if k.startswith("bias")]:
+                    ch[k] = 0.0
+        elif what == "alpha_bias":
+            f["actuator"][1]["bias_deg"] = 0.0
+    return v
+
+
+DIAGNOSIS = (("sensor", "without its sensor faults"), ("actuator", "without its actuator faults"),
+             ("alpha_bias", "without its angle-of-attack bias only"))
+
+
+def diagnose(work_dir, results, n=5, jobs=None):
+    """Re-runs the n worst completed runs with one fault class removed at a time."""
+    done = [r for r in results if r.get("rc") == 0 and r.get("last_quarter_leader_formation_err_max_m") is not None]
+    worst = sorted(done, key=lambda r: -r["last_quarter_leader_formation_err_max_m"])[:n]
+    jobs_list = [(r, what, label) for r in worst for what, label in DIAGNOSIS]
+
+    def work(j):
+        r, what, label = j
+        doc = C.load_doc(os.path.join(work_dir, "runs", f"{r['run']:04d}", "scenario.toml"))
+        d = os.path.join(work_dir, "diagnosis", f"{r['run']:04d}_{what}")
+        path = os.path.join(d, "scenario.toml")
+        C.write_scenario(_without(doc, what), path, header=[f"run {r['run']} {label}"])
+        logp = os.path.join(d, "run.lcmlog")
+        rc, _ = C.run_batch(path, logp, log_every=LOG_EVERY)
+        s, _ = _summarise(read_log(logp))
+        os.remove(logp)
+        return {"run": r["run"], "what": what, "label": label, "rc": rc,
+                "full": r["last_quarter_leader_formation_err_max_m"],
+                "err": s["last_quarter_leader_formation_err_max_m"]}
+
+    return C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, "montecarlo diagnosis")
+
+
 def report_section(out_dir, work_dir, runs=500, jobs=None, duration=None, log=print):
     scn = os.path.join(C.repo_root(), "sitl", "scenarios", "cubic.toml")
     import time
@@ -201,9 +244,20 @@ def report_section(out_dir, work_dir, runs=500, jobs=None, duration=None, log=pr
     rows += [(f"worst run {w['run']} (seed {w['seed']})",
               f"{w['status']}, {fmt(w.get('last_quarter_leader_formation_err_max_m'))}"
               + (f": {w['message']}" if w.get("message") else ""), "") for w in st["worst"]]
+    diag = diagnose(work_dir, results, jobs=jobs)
+    for what, label in DIAGNOSIS:
+        ds = [x for x in diag if x["what"] == what]
+        rows.append((f"the {len(ds)} worst runs re-run {label}: leaders' formation error over the last quarter",
+                     ", ".join(f"run {x['run']}: {fmt(x['full'])} -> {fmt(x['err'])}" for x in ds), ""))
+    notes = ["The runs that do not settle are those with a large angle-of-attack bias (the "
+             "diagnosis rows above re-run the worst ones with one fault class removed). A bias b "
+             "adds C_L^alpha b q S of lift: 2 deg at 40 m/s (leaders fly 30 m/s of target speed "
+             "plus 10 m/s of ring) is about 3 g, along a lift vector the controller itself "
+             "rotates with the bank angle; the FTESO must carry it as disturbance, and the bank "
+             "command ends up alternating between its limits. Table 3's canonical bias is 0.5 deg."]
     verdicts = [("good consistency over 500 runs: the response is robust",
                  st["completed"] == st["runs"] and st["under5"] >= 0.95 * st["runs"],
                  f"{st['completed']} of {st['runs']} completed; {st['under5']} under 5 m at the end")]
     return {"id": "fig15", "title": f"Fig. 15 — Monte Carlo, {runs} runs (cubic)", "figure": "fig15_montecarlo.png",
             "commands": [f"fcswarm montecarlo --scenario sitl/scenarios/cubic.toml --runs {runs}"],
-            "rows": rows, "verdicts": verdicts}
+            "rows": rows, "verdicts": verdicts, "notes": notes}
