@@ -150,7 +150,7 @@ static void project_simplex(double *v, int n)
 {
     /* Euclidean projection onto {b >= 0, sum b = 1} (sort-free O(n^2), n small) */
     double u[16], css = 0.0, theta = 0.0;
-    int i, j, rho = 0;
+    int i, j;
     for (i = 0; i < n; ++i) {
         u[i] = v[i];
     }
@@ -166,11 +166,9 @@ static void project_simplex(double *v, int n)
     for (i = 0; i < n; ++i) {
         css += u[i];
         if (u[i] - (css - 1.0) / (i + 1) > 0.0) {
-            rho = i + 1;
             theta = (css - 1.0) / (i + 1);
         }
     }
-    (void)rho;
     for (i = 0; i < n; ++i) {
         v[i] = v[i] - theta > 0.0 ? v[i] - theta : 0.0;
     }
