@@ -142,7 +142,7 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
 void fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg);
 
 /* The two halves of fc_controller_step, for integrators with their own
- * actuator model (and for tests on ideal double integrators): law() computes
+ * actuator model (and for tests on ideal point masses, p'' = u + d): law() computes
  * the virtual control u of step k; commit() must follow once with the virtual
  * control the applied command achieves. fc_controller_step = law, alloc, commit. */
 fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,

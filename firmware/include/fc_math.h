@@ -4,7 +4,7 @@
  * Every transcendental call of the controller goes through the fc_* wrappers
  * below (fc_powf, fc_sqrtf, fc_sinf, fc_cosf, fc_atanf, fc_atan2f, fc_expf), so a
  * fixed-point or CMSIS-DSP back end replaces them in this one place
- * (firmware/src/fc_math.c). Everything is single precision: no double anywhere.
+ * (firmware/src/fc_math.c). Everything is single precision (float), nothing 64-bit.
  *
  * Value ranges (seen in the canonical runs; see docs/firmware.md for the full table):
  * positions |p| < 1e4 m, velocities |q| < 60 m/s, accelerations |u| < 100 m/s^2;

@@ -13,7 +13,7 @@ float fc_expf(float x) { return expf(x); }
 
 bool fc_isfinite(float x)
 {
-    /* x - x is 0 for finite x and NaN for inf/NaN; no libm, no double. */
+    /* x - x is 0 for finite x and NaN for inf/NaN; no libm call, no 64-bit float. */
     float d = x - x;
     return d == d;
 }

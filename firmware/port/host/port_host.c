@@ -2,10 +2,12 @@
  * port_host: fc_port.h for a POSIX host. The vector and the reference are read
  * (and the libm tape) from the files named by argv[1], argv[2] (and argv[3]); there is no instruction counter
  * and no stack painting (host instruction counts come from valgrind's callgrind,
- * see tests/target/bench_host.sh).
+ * see tests/target/bench_host.sh). The files are mapped read-only, not copied: the
+ * firmware tree uses no heap, its host glue included.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
-#include <stdlib.h>
+#include <sys/mman.h>
 
 #include "fc_port.h"
 
@@ -26,24 +28,23 @@ static int slurp(const char *path, const uint8_t **data, size_t *len)
 {
     FILE *f = fopen(path, "rb");
     long n;
-    uint8_t *buf;
+    void *map;
     if (f == NULL) {
         fprintf(stderr, "fcvec: cannot open %s\n", path);
         return -1;
     }
-    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) <= 0) {
+        fprintf(stderr, "fcvec: cannot read %s (empty or not seekable)\n", path);
         fclose(f);
         return -1;
     }
-    buf = malloc((size_t)n + 1u);
-    if (buf == NULL || fread(buf, 1, (size_t)n, f) != (size_t)n) {
-        fprintf(stderr, "fcvec: cannot read %s\n", path);
-        free(buf);
-        fclose(f);
+    map = mmap(NULL, (size_t)n, PROT_READ, MAP_PRIVATE, fileno(f), 0);
+    fclose(f); /* the mapping outlives the stream */
+    if (map == MAP_FAILED) {
+        fprintf(stderr, "fcvec: cannot map %s\n", path);
         return -1;
     }
-    fclose(f);
-    *data = buf;
+    *data = (const uint8_t *)map;
     *len = (size_t)n;
     return 0;
 }
