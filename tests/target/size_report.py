@@ -13,16 +13,9 @@ import re
 import subprocess
 import sys
 
+from budgets import read_budgets  # the script's own folder is on sys.path
 
-def read_budgets(path):
-    budgets = {}
-    with open(path) as f:
-        for line in f:
-            line = line.split("#", 1)[0].strip()
-            if line:
-                key, value = line.split()
-                budgets[key] = int(value)
-    return budgets
+
 
 
 def lib_size(size_tool, lib):

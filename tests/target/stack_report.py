@@ -20,18 +20,11 @@ import os
 import re
 import sys
 
+from budgets import read_budgets  # the script's own folder is on sys.path
+
 ROOT = "fc_controller_step"
 
 
-def read_budgets(path):
-    budgets = {}
-    with open(path) as f:
-        for line in f:
-            line = line.split("#", 1)[0].strip()
-            if line:
-                key, value = line.split()
-                budgets[key] = int(value)
-    return budgets
 
 
 def parse_su(directory):

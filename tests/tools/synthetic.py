@@ -109,6 +109,14 @@ class SyntheticRun:
         tm.step_used = tm.total_used = 2
         return tm
 
+    def write_truth_only(self, path, steps=20):
+        """A log of truth_t records alone (no run_info, no telemetry), at path; returns it."""
+        log = lcm.EventLog(str(path), "w")
+        for k in range(steps):
+            log.write_event(k, "TRUTH", self.truth(k).encode())
+        log.close()
+        return path
+
     def write(self, path, steps=STEPS):
         self.path = str(path)
         log = lcm.EventLog(self.path, "w", overwrite=True)

@@ -90,13 +90,7 @@ def test_module_entry_point(run, tmp_path):
 
 
 def test_truth_only_log_without_run_info(run, tmp_path):
-    import lcm
-
-    path = tmp_path / "truth_only.lcmlog"
-    log = lcm.EventLog(str(path), "w")
-    for k in range(20):
-        log.write_event(k, "TRUTH", run.truth(k).encode())
-    log.close()
+    path = run.write_truth_only(tmp_path / "truth_only.lcmlog")
     out = tmp_path / "out"
     assert cli.main(["analyze", str(path), "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())

@@ -66,13 +66,7 @@ def test_envelope_keeps_spikes_and_bounds_the_points():
 
 
 def test_figures_of_a_log_without_run_info_or_telemetry(run, tmp_path):
-    import lcm
-
-    path = tmp_path / "truth_only.lcmlog"
-    log = lcm.EventLog(str(path), "w")
-    for k in range(20):
-        log.write_event(k, "TRUTH", run.truth(k).encode())
-    log.close()
+    path = run.write_truth_only(tmp_path / "truth_only.lcmlog")
     out = tmp_path / "out"
     assert cli.main(["analyze", str(path), "--out", str(out)]) == 0
     for name in plots.FIGURES:
