@@ -28,7 +28,7 @@ RT_LCM_LIBS = $(RT_LCMTYPES) -L$(LCM_PREFIX)/lib -llcm -Wl,-rpath,$(abspath $(LC
 RT_CFLAGS = -std=c99 -O2 -Wall -Wextra -Wpedantic -Wdouble-promotion -Wconversion -Wshadow \
   -Wstrict-prototypes -Werror -ffp-contract=off -D_POSIX_C_SOURCE=200809L \
   -Ifirmware/include -Isitl/common $(RT_LCM_CFLAGS)
-RT_CXXFLAGS = $(SCN_CXXFLAGS) -Isitl/common $(RT_LCM_CFLAGS)
+RT_CXXFLAGS = $(SCN_CXXFLAGS) -pthread -Isitl/common $(RT_LCM_CFLAGS)
 
 RT_C_SRCS := $(wildcard sitl/common/*.c)
 RT_CXX_SRCS := $(wildcard sitl/common/*.cpp)
@@ -109,3 +109,10 @@ bench-bus: $(RT_NODE) $(RT_PLANT) $(RT_LOGGER) $(RT_BUSCOUNT)
 	@$(PY) tests/sitl/runtime/bench/bench_bus.py --bin $(RT_BIN_DIR) --buscount $(RT_BUSCOUNT) \
 	  --logger $(RT_LOGGER) --scenario sitl/scenarios/cubic.toml --duration 5
 BENCH_TARGETS += bench-bus
+
+# make bench-batch: batch speed of the 12-UAV 200 s cubic run with its full log (wall,
+# real-time factor with and without the log writer thread, callgrind instructions per UAV-step)
+.PHONY: bench-batch
+bench-batch: $(RT_BATCH)
+	@$(PY) bench/bench_batch.py --bin $(RT_BIN_DIR) --scenario sitl/scenarios/cubic.toml --out $(BUILD)/bench/batch
+BENCH_TARGETS += bench-batch

@@ -1,4 +1,5 @@
 // fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S] [--log-every N]
+//               [--log-sync]
 //
 // The plant and every UAV's firmware in one process, no bus, with the same one-step
 // neighbour delay and the same per-step code as the multi-process run (SwarmStep for
@@ -44,15 +45,18 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]\n"
-    "                     [--log-every N]\n"
+    "                     [--log-every N] [--log-sync]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
     "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
-    "  --log-every N records the per-step messages of every N-th step only.\n";
+    "  --log-every N records the per-step messages of every N-th step only.\n"
+    "  --log-sync writes the log from the simulation thread (by default a writer thread\n"
+    "  of its own does the file I/O; the bytes are the same).\n";
 
 struct Args {
     std::string scenario, log;
     long progress_every = 500;
     long log_every = 1;
+    bool log_sync = false;
     double duration = -1.0;
 };
 
@@ -84,6 +88,8 @@ int parse_args(int argc, char** argv, Args& a)
                 return kExitUsage;
             }
             a.progress_every = static_cast<long>(d);
+        } else if (arg == "--log-sync") {
+            a.log_sync = true;
         } else if (arg == "--log-every") {
             const char* v = value("--log-every");
             double d;
@@ -164,20 +170,20 @@ int run(const Args& args)
         }
     }
 
-    EventLogWriter log(args.log);
+    EventLogWriter log(args.log, !args.log_sync);
     RunInfoMsg ri;
     ss.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
-    log.write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), 0);
+    FCS_LOG(log, FC_CH_RUN_INFO, fcswarm_run_info_t, ri.msg(), 0);
     for (std::size_t i = 0; i < n; ++i) {
         fcswarm_hello_t h{};
         h.id = ss.id(i);
-        log.write(FC_CH_HELLO, FCS_ENCODE(fcswarm_hello_t, &h), 0);
+        FCS_LOG(log, FC_CH_HELLO, fcswarm_hello_t, &h, 0);
     }
     for (std::size_t i = 0; i < n; ++i) {
         fcswarm_ready_t r{};
         r.id = ss.id(i);
         r.status = FC_OK;
-        log.write(FC_CH_READY, FCS_ENCODE(fcswarm_ready_t, &r), 0);
+        FCS_LOG(log, FC_CH_READY, fcswarm_ready_t, &r, 0);
     }
 
     Progress progress(static_cast<int>(args.progress_every), dt);
@@ -211,8 +217,8 @@ int run(const Args& args)
             ss.sensors(plant, i, sens);
             fc_node_compute(&nodes[i], &sens, ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i], &cmd[i]);
             if (record) {
-                log.write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &tel[i]), sens.utime);
-                log.write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &cmd[i]), sens.utime);
+                FCS_LOG(log, FC_CH_TEL, fcswarm_telemetry_t, &tel[i], sens.utime);
+                FCS_LOG(log, FC_CH_CMD, fcswarm_command_t, &cmd[i], sens.utime);
             }
             commands[i] = SwarmStep::command(cmd[i]);
         }
@@ -225,7 +231,7 @@ int run(const Args& args)
             std::vector<UavTruth> rec;
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));
             ss.truth(rec, held, truth);
-            log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+            FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
             steps = k + 1;
             std::fprintf(stderr, "%s\n", e.what());
             status = std::string("diverged: ") + e.what();
@@ -233,16 +239,16 @@ int run(const Args& args)
             code = kExitDiverged;
             break;
         }
-        if (record) log.write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        if (record) FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
         steps = k + 1;
         progress.step_done(k);
     }
 
     const std::int64_t t_end = sim_utime(steps, dt);
     ss.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
-    log.write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), t_end);
+    FCS_LOG(log, FC_CH_RUN_INFO, fcswarm_run_info_t, ri.msg(), t_end);
     const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps, status);
-    log.write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
+    FCS_LOG(log, FC_CH_SHUTDOWN, fcswarm_shutdown_t, &sd, t_end);
     log.close();
     progress.done(word, steps);
     return code;

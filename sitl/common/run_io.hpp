@@ -1,20 +1,26 @@
 // Helpers shared by fcswarm-plant and fcswarm-batch: LCM encoding of the generated C
-// types, an LCM event-log writer, the progress/done lines, the exit codes, and the
+// types, an LCM event-log writer (with its own writer thread), the progress/done lines, the exit codes, and the
 // parsing of command-line numbers.
 #ifndef FCSWARM_RUN_IO_HPP
 #define FCSWARM_RUN_IO_HPP
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
-
-#include <lcm/eventlog.h>
 
 namespace fcswarm {
 
@@ -49,42 +55,176 @@ std::vector<std::uint8_t> encode_with(const T* msg, int (*size)(const T*), int (
 // FCS_ENCODE(fcswarm_truth_t, &msg)
 #define FCS_ENCODE(type, ptr) ::fcswarm::encode_with<type>((ptr), type##_encoded_size, type##_encode)
 
-// An LCM event log being written (lcm_eventlog_create / lcm_eventlog_write_event).
+// An LCM event log being written, in the format of lcm_eventlog_write_event (each event:
+// magic 0xEDA1DA01, event number, timestamp, channel length, data length, all big-endian,
+// then channel and data). Events are framed into a reused chunk in memory, one copy and
+// no per-event allocation or fwrite; full chunks are written by a thread of the writer's
+// own, so the file I/O runs beside the simulation (on the second core where there is
+// one). The bytes and their order are those of sequential writes.
 class EventLogWriter {
 public:
-    explicit EventLogWriter(const std::string& path) : log_(lcm_eventlog_create(path.c_str(), "w"))
+    // threaded = false writes each full chunk in the caller's thread (for comparison).
+    explicit EventLogWriter(const std::string& path, bool threaded = true)
+        : path_(path), f_(std::fopen(path.c_str(), "wb")), threaded_(threaded)
     {
-        if (log_ == nullptr) throw std::runtime_error("cannot create log " + path);
+        if (f_ == nullptr) throw std::runtime_error("cannot create log " + path);
+        if (threaded_) thread_ = std::thread([this] { drain(); });
     }
-    ~EventLogWriter() { close(); }
+    ~EventLogWriter()
+    {
+        try {
+            close();
+        } catch (...) {
+        }
+    }
     EventLogWriter(const EventLogWriter&) = delete;
     EventLogWriter& operator=(const EventLogWriter&) = delete;
 
     // timestamp: the message's simulated utime (a batch log has no wall clock).
     void write(const char* channel, const std::vector<std::uint8_t>& data, std::int64_t timestamp)
     {
-        lcm_eventlog_event_t ev{};
-        ev.eventnum = count_++;
-        ev.timestamp = timestamp;
-        ev.channellen = static_cast<std::int32_t>(std::char_traits<char>::length(channel));
-        ev.datalen = static_cast<std::int32_t>(data.size());
-        ev.channel = const_cast<char*>(channel);
-        ev.data = const_cast<std::uint8_t*>(data.data());
-        if (lcm_eventlog_write_event(log_, &ev) != 0) throw std::runtime_error("cannot write the log");
+        std::uint8_t* d = frame(channel, data.size(), timestamp);
+        std::memcpy(d, data.data(), data.size());
+        commit();
     }
+    // Encodes msg (a generated C type T) straight into the log: FCS_LOG(log, ch, type, ptr, ts).
+    template <class T>
+    void write_msg(const char* channel, const T* msg, int (*size)(const T*), int (*enc)(void*, int, int, const T*),
+                   std::int64_t timestamp)
+    {
+        const int n = size(msg);
+        if (n < 0) throw std::runtime_error("LCM encoding failed");
+        std::uint8_t* d = frame(channel, static_cast<std::size_t>(n), timestamp);
+        if (enc(d, 0, n, msg) != n) throw std::runtime_error("LCM encoding failed");
+        commit();
+    }
+    // Writes what is buffered, waits for the writer thread, closes the file; throws if
+    // any write failed.
     void close()
     {
-        if (log_ != nullptr) {
-            std::fflush(log_->f);
-            lcm_eventlog_destroy(log_);
-            log_ = nullptr;
+        if (f_ == nullptr) return;
+        handoff();
+        if (threaded_) {
+            {
+                std::lock_guard<std::mutex> g(mu_);
+                closing_ = true;
+            }
+            cv_.notify_all();
+            thread_.join();
         }
+        const bool ok = std::fclose(f_) == 0 && !failed_;
+        f_ = nullptr;
+        if (!ok) throw std::runtime_error("cannot write the log " + path_);
     }
 
 private:
-    lcm_eventlog_t* log_;
+    static constexpr std::size_t kChunk = std::size_t{1} << 20;  // bytes handed to the thread at a time
+    static constexpr std::size_t kMaxQueued = 8;                 // chunks in flight before the caller waits
+
+    // A byte buffer that grows without zero-filling (std::vector::resize would memset
+    // every event's bytes before they are written).
+    struct Chunk {
+        std::unique_ptr<std::uint8_t[]> data;
+        std::size_t size = 0, cap = 0;
+        std::uint8_t* grow(std::size_t n)
+        {
+            if (size + n > cap) {
+                const std::size_t c = std::max(size + n, cap + cap / 2 + kChunk);
+                std::unique_ptr<std::uint8_t[]> d(new std::uint8_t[c]);
+                if (size > 0) std::memcpy(d.get(), data.get(), size);
+                data = std::move(d);
+                cap = c;
+            }
+            std::uint8_t* p = data.get() + size;
+            size += n;
+            return p;
+        }
+    };
+
+    static void put_be(std::uint8_t* p, std::uint64_t v, int bytes)
+    {
+        for (int i = bytes - 1; i >= 0; --i, v >>= 8) p[i] = static_cast<std::uint8_t>(v & 0xffu);
+    }
+    // Appends the event header and channel; returns where the data of length n goes.
+    std::uint8_t* frame(const char* channel, std::size_t n, std::int64_t timestamp)
+    {
+        if (failed_) throw std::runtime_error("cannot write the log " + path_);
+        const std::size_t cl = std::char_traits<char>::length(channel);
+        std::uint8_t* p = cur_.grow(28 + cl + n);
+        put_be(p, 0xEDA1DA01u, 4);
+        put_be(p + 4, static_cast<std::uint64_t>(count_++), 8);
+        put_be(p + 12, static_cast<std::uint64_t>(timestamp), 8);
+        put_be(p + 20, static_cast<std::uint64_t>(cl), 4);
+        put_be(p + 24, static_cast<std::uint64_t>(n), 4);
+        std::memcpy(p + 28, channel, cl);
+        return p + 28 + cl;
+    }
+    void commit()
+    {
+        if (cur_.size >= kChunk) handoff();
+    }
+    void handoff()
+    {
+        if (cur_.size == 0) return;
+        if (!threaded_) {
+            put(cur_);
+            cur_.size = 0;
+            return;
+        }
+        Chunk next;
+        {
+            std::unique_lock<std::mutex> g(mu_);
+            cv_.wait(g, [this] { return queue_.size() < kMaxQueued; });
+            queue_.push_back(std::move(cur_));
+            if (!spare_.empty()) {
+                next = std::move(spare_.back());
+                spare_.pop_back();
+            }
+        }
+        cv_.notify_all();
+        next.size = 0;
+        cur_ = std::move(next);
+    }
+    void put(const Chunk& c)
+    {
+        if (!failed_ && std::fwrite(c.data.get(), 1, c.size, f_) != c.size) failed_ = true;
+    }
+    void drain()
+    {
+        for (;;) {
+            Chunk chunk;
+            {
+                std::unique_lock<std::mutex> g(mu_);
+                cv_.wait(g, [this] { return closing_ || !queue_.empty(); });
+                if (queue_.empty()) return;  // closing, nothing left
+                chunk = std::move(queue_.front());
+                queue_.pop_front();
+            }
+            cv_.notify_all();
+            put(chunk);
+            {
+                std::lock_guard<std::mutex> g(mu_);
+                spare_.push_back(std::move(chunk));
+            }
+        }
+    }
+
+    std::string path_;
+    std::FILE* f_;
+    bool threaded_;
     std::int64_t count_ = 0;
+    Chunk cur_;
+    std::mutex mu_;
+    std::condition_variable cv_;
+    std::deque<Chunk> queue_;
+    std::vector<Chunk> spare_;
+    bool closing_ = false;
+    std::atomic<bool> failed_{false};
+    std::thread thread_;
 };
+// FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, &msg, utime)
+#define FCS_LOG(log, channel, type, ptr, ts) \
+    (log).write_msg<type>((channel), (ptr), type##_encoded_size, type##_encode, (ts))
 
 // `progress step=1200 t=12.00 rtf=31.5` every `every` steps, and the final
 // `done status=ok steps=20000 t=200.00 wall=0.45`, on stdout, flushed.

@@ -24,19 +24,36 @@ Eigen::Matrix3d path_rotation(double theta, double psi)
     return r;
 }
 
+HeldInputs::HeldInputs(const Eigen::Vector3d& mu)
+    : thrust(mu[0]),
+      alpha(mu[1]),
+      sin_alpha(std::sin(mu[1])),
+      cos_alpha(std::cos(mu[1])),
+      sin_phi(std::sin(mu[2])),
+      cos_phi(std::cos(mu[2]))
+{
+}
+
+StateRate state_rate(const Airframe& af, const UavState& x, const HeldInputs& in, double wind_speed,
+                     const Eigen::Vector3d& d_w)
+{
+    const AeroForces f = aero_forces(af, x.V - wind_speed, in.alpha);  // eq (4)
+    const double ct = std::cos(x.theta), st = std::sin(x.theta);
+    const double normal = f.lift + in.thrust * in.sin_alpha;          // L + T sin a
+    StateRate r;
+    // eq (1), as earth_velocity(x.V, x.theta, x.psi) with the path-angle trig shared
+    const double cp = std::cos(x.psi), sp = std::sin(x.psi);
+    r.p_dot = Eigen::Vector3d(x.V * ct * cp, x.V * st, -x.V * ct * sp);
+    r.V_dot = (in.thrust * in.cos_alpha - f.drag) / af.mass - af.g * st + d_w[0];
+    r.theta_dot = (normal * in.cos_phi) / (af.mass * x.V) - af.g * ct / x.V + d_w[1] / x.V;
+    r.psi_dot = -(normal * in.sin_phi) / (af.mass * x.V * ct) - d_w[2] / (x.V * ct);
+    return r;
+}
+
 StateRate state_rate(const Airframe& af, const UavState& x, const Eigen::Vector3d& mu, double wind_speed,
                      const Eigen::Vector3d& d_w)
 {
-    const double thrust = mu[0], alpha = mu[1], phi = mu[2];
-    const AeroForces f = aero_forces(af, x.V - wind_speed, alpha);  // eq (4)
-    const double ct = std::cos(x.theta);
-    const double normal = f.lift + thrust * std::sin(alpha);         // L + T sin a
-    StateRate r;
-    r.p_dot = earth_velocity(x.V, x.theta, x.psi);                   // eq (1)
-    r.V_dot = (thrust * std::cos(alpha) - f.drag) / af.mass - af.g * std::sin(x.theta) + d_w[0];
-    r.theta_dot = (normal * std::cos(phi)) / (af.mass * x.V) - af.g * ct / x.V + d_w[1] / x.V;
-    r.psi_dot = -(normal * std::sin(phi)) / (af.mass * x.V * ct) - d_w[2] / (x.V * ct);
-    return r;
+    return state_rate(af, x, HeldInputs(mu), wind_speed, d_w);
 }
 
 Eigen::Vector3d earth_acceleration(const UavState& x, const StateRate& r)

@@ -28,33 +28,38 @@ UavState unpack(const Vec6& v)
     return x;
 }
 
-// Right-hand side of eq (1)-(2) for one UAV at time t: inputs and gust held, shear at
-// the (stage) altitude, d_w at the (stage) time.
-Vec6 rhs(const PlantConfig& cfg, const UavConfig& u, double t, const Vec6& xv, const Eigen::Vector3d& mu,
-         double gust)
+// Right-hand side of eq (1)-(2) for one UAV: inputs and gust held, shear at the (stage)
+// altitude, d_w at the (stage) time, given.
+Vec6 rhs(const PlantConfig& cfg, const UavConfig& u, const Vec6& xv, const HeldInputs& in, double gust,
+         const Eigen::Vector3d& d_w)
 {
     const UavState x = unpack(xv);
     const double wind = wind_shear(cfg.wind, x.p[1]) + gust;
-    const Eigen::Vector3d d_w = disturbance_accel(cfg.disturbance, u.id, u.airframe.g, t);
-    const StateRate r = state_rate(u.airframe, x, mu, wind, d_w);
+    const StateRate r = state_rate(u.airframe, x, in, wind, d_w);
     Vec6 out;
     out << r.p_dot, r.V_dot, r.theta_dot, r.psi_dot;
     return out;
 }
 
-// Classical RK4 over [t0, t0 + dt] in n equal sub-steps.
+// Classical RK4 over [t0, t0 + dt] in n equal sub-steps. The trig of the held inputs is
+// taken once per step, d_w once per distinct stage time (k2 and k3 share t + h/2).
 UavState integrate(const PlantConfig& cfg, const UavConfig& u, double t0, const UavState& x0,
                    const Eigen::Vector3d& mu, double gust)
 {
     const int n = cfg.substeps;
     const double h = cfg.dt / static_cast<double>(n);
+    const HeldInputs in(mu);
+    const double g = u.airframe.g;
     Vec6 x = pack(x0);
     for (int s = 0; s < n; ++s) {
         const double t = t0 + static_cast<double>(s) * h;
-        const Vec6 k1 = rhs(cfg, u, t, x, mu, gust);
-        const Vec6 k2 = rhs(cfg, u, t + 0.5 * h, x + (0.5 * h) * k1, mu, gust);
-        const Vec6 k3 = rhs(cfg, u, t + 0.5 * h, x + (0.5 * h) * k2, mu, gust);
-        const Vec6 k4 = rhs(cfg, u, t + h, x + h * k3, mu, gust);
+        const Eigen::Vector3d d0 = disturbance_accel(cfg.disturbance, u.id, g, t);
+        const Eigen::Vector3d d_half = disturbance_accel(cfg.disturbance, u.id, g, t + 0.5 * h);
+        const Eigen::Vector3d d1 = disturbance_accel(cfg.disturbance, u.id, g, t + h);
+        const Vec6 k1 = rhs(cfg, u, x, in, gust, d0);
+        const Vec6 k2 = rhs(cfg, u, x + (0.5 * h) * k1, in, gust, d_half);
+        const Vec6 k3 = rhs(cfg, u, x + (0.5 * h) * k2, in, gust, d_half);
+        const Vec6 k4 = rhs(cfg, u, x + h * k3, in, gust, d1);
         x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     return unpack(x);
@@ -66,37 +71,41 @@ struct Violation {
     std::string what;
 };
 
-// The first bound of DivergenceLimits that x (with the step's gust) violates.
+// The first bound of DivergenceLimits that x (with the step's gust) violates. Runs for
+// every UAV at every step, so the message is formatted only once a bound is violated.
+std::string format_number(double v)
+{
+    std::ostringstream m;
+    m.precision(6);
+    m << v;
+    return m.str();
+}
+
 std::optional<Violation> check_state(const PlantConfig& cfg, const UavState& x, double gust)
 {
     const DivergenceLimits& lim = cfg.divergence;
-    std::ostringstream m;
-    m.precision(6);
     const double vals[6] = {x.p[0], x.p[1], x.p[2], x.V, x.theta, x.psi};
     static const char* const names[6] = {"x", "y", "z", "V", "theta", "psi"};
     for (int j = 0; j < 6; ++j)
-        if (!std::isfinite(vals[j])) {
-            m << "state " << names[j] << " is not finite (" << vals[j] << ")";
-            return Violation{"nonfinite", vals[j], m.str()};
-        }
-    if (x.V <= lim.min_speed) {
-        m << "V = " << x.V << " m/s <= " << lim.min_speed << " m/s";
-        return Violation{"V", x.V, m.str()};
-    }
+        if (!std::isfinite(vals[j]))
+            return Violation{"nonfinite", vals[j],
+                             std::string("state ") + names[j] + " is not finite (" + format_number(vals[j]) + ")"};
+    if (x.V <= lim.min_speed)
+        return Violation{"V", x.V,
+                         "V = " + format_number(x.V) + " m/s <= " + format_number(lim.min_speed) + " m/s"};
     const double airspeed = x.V - (wind_shear(cfg.wind, x.p[1]) + gust);
-    if (airspeed <= lim.min_airspeed) {
-        m << "airspeed V - V_w = " << airspeed << " m/s <= " << lim.min_airspeed << " m/s";
-        return Violation{"airspeed", airspeed, m.str()};
-    }
-    if (std::fabs(x.theta) >= lim.max_abs_theta) {
-        m << "|theta| = " << std::fabs(x.theta) / kDegToRad << " deg >= " << lim.max_abs_theta / kDegToRad
-          << " deg";
-        return Violation{"theta", x.theta, m.str()};
-    }
-    if (std::fabs(x.p[1]) > lim.max_abs_altitude) {
-        m << "|altitude| = " << std::fabs(x.p[1]) << " m > " << lim.max_abs_altitude << " m";
-        return Violation{"altitude", x.p[1], m.str()};
-    }
+    if (airspeed <= lim.min_airspeed)
+        return Violation{"airspeed", airspeed,
+                         "airspeed V - V_w = " + format_number(airspeed) + " m/s <= " +
+                             format_number(lim.min_airspeed) + " m/s"};
+    if (std::fabs(x.theta) >= lim.max_abs_theta)
+        return Violation{"theta", x.theta,
+                         "|theta| = " + format_number(std::fabs(x.theta) / kDegToRad) + " deg >= " +
+                             format_number(lim.max_abs_theta / kDegToRad) + " deg"};
+    if (std::fabs(x.p[1]) > lim.max_abs_altitude)
+        return Violation{"altitude", x.p[1],
+                         "|altitude| = " + format_number(std::fabs(x.p[1])) + " m > " +
+                             format_number(lim.max_abs_altitude) + " m"};
     return std::nullopt;
 }
 

@@ -40,6 +40,17 @@ Eigen::Matrix3d path_rotation(double theta, double psi);
 StateRate state_rate(const Airframe& af, const UavState& x, const Eigen::Vector3d& mu, double wind_speed,
                      const Eigen::Vector3d& d_w);
 
+// The inputs mu with the sines and cosines of alpha and phi, which are held over a step
+// (zero-order hold): the RK4 stages of one step share them instead of recomputing them.
+struct HeldInputs {
+    explicit HeldInputs(const Eigen::Vector3d& mu);
+    double thrust, alpha, sin_alpha, cos_alpha, sin_phi, cos_phi;
+};
+// state_rate with the held inputs: the same operations in the same order, so the same
+// bits as state_rate(af, x, mu, wind_speed, d_w).
+StateRate state_rate(const Airframe& af, const UavState& x, const HeldInputs& in, double wind_speed,
+                     const Eigen::Vector3d& d_w);
+
 // q' by the chain rule of eq (1): V' dq/dV + theta' dq/dtheta + psi' dq/dpsi.
 // (It equals R [V', V theta', -V cos(theta) psi'], the identity of SPEC sec 1.)
 Eigen::Vector3d earth_acceleration(const UavState& x, const StateRate& r);
