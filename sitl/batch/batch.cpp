@@ -32,6 +32,7 @@
 #include "fcswarm_ready_t.h"
 #include "fcswarm_telemetry_t.h"
 #include "run_io.hpp"
+#include "run_summary.hpp"
 #include "swarm_step.hpp"
 
 #include "fc_bus.h"
@@ -44,16 +45,20 @@ volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
 const char* kUsage =
-    "usage: fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S]\n"
-    "                     [--log-every N] [--log-sync]\n"
+    "usage: fcswarm-batch SCENARIO.toml [--log OUT.lcmlog] [--summary OUT.json [--series OUT.csv]]\n"
+    "                     [--progress-every N] [--duration S] [--log-every N] [--log-sync]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
     "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
     "  --log-every N records the per-step messages of every N-th step only.\n"
+    "  --summary writes a Monte Carlo run's figures (tools/fcswarm/montecarlo.py) computed\n"
+    "  from the steps the log records (every --log-every N-th), with or without a log;\n"
+    "  --series writes UAV 1's error, position, speed and thrust at those steps as CSV.\n"
+    "  At least one of --log and --summary is needed.\n"
     "  --log-sync writes the log from the simulation thread (by default a writer thread\n"
     "  of its own does the file I/O; the bytes are the same).\n";
 
 struct Args {
-    std::string scenario, log;
+    std::string scenario, log, summary, series;
     long progress_every = 500;
     long log_every = 1;
     bool log_sync = false;
@@ -88,6 +93,10 @@ int parse_args(int argc, char** argv, Args& a)
                 return kExitUsage;
             }
             a.progress_every = static_cast<long>(d);
+        } else if (arg == "--summary" || arg == "--series") {
+            const char* v = value(arg.c_str());
+            if (!v) return kExitUsage;
+            (arg == "--summary" ? a.summary : a.series) = v;
         } else if (arg == "--log-sync") {
             a.log_sync = true;
         } else if (arg == "--log-every") {
@@ -116,12 +125,25 @@ int parse_args(int argc, char** argv, Args& a)
             return kExitUsage;
         }
     }
-    if (a.scenario.empty() || a.log.empty()) {
-        std::fprintf(stderr, "fcswarm-batch: %s\n%s", a.scenario.empty() ? "no scenario given" : "no --log given",
-                     kUsage);
+    if (a.scenario.empty() || (a.log.empty() && a.summary.empty())) {
+        std::fprintf(stderr, "fcswarm-batch: %s\n%s",
+                     a.scenario.empty() ? "no scenario given" : "no --log or --summary given", kUsage);
+        return kExitUsage;
+    }
+    if (!a.series.empty() && a.summary.empty()) {
+        std::fprintf(stderr, "fcswarm-batch: --series needs --summary\n%s", kUsage);
         return kExitUsage;
     }
     return 0;
+}
+
+// Writes text to path whole, or throws naming the path.
+void write_text(const std::string& path, const std::string& text)
+{
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (f == nullptr) throw std::runtime_error("cannot create " + path);
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write " + path);
 }
 
 int run(const Args& args)
@@ -170,7 +192,17 @@ int run(const Args& args)
         }
     }
 
-    EventLogWriter log(args.log, !args.log_sync);
+    EventLogWriter log(args.log, !args.log_sync);  // args.log empty: no log
+    std::unique_ptr<RunSummary> summary;
+    if (!args.summary.empty()) {
+        std::vector<int> ids;
+        std::vector<bool> leader;
+        for (const UavConfig& u : sc.plant.uavs) {
+            ids.push_back(u.id);
+            leader.push_back(u.is_leader);
+        }
+        summary = std::make_unique<RunSummary>(ids, leader);
+    }
     RunInfoMsg ri;
     ss.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
     FCS_LOG(log, FC_CH_RUN_INFO, fcswarm_run_info_t, ri.msg(), 0);
@@ -232,6 +264,7 @@ int run(const Args& args)
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));
             ss.truth(rec, held, truth);
             FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
+            if (summary) summary->add(*truth.msg(), tel.data(), record ? n : 0);
             steps = k + 1;
             std::fprintf(stderr, "%s\n", e.what());
             status = std::string("diverged: ") + e.what();
@@ -240,6 +273,7 @@ int run(const Args& args)
             break;
         }
         if (record) FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
+        if (record && summary) summary->add(*truth.msg(), tel.data(), n);
         steps = k + 1;
         progress.step_done(k);
     }
@@ -250,6 +284,10 @@ int run(const Args& args)
     const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps, status);
     FCS_LOG(log, FC_CH_SHUTDOWN, fcswarm_shutdown_t, &sd, t_end);
     log.close();
+    if (summary) {
+        write_text(args.summary, summary->json());
+        if (!args.series.empty()) write_text(args.series, summary->series_csv());
+    }
     progress.done(word, steps);
     return code;
 }

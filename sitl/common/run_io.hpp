@@ -64,11 +64,13 @@ std::vector<std::uint8_t> encode_with(const T* msg, int (*size)(const T*), int (
 class EventLogWriter {
 public:
     // threaded = false writes each full chunk in the caller's thread (for comparison).
+    // An empty path: no log (every write returns at once, nothing is encoded).
     explicit EventLogWriter(const std::string& path, bool threaded = true)
-        : path_(path), f_(std::fopen(path.c_str(), "wb")), threaded_(threaded)
+        : path_(path), f_(path.empty() ? nullptr : std::fopen(path.c_str(), "wb")), threaded_(threaded),
+          enabled_(!path.empty())
     {
-        if (f_ == nullptr) throw std::runtime_error("cannot create log " + path);
-        if (threaded_) thread_ = std::thread([this] { drain(); });
+        if (enabled_ && f_ == nullptr) throw std::runtime_error("cannot create log " + path);
+        if (enabled_ && threaded_) thread_ = std::thread([this] { drain(); });
     }
     ~EventLogWriter()
     {
@@ -83,6 +85,7 @@ public:
     // timestamp: the message's simulated utime (a batch log has no wall clock).
     void write(const char* channel, const std::vector<std::uint8_t>& data, std::int64_t timestamp)
     {
+        if (!enabled_) return;
         std::uint8_t* d = frame(channel, data.size(), timestamp);
         std::memcpy(d, data.data(), data.size());
         commit();
@@ -92,6 +95,7 @@ public:
     void write_msg(const char* channel, const T* msg, int (*size)(const T*), int (*enc)(void*, int, int, const T*),
                    std::int64_t timestamp)
     {
+        if (!enabled_) return;
         const int n = size(msg);
         if (n < 0) throw std::runtime_error("LCM encoding failed");
         std::uint8_t* d = frame(channel, static_cast<std::size_t>(n), timestamp);
@@ -148,6 +152,7 @@ private:
     // Appends the event header and channel; returns where the data of length n goes.
     std::uint8_t* frame(const char* channel, std::size_t n, std::int64_t timestamp)
     {
+        if (f_ == nullptr) throw std::logic_error("EventLogWriter: write after close of " + path_);
         if (failed_) throw std::runtime_error("cannot write the log " + path_);
         const std::size_t cl = std::char_traits<char>::length(channel);
         std::uint8_t* p = cur_.grow(28 + cl + n);
@@ -212,6 +217,7 @@ private:
     std::string path_;
     std::FILE* f_;
     bool threaded_;
+    bool enabled_;
     std::int64_t count_ = 0;
     Chunk cur_;
     std::mutex mu_;

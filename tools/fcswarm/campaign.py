@@ -210,12 +210,23 @@ def write_scenario(doc, path, header=None):
     os.replace(tmp, path)
 
 
-def run_batch(scenario_path, log_path, log_every=1, timeout=None):
-    """Runs fcswarm-batch; returns (returncode, stderr tail)."""
-    cmd = [batch_binary(), scenario_path, "--log", log_path]
+def run_batch(scenario_path, log_path, log_every=1, timeout=None, summary_path=None, series_path=None):
+    """Runs fcswarm-batch; returns (returncode, stderr tail).
+
+    log_path None: no log (then summary_path is needed). summary_path / series_path:
+    the batch's own run summary (montecarlo's figures) and UAV 1's series, taken at the
+    steps the log records (every log_every-th)."""
+    cmd = [batch_binary(), scenario_path]
+    if log_path:
+        cmd += ["--log", log_path]
+    if summary_path:
+        cmd += ["--summary", summary_path]
+    if series_path:
+        cmd += ["--series", series_path]
     if log_every and log_every > 1:
         cmd += ["--log-every", str(int(log_every))]
-    with open(log_path + ".out", "w") as out:
+    out_path = (log_path or summary_path) + ".out"
+    with open(out_path, "w") as out:
         p = subprocess.run(cmd, stdout=out, stderr=subprocess.PIPE, text=True, timeout=timeout)
     return p.returncode, p.stderr.strip().splitlines()[-3:]
 

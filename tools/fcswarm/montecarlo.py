@@ -5,8 +5,10 @@ Each run is the base scenario with every UAV's aerodynamic coefficients perturbe
 sensor fault per UAV at random instants, with random floors and biases
 (campaign.draw_montecarlo). Runs go through the batch binary in parallel; a run
 whose summary exists is not redone. Each run keeps its scenario file, its drawn
-parameters (params.json, seed included) and a summary; the LCM log, written at a
-reduced rate (--log-every), is deleted after the summary is taken unless --keep-logs.
+parameters (params.json, seed included) and a summary. The batch computes the summary
+itself (fcswarm-batch --summary, the definitions of _summarise below, checked against
+them by tests/tools/test_run_summary.py), so no log is written unless --keep-logs asks
+for one (at the reduced rate LOG_EVERY).
 """
 
 import csv
@@ -17,13 +19,14 @@ import numpy as np
 
 from . import campaign as C
 from . import metrics as M
-from .lcmlog import read_log
 
 LOG_EVERY = 10  # 10 Hz truth/telemetry: enough for final errors and the envelope figure
 
 
 def _summarise(log):
-    """The per-run numbers kept by the campaign, and UAV 1's series for the envelope."""
+    """The per-run numbers kept by the campaign, and UAV 1's series for the envelope,
+    from a decoded log (the reference definitions; the batch's --summary computes them
+    in-process)."""
     tr, te = log.truth, log.telemetry
     t = tr.t
     L = np.nonzero(log.is_leader)[0]
@@ -72,22 +75,36 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
         path = os.path.join(d, "scenario.toml")
         C.write_scenario(doc, path, header=[f"fcswarm montecarlo run {i} of {runs}, seed {seeds[i]}"])
         C.write_json(os.path.join(d, "params.json"), drawn)
-        logp = os.path.join(d, "run.lcmlog")
-        rc, tail = C.run_batch(path, logp, log_every=LOG_EVERY)
-        res = {"run": i, "seed": seeds[i], "rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
-               "message": " ".join(tail) if rc else ""}
-        if os.path.exists(logp) and os.path.getsize(logp) > 0:
-            s, series = _summarise(read_log(logp))
-            res.update(s)
-            np.savez_compressed(os.path.join(d, "uav1.npz"), **series)
-            if not keep_logs:
-                os.remove(logp)
+        logp = os.path.join(d, "run.lcmlog") if keep_logs else None
+        res = {"run": i, "seed": seeds[i]}
+        res.update(_batch_summary(path, d, logp))
         C.write_json(summ, _finite(res))
         return res
 
     results = C.run_many(list(range(runs)), work, jobs, f"montecarlo {os.path.basename(scenario)}")
     _write_table(results, os.path.join(out_dir, "runs.csv"))
     return results
+
+
+def _batch_summary(scenario_path, d, log_path=None):
+    """Runs one batch with its in-process summary; returns rc, status, message and the
+    summary's figures, and writes UAV 1's series as d/uav1.npz."""
+    sp, cp = os.path.join(d, "batch_summary.json"), os.path.join(d, "uav1.csv")
+    rc, tail = C.run_batch(scenario_path, log_path, log_every=LOG_EVERY, summary_path=sp, series_path=cp)
+    res = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"), "message": " ".join(tail) if rc else ""}
+    if os.path.exists(sp):
+        s = C.read_json(sp)
+        s.pop("samples", None)
+        res.update(s)
+        z = np.genfromtxt(cp, delimiter=",", names=True)
+        z = np.atleast_1d(z)
+        np.savez_compressed(os.path.join(d, "uav1.npz"), t=z["t"],
+                            uav1_err=np.stack([z["uav1_err_x"], z["uav1_err_y"], z["uav1_err_z"]], axis=-1),
+                            uav1_p=np.stack([z["uav1_p_x"], z["uav1_p_y"], z["uav1_p_z"]], axis=-1),
+                            uav1_V=z["uav1_V"], uav1_thrust=z["uav1_thrust"])
+        os.remove(sp)
+        os.remove(cp)
+    return res
 
 
 def _finite(d):
@@ -211,13 +228,10 @@ def diagnose(work_dir, results, n=5, jobs=None):
         d = os.path.join(work_dir, "diagnosis", f"{r['run']:04d}_{what}")
         path = os.path.join(d, "scenario.toml")
         C.write_scenario(_without(doc, what), path, header=[f"run {r['run']} {label}"])
-        logp = os.path.join(d, "run.lcmlog")
-        rc, _ = C.run_batch(path, logp, log_every=LOG_EVERY)
-        s, _ = _summarise(read_log(logp))
-        os.remove(logp)
-        return {"run": r["run"], "what": what, "label": label, "rc": rc,
+        s = _batch_summary(path, d)
+        return {"run": r["run"], "what": what, "label": label, "rc": s["rc"],
                 "full": r["last_quarter_leader_formation_err_max_m"],
-                "err": s["last_quarter_leader_formation_err_max_m"]}
+                "err": s.get("last_quarter_leader_formation_err_max_m")}
 
     return C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, "montecarlo diagnosis")
 

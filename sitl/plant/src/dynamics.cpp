@@ -7,10 +7,20 @@
 
 namespace fcswarm {
 
+PathTrig::PathTrig(const UavState& x)
+    : st(std::sin(x.theta)), ct(std::cos(x.theta)), sp(std::sin(x.psi)), cp(std::cos(x.psi))
+{
+}
+
 Eigen::Vector3d earth_velocity(double V, double theta, double psi)
 {
     const double ct = std::cos(theta);
     return {V * ct * std::cos(psi), V * std::sin(theta), -V * ct * std::sin(psi)};
+}
+
+Eigen::Vector3d earth_velocity(double V, const PathTrig& tr)
+{
+    return {V * tr.ct * tr.cp, V * tr.st, -V * tr.ct * tr.sp};
 }
 
 Eigen::Matrix3d path_rotation(double theta, double psi)
@@ -37,13 +47,17 @@ HeldInputs::HeldInputs(const Eigen::Vector3d& mu)
 StateRate state_rate(const Airframe& af, const UavState& x, const HeldInputs& in, double wind_speed,
                      const Eigen::Vector3d& d_w)
 {
+    return state_rate(af, x, PathTrig(x), in, wind_speed, d_w);
+}
+
+StateRate state_rate(const Airframe& af, const UavState& x, const PathTrig& tr, const HeldInputs& in,
+                     double wind_speed, const Eigen::Vector3d& d_w)
+{
     const AeroForces f = aero_forces(af, x.V - wind_speed, in.alpha);  // eq (4)
-    const double ct = std::cos(x.theta), st = std::sin(x.theta);
+    const double ct = tr.ct, st = tr.st;
     const double normal = f.lift + in.thrust * in.sin_alpha;          // L + T sin a
     StateRate r;
-    // eq (1), as earth_velocity(x.V, x.theta, x.psi) with the path-angle trig shared
-    const double cp = std::cos(x.psi), sp = std::sin(x.psi);
-    r.p_dot = Eigen::Vector3d(x.V * ct * cp, x.V * st, -x.V * ct * sp);
+    r.p_dot = earth_velocity(x.V, tr);                                 // eq (1)
     r.V_dot = (in.thrust * in.cos_alpha - f.drag) / af.mass - af.g * st + d_w[0];
     r.theta_dot = (normal * in.cos_phi) / (af.mass * x.V) - af.g * ct / x.V + d_w[1] / x.V;
     r.psi_dot = -(normal * in.sin_phi) / (af.mass * x.V * ct) - d_w[2] / (x.V * ct);
@@ -58,8 +72,12 @@ StateRate state_rate(const Airframe& af, const UavState& x, const Eigen::Vector3
 
 Eigen::Vector3d earth_acceleration(const UavState& x, const StateRate& r)
 {
-    const double ct = std::cos(x.theta), st = std::sin(x.theta);
-    const double cp = std::cos(x.psi), sp = std::sin(x.psi);
+    return earth_acceleration(x, PathTrig(x), r);
+}
+
+Eigen::Vector3d earth_acceleration(const UavState& x, const PathTrig& tr, const StateRate& r)
+{
+    const double ct = tr.ct, st = tr.st, cp = tr.cp, sp = tr.sp;
     const Eigen::Vector3d dq_dV(ct * cp, st, -ct * sp);
     const Eigen::Vector3d dq_dtheta(-x.V * st * cp, x.V * ct, x.V * st * sp);
     const Eigen::Vector3d dq_dpsi(-x.V * ct * sp, 0.0, -x.V * ct * cp);

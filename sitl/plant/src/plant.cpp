@@ -28,6 +28,13 @@ UavState unpack(const Vec6& v)
     return x;
 }
 
+Vec6 pack_rate(const StateRate& r)
+{
+    Vec6 out;
+    out << r.p_dot, r.V_dot, r.theta_dot, r.psi_dot;
+    return out;
+}
+
 // Right-hand side of eq (1)-(2) for one UAV: inputs and gust held, shear at the (stage)
 // altitude, d_w at the (stage) time, given.
 Vec6 rhs(const PlantConfig& cfg, const UavConfig& u, const Vec6& xv, const HeldInputs& in, double gust,
@@ -35,28 +42,25 @@ Vec6 rhs(const PlantConfig& cfg, const UavConfig& u, const Vec6& xv, const HeldI
 {
     const UavState x = unpack(xv);
     const double wind = wind_shear(cfg.wind, x.p[1]) + gust;
-    const StateRate r = state_rate(u.airframe, x, in, wind, d_w);
-    Vec6 out;
-    out << r.p_dot, r.V_dot, r.theta_dot, r.psi_dot;
-    return out;
+    return pack_rate(state_rate(u.airframe, x, in, wind, d_w));
 }
 
-// Classical RK4 over [t0, t0 + dt] in n equal sub-steps. The trig of the held inputs is
-// taken once per step, d_w once per distinct stage time (k2 and k3 share t + h/2).
+// Classical RK4 over [t0, t0 + dt] in n equal sub-steps, inputs held (in). The first
+// stage is rate0, the rate at x0 the truth record has already computed; d_w is taken once
+// per distinct stage time (k2 and k3 share t + h/2).
 UavState integrate(const PlantConfig& cfg, const UavConfig& u, double t0, const UavState& x0,
-                   const Eigen::Vector3d& mu, double gust)
+                   const HeldInputs& in, double gust, const StateRate& rate0)
 {
     const int n = cfg.substeps;
     const double h = cfg.dt / static_cast<double>(n);
-    const HeldInputs in(mu);
     const double g = u.airframe.g;
     Vec6 x = pack(x0);
     for (int s = 0; s < n; ++s) {
         const double t = t0 + static_cast<double>(s) * h;
-        const Eigen::Vector3d d0 = disturbance_accel(cfg.disturbance, u.id, g, t);
         const Eigen::Vector3d d_half = disturbance_accel(cfg.disturbance, u.id, g, t + 0.5 * h);
         const Eigen::Vector3d d1 = disturbance_accel(cfg.disturbance, u.id, g, t + h);
-        const Vec6 k1 = rhs(cfg, u, x, in, gust, d0);
+        const Vec6 k1 = s == 0 ? pack_rate(rate0)
+                               : rhs(cfg, u, x, in, gust, disturbance_accel(cfg.disturbance, u.id, g, t));
         const Vec6 k2 = rhs(cfg, u, x + (0.5 * h) * k1, in, gust, d_half);
         const Vec6 k3 = rhs(cfg, u, x + (0.5 * h) * k2, in, gust, d_half);
         const Vec6 k4 = rhs(cfg, u, x + h * k3, in, gust, d1);
@@ -81,7 +85,7 @@ std::string format_number(double v)
     return m.str();
 }
 
-std::optional<Violation> check_state(const PlantConfig& cfg, const UavState& x, double gust)
+std::optional<Violation> check_state(const PlantConfig& cfg, const UavState& x, double wind_norm, double gust)
 {
     const DivergenceLimits& lim = cfg.divergence;
     const double vals[6] = {x.p[0], x.p[1], x.p[2], x.V, x.theta, x.psi};
@@ -93,7 +97,7 @@ std::optional<Violation> check_state(const PlantConfig& cfg, const UavState& x, 
     if (x.V <= lim.min_speed)
         return Violation{"V", x.V,
                          "V = " + format_number(x.V) + " m/s <= " + format_number(lim.min_speed) + " m/s"};
-    const double airspeed = x.V - (wind_shear(cfg.wind, x.p[1]) + gust);
+    const double airspeed = x.V - (wind_norm + gust);
     if (airspeed <= lim.min_airspeed)
         return Violation{"airspeed", airspeed,
                          "airspeed V - V_w = " + format_number(airspeed) + " m/s <= " +
@@ -133,6 +137,11 @@ Eigen::Vector2d sensor_eta(const UavConfig& u, double t, Eigen::Vector2d& bias)
 
 }  // namespace
 
+Plant::StepStart::StepStart(const PlantConfig& cfg, const UavState& x)
+    : trig(x), wind_norm(wind_shear(cfg.wind, x.p[1])), q(earth_velocity(x.V, trig))
+{
+}
+
 PlantDiverged::PlantDiverged(int uav_id_, std::int64_t step_, double time_, std::string quantity_, double value_,
                              const std::string& message)
     : std::runtime_error(message),
@@ -149,13 +158,15 @@ Plant::Plant(const PlantConfig& cfg) : cfg_(cfg)
     validate(cfg_);
     const std::size_t n = cfg_.uavs.size();
     x_.reserve(n);
+    start_.reserve(n);
     gust_src_.reserve(n);
     gust_.reserve(n);
     for (const UavConfig& u : cfg_.uavs) {
         x_.push_back(u.initial);
+        start_.emplace_back(cfg_, u.initial);
         gust_src_.emplace_back(cfg_.wind, cfg_.seed, u.id);
         gust_.push_back(gust_src_.back().draw());  // step 0 begins: gust(0)
-        if (const auto v = check_state(cfg_, x_.back(), gust_.back()))
+        if (const auto v = check_state(cfg_, x_.back(), start_.back().wind_norm, gust_.back()))
             throw std::invalid_argument("uav " + std::to_string(u.id) + ": initial state invalid: " + v->what);
     }
 }
@@ -175,8 +186,8 @@ Sensors Plant::sensors(std::size_t i) const
     const Eigen::Vector2d meas = apply_sensor_faults(x.theta, x.psi, eta_m, b_m);  // eq (7), E18
     Sensors s;
     s.p = x.p;
-    s.q = earth_velocity(x.V, x.theta, x.psi);
-    s.airspeed = x.V - (wind_shear(cfg_.wind, x.p[1]) + gust_[i]);  // E19
+    s.q = start_[i].q;
+    s.airspeed = x.V - (start_[i].wind_norm + gust_[i]);  // E19
     s.theta_meas = meas[0];
     s.psi_meas = meas[1];
     return s;
@@ -209,12 +220,13 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
     for (std::size_t i = 0; i < n; ++i) {
         const UavConfig& u = cfg_.uavs[i];
         const UavState& x = x_[i];
+        const StepStart& x_at = start_[i];
         UavTruth& r = rec[i];
         r.id = u.id;
         r.step = k_;
         r.t = t;
         r.p = x.p;
-        r.q = earth_velocity(x.V, x.theta, x.psi);
+        r.q = x_at.q;
         r.V = x.V;
         r.theta = x.theta;
         r.psi = x.psi;
@@ -226,14 +238,16 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
         r.mu_cmd = commands[i];
         r.mu = apply_actuator_faults(commands[i], r.eta_a, r.b_a, u.limits);  // eq (6) + E13
 
-        r.wind_norm = wind_shear(cfg_.wind, x.p[1]);
+        r.wind_norm = x_at.wind_norm;
         r.wind_gust = gust_[i];
         r.airspeed = x.V - (r.wind_norm + r.wind_gust);
         const AeroForces f = aero_forces(u.airframe, r.airspeed, r.mu[1]);
         r.lift = f.lift;
         r.drag = f.drag;
         r.d_w = disturbance_accel(cfg_.disturbance, u.id, u.airframe.g, t);
-        r.q_dot = earth_acceleration(x, state_rate(u.airframe, x, r.mu, r.wind_norm + r.wind_gust, r.d_w));
+        const HeldInputs in(r.mu);
+        const StateRate rate = state_rate(u.airframe, x, x_at.trig, in, r.wind_norm + r.wind_gust, r.d_w);
+        r.q_dot = earth_acceleration(x, x_at.trig, rate);
 
         r.p0 = target.p;
         r.q0 = target.v;
@@ -243,7 +257,7 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
         r.h_dot = h.v;
         r.h_ddot = h.a;
 
-        next[i] = integrate(cfg_, u, t, x, r.mu, gust_[i]);
+        next[i] = integrate(cfg_, u, t, x, in, gust_[i], rate);
     }
     truth_ = std::move(rec);
 
@@ -251,10 +265,13 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
     // unless all UAVs are valid, so a diverged plant stays at step k.
     std::vector<GustSource> src = gust_src_;
     std::vector<double> gust(n);
+    std::vector<StepStart> start;
+    start.reserve(n);
     const double t1 = static_cast<double>(k_ + 1) * cfg_.dt;
     for (std::size_t i = 0; i < n; ++i) {
         gust[i] = src[i].draw();
-        if (const auto v = check_state(cfg_, next[i], gust[i])) {
+        start.emplace_back(cfg_, next[i]);
+        if (const auto v = check_state(cfg_, next[i], start.back().wind_norm, gust[i])) {
             std::ostringstream m;
             m << "plant diverged: uav " << cfg_.uavs[i].id << " at t = " << t1 << " s (step " << (k_ + 1)
               << "): " << v->what;
@@ -263,6 +280,7 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
         }
     }
     x_ = std::move(next);
+    start_ = std::move(start);
     gust_src_ = std::move(src);
     gust_ = std::move(gust);
     ++k_;

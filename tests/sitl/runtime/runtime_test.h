@@ -13,6 +13,7 @@ Suite *bus_suite(void);      /* test_bus.c: URL derivation */
 Suite *batch_suite(void);    /* test_batch.cpp: fcswarm-batch and its log */
 Suite *protocol_suite(void); /* test_protocol.cpp: plant + nodes as real processes */
 Suite *eventlog_suite(void); /* test_eventlog.cpp: the batch's event-log writer against LCM's */
+Suite *run_summary_suite(void); /* test_run_summary.cpp: the batch's hull distance */
 
 #ifdef __cplusplus
 }

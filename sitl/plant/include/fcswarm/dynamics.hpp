@@ -26,8 +26,16 @@ struct StateRate {
     double psi_dot;
 };
 
+// The sines and cosines of a state's path angle and heading, taken once and shared by
+// the functions below that evaluate the same state (same calls, same bits).
+struct PathTrig {
+    explicit PathTrig(const UavState& x);
+    double st, ct, sp, cp;  // sin/cos theta, sin/cos psi
+};
+
 // Eq (1): q = V [cos(theta) cos(psi), sin(theta), -cos(theta) sin(psi)].
 Eigen::Vector3d earth_velocity(double V, double theta, double psi);
+Eigen::Vector3d earth_velocity(double V, const PathTrig& tr);
 
 // R of eq (12); its columns are dq/dV, dq/dtheta / V and -dq/dpsi / (V cos theta).
 Eigen::Matrix3d path_rotation(double theta, double psi);
@@ -50,10 +58,13 @@ struct HeldInputs {
 // bits as state_rate(af, x, mu, wind_speed, d_w).
 StateRate state_rate(const Airframe& af, const UavState& x, const HeldInputs& in, double wind_speed,
                      const Eigen::Vector3d& d_w);
+StateRate state_rate(const Airframe& af, const UavState& x, const PathTrig& tr, const HeldInputs& in,
+                     double wind_speed, const Eigen::Vector3d& d_w);
 
 // q' by the chain rule of eq (1): V' dq/dV + theta' dq/dtheta + psi' dq/dpsi.
 // (It equals R [V', V theta', -V cos(theta) psi'], the identity of SPEC sec 1.)
 Eigen::Vector3d earth_acceleration(const UavState& x, const StateRate& r);
+Eigen::Vector3d earth_acceleration(const UavState& x, const PathTrig& tr, const StateRate& r);
 
 // Wings-level constant-speed trim: (T, alpha) with L + T sin a = m g and T cos a = D
 // at airspeed V - V_w,norm(altitude) (no gust); throws std::domain_error when no alpha

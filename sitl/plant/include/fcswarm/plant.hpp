@@ -144,6 +144,15 @@ private:
     PlantConfig cfg_;
     std::int64_t k_ = 0;
     std::vector<UavState> x_;
+    // What the state of step k gives every user of it (sensors, the truth record, the
+    // first RK4 stage, the divergence check), taken once: its trig, shear and q.
+    struct StepStart {
+        StepStart(const PlantConfig& cfg, const UavState& x);
+        PathTrig trig;
+        double wind_norm;
+        Eigen::Vector3d q;
+    };
+    std::vector<StepStart> start_;
     std::vector<GustSource> gust_src_;
     std::vector<double> gust_;
     std::vector<UavTruth> truth_;
