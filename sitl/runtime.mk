@@ -116,3 +116,9 @@ BENCH_TARGETS += bench-bus
 bench-batch: $(RT_BATCH)
 	@$(PY) bench/bench_batch.py --bin $(RT_BIN_DIR) --scenario sitl/scenarios/cubic.toml --out $(BUILD)/bench/batch
 BENCH_TARGETS += bench-batch
+
+# make bench-scale: batch cost per UAV-step at N = 12, 100, 1000 generated UAVs
+.PHONY: bench-scale
+bench-scale: $(RT_BATCH) $(BUILD)/sitl/fcswarm-scenario
+	@FCSWARM_BATCH=$(abspath $(RT_BATCH)) $(PY) bench/bench_scale.py --bin $(RT_BIN_DIR) --out $(BUILD)/bench/scale
+BENCH_TARGETS += bench-scale

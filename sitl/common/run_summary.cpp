@@ -129,11 +129,13 @@ void RunSummary::add(const fcswarm_truth_t& truth, const fcswarm_telemetry_t* te
     std::vector<Point3> p(n, Point3{kNaN, kNaN, kNaN}), h(n, Point3{kNaN, kNaN, kNaN});
     for (int r = 0; r < truth.n; ++r) {
         const fcswarm_uav_truth_t& u = truth.uav[r];
-        for (std::size_t i = 0; i < n; ++i)
-            if (ids_[i] == u.id) {
-                p[i] = {u.p[0], u.p[1], u.p[2]};
-                h[i] = {u.h[0], u.h[1], u.h[2]};
-            }
+        const std::size_t at = static_cast<std::size_t>(r);
+        std::size_t i = at < n && ids_[at] == u.id ? at : n;  // the batch writes them in order
+        for (std::size_t j = 0; i == n && j < n; ++j)
+            if (ids_[j] == u.id) i = j;
+        if (i == n) continue;  // not a UAV of this run
+        p[i] = {u.p[0], u.p[1], u.p[2]};
+        h[i] = {u.h[0], u.h[1], u.h[2]};
     }
     const Point3 p0{truth.p0[0], truth.p0[1], truth.p0[2]};
     std::vector<double> form;
@@ -153,7 +155,10 @@ void RunSummary::add(const fcswarm_truth_t& truth, const fcswarm_telemetry_t* te
     const Point3 e1 = sub(sub(p[uav1_], p0), h[uav1_]);
     double V = kNaN;
     for (int r = 0; r < truth.n; ++r)
-        if (truth.uav[r].id == ids_[uav1_]) V = truth.uav[r].V;
+        if (truth.uav[r].id == ids_[uav1_]) {
+            V = truth.uav[r].V;
+            break;
+        }
     series_.push_back({truth.t, e1[0], e1[1], e1[2], p[uav1_][0], p[uav1_][1], p[uav1_][2], V, thrust});
     t_.push_back(truth.t);
     p_.push_back(std::move(p));

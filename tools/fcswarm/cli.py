@@ -127,6 +127,23 @@ def _check_scenario(cmd, path):
     return True
 
 
+def _scenario_generate(args):
+    from . import generate as G
+    try:
+        doc = G.generate(args.n, base_path=args.base, leaders=args.leaders, target_share=args.target_share,
+                         seed=args.seed, duration=args.duration)
+    except (ValueError, OSError) as e:
+        print(f"fcswarm scenario generate: error: {e}", file=sys.stderr)
+        return 2
+    G.write(doc, args.out, args.n)
+    rc, out = G.check(args.out)
+    if rc != 0:
+        print(f"fcswarm scenario generate: {args.out} does not pass fcswarm-scenario check: {out}", file=sys.stderr)
+        return 1
+    print(f"-> {args.out}: {out}")
+    return 0
+
+
 def _sweep(args):
     from . import sweep
     if not _check_scenario("sweep", args.scenario):
@@ -196,6 +213,20 @@ def parser():
     m = sub.add_parser("summary", help="a short summary of a metrics.json")
     m.add_argument("metrics", metavar="METRICS_JSON", help="metrics.json of fcswarm analyze")
     m.set_defaults(func=_summary)
+    sc = sub.add_parser("scenario", help="scenario files: generate an N-UAV swarm")
+    scs = sc.add_subparsers(dest="scenario_command", metavar="SUBCOMMAND", required=True)
+    g = scs.add_parser("generate", help="a valid N-UAV scenario in the pattern of the canonical topology "
+                                        "(tools/fcswarm/generate.py), checked by fcswarm-scenario check")
+    g.add_argument("n", type=int, metavar="N", help="number of UAVs (>= 2)")
+    g.add_argument("--out", required=True, metavar="FILE", help="scenario file to write")
+    g.add_argument("--base", default=None, metavar="S", help="base scenario for everything but the UAVs "
+                                                             "(default sitl/scenarios/cubic.toml)")
+    g.add_argument("--leaders", type=int, default=None, metavar="L", help="number of leaders (default round(2N/3))")
+    g.add_argument("--target-share", type=float, default=0.25, metavar="F",
+                   help="share of the leaders that hear the target, (0, 1] (default 0.25: 2 of 8)")
+    g.add_argument("--seed", type=int, default=1, metavar="SEED", help="initial-position jitter seed")
+    g.add_argument("--duration", type=float, default=None, metavar="S", help="override the base's duration")
+    g.set_defaults(func=_scenario_generate)
     w = sub.add_parser("sweep", help="one batch run per value of a parameter, and the comparison figure")
     w.add_argument("param", metavar="PARAM", help="sigma0, sigma1, estimator, law, limit_scale, preset, "
                                                   "seed, or a dotted scenario key (controller.nitsm.l4)")
