@@ -69,3 +69,11 @@ bench-montecarlo: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-sce
 	  printf "bench montecarlo: 500 runs of cubic (200 s each) on %d cores: %.0f s wall, %.2f runs/s\n", c, w, 500 / w }'; \
 	grep '^montecarlo:' $(BENCH_MC_DIR).log
 BENCH_TARGETS += bench-montecarlo
+
+# make bench-cluster: Monte Carlo throughput on a local Dask cluster of 1 and 2 worker
+# processes beside the local campaign (docs/campaigns.md)
+.PHONY: bench-cluster
+bench-cluster: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
+	@FCSWARM_LCMGEN=$(abspath $(LCMGEN_PY)) PYTHONPATH=tools MPLBACKEND=Agg $(PY) bench/bench_cluster.py \
+	  --runs 40 --duration 200 --out $(BUILD)/bench/cluster
+BENCH_TARGETS += bench-cluster

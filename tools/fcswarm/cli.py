@@ -151,8 +151,8 @@ def _sweep(args):
     out = args.out or os.path.join("out", "sweep_" + args.param.replace(".", "_"))
     try:
         results = sweep.run_sweep(args.param, args.values, args.scenario, out, jobs=args.jobs,
-                                  duration=args.duration)
-    except (KeyError, ValueError, TypeError) as e:
+                                  duration=args.duration, scheduler=args.scheduler)
+    except (KeyError, ValueError, TypeError, OSError, RuntimeError) as e:
         return _campaign_error("sweep", e)
     print("\n".join(sweep.table_lines(results, args.param)))
     print(f"-> {out}/sweep_{args.param.replace('.', '_')}.png, {out}/sweep.json")
@@ -166,8 +166,11 @@ def _montecarlo(args):
     if args.runs < 1:
         return _campaign_error("montecarlo", "--runs must be >= 1")
     out = args.out or os.path.join("out", "montecarlo")
-    results = MC.run_campaign(args.scenario, out, runs=args.runs, jobs=args.jobs,
-                              base_seed=args.seed, duration=args.duration, keep_logs=args.keep_logs)
+    try:
+        results = MC.run_campaign(args.scenario, out, runs=args.runs, jobs=args.jobs, base_seed=args.seed,
+                                  duration=args.duration, keep_logs=args.keep_logs, scheduler=args.scheduler)
+    except (ValueError, OSError, RuntimeError) as e:  # a refused option, an unreachable scheduler
+        return _campaign_error("montecarlo", e)
     MC.figure(out, results, os.path.join(out, "montecarlo.png"))
     st = MC.stats(results)
     fmt = lambda x: "n/a" if x is None else f"{x:.4g} m"
@@ -188,6 +191,12 @@ def _report(args):
                     only=only)
     print(f"-> {args.out}/README.md")
     return 0
+
+
+def _scheduler_arg(p):
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on the Dask distributed cluster of this scheduler, one task per run "
+                        "(docs/campaigns.md); default: this machine's cores")
 
 
 def parser():
@@ -235,6 +244,7 @@ def parser():
     w.add_argument("--out", metavar="DIR", help="output directory (default out/sweep_PARAM)")
     w.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel runs (default: all cores)")
     w.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
+    _scheduler_arg(w)
     w.set_defaults(func=_sweep)
     mc = sub.add_parser("montecarlo", help="Monte Carlo campaign of sec 4.4 (resumable)")
     mc.add_argument("--scenario", required=True, metavar="S", help="base scenario file")
@@ -244,6 +254,7 @@ def parser():
     mc.add_argument("--out", metavar="DIR", help="campaign directory (default out/montecarlo); finished runs are kept")
     mc.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
     mc.add_argument("--keep-logs", action="store_true", help="keep every run's (10 Hz) LCM log")
+    _scheduler_arg(mc)
     mc.set_defaults(func=_montecarlo)
     rp = sub.add_parser("report", help="regenerate every experiment of SPEC sec 7 and the results README")
     rp.add_argument("--out", default=os.path.join("docs", "results"), metavar="DIR")

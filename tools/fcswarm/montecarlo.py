@@ -19,6 +19,7 @@ import numpy as np
 
 from . import campaign as C
 from . import metrics as M
+from .cluster import run_tasks, summary_task
 
 LOG_EVERY = 10  # 10 Hz truth/telemetry: enough for final errors and the envelope figure
 
@@ -53,8 +54,14 @@ def _summarise(log):
 
 
 def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duration=None,
-                 keep_logs=False, log=print):
-    """Runs (or resumes) the campaign; returns the list of per-run summaries."""
+                 keep_logs=False, log=print, scheduler=None):
+    """Runs (or resumes) the campaign; returns the list of per-run summaries.
+
+    scheduler: a Dask scheduler address (tcp://HOST:PORT), one task per run
+    (cluster.run_tasks); None runs them here, `jobs` at a time."""
+    if scheduler and keep_logs:
+        raise ValueError("--keep-logs needs a local campaign: on a cluster the logs stay in the "
+                         "workers' temporary directories")
     base = C.load_doc(scenario)
     if duration:
         C.set_duration(base, duration)
@@ -64,46 +71,49 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
                  {"scenario": os.path.abspath(scenario), "runs": runs, "base_seed": base_seed,
                   "seeds": seeds, "duration_s": base["run"]["duration_s"], "log_every": LOG_EVERY})
     jobs = jobs or os.cpu_count() or 1
+    run_dir = lambda i: os.path.join(out_dir, "runs", f"{i:04d}")
+    done = {i: C.read_json(os.path.join(run_dir(i), "summary.json")) for i in range(runs)
+            if os.path.exists(os.path.join(run_dir(i), "summary.json"))}
+    todo = [i for i in range(runs) if i not in done]
 
-    def work(i):
-        d = os.path.join(out_dir, "runs", f"{i:04d}")
-        summ = os.path.join(d, "summary.json")
-        if os.path.exists(summ):
-            return C.read_json(summ)
+    def prepare(i):
         doc, drawn = C.draw_montecarlo(base, seeds[i])
         doc["run"]["name"] = f"mc{i:04d}"
-        path = os.path.join(d, "scenario.toml")
+        path = os.path.join(run_dir(i), "scenario.toml")
         C.write_scenario(doc, path, header=[f"fcswarm montecarlo run {i} of {runs}, seed {seeds[i]}"])
-        C.write_json(os.path.join(d, "params.json"), drawn)
-        logp = os.path.join(d, "run.lcmlog") if keep_logs else None
+        C.write_json(os.path.join(run_dir(i), "params.json"), drawn)
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        if keep_logs:
+            return text, LOG_EVERY, os.path.join(run_dir(i), "run.lcmlog")
+        return text, LOG_EVERY
+
+    def finish(i, out):
         res = {"run": i, "seed": seeds[i]}
-        res.update(_batch_summary(path, d, logp))
-        C.write_json(summ, _finite(res))
+        res.update(_record(out, run_dir(i)))
+        C.write_json(os.path.join(run_dir(i), "summary.json"), _finite(res))
         return res
 
-    results = C.run_many(list(range(runs)), work, jobs, f"montecarlo {os.path.basename(scenario)}")
+    new = run_tasks(todo, prepare, summary_task, finish, jobs, f"montecarlo {os.path.basename(scenario)}",
+                    scheduler=scheduler)
+    fresh = dict(zip(todo, new))
+    results = [done[i] if i in done else fresh[i] for i in range(runs)]
     _write_table(results, os.path.join(out_dir, "runs.csv"))
     return results
 
 
-def _batch_summary(scenario_path, d, log_path=None):
-    """Runs one batch with its in-process summary; returns rc, status, message and the
-    summary's figures, and writes UAV 1's series as d/uav1.npz."""
-    sp, cp = os.path.join(d, "batch_summary.json"), os.path.join(d, "uav1.csv")
-    rc, tail = C.run_batch(scenario_path, log_path, log_every=LOG_EVERY, summary_path=sp, series_path=cp)
-    res = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"), "message": " ".join(tail) if rc else ""}
-    if os.path.exists(sp):
-        s = C.read_json(sp)
+def _record(out, d):
+    """A run's record from summary_task's result; writes UAV 1's series as d/uav1.npz."""
+    res = {k: out[k] for k in ("rc", "status", "message", "worker")}
+    if out.get("summary"):
+        s = dict(out["summary"])
         s.pop("samples", None)
         res.update(s)
-        z = np.genfromtxt(cp, delimiter=",", names=True)
-        z = np.atleast_1d(z)
+        z = {k: np.asarray(v, float) for k, v in out["series"].items()}
         np.savez_compressed(os.path.join(d, "uav1.npz"), t=z["t"],
                             uav1_err=np.stack([z["uav1_err_x"], z["uav1_err_y"], z["uav1_err_z"]], axis=-1),
                             uav1_p=np.stack([z["uav1_p_x"], z["uav1_p_y"], z["uav1_p_z"]], axis=-1),
                             uav1_V=z["uav1_V"], uav1_thrust=z["uav1_thrust"])
-        os.remove(sp)
-        os.remove(cp)
     return res
 
 
@@ -228,10 +238,11 @@ def diagnose(work_dir, results, n=5, jobs=None):
         d = os.path.join(work_dir, "diagnosis", f"{r['run']:04d}_{what}")
         path = os.path.join(d, "scenario.toml")
         C.write_scenario(_without(doc, what), path, header=[f"run {r['run']} {label}"])
-        s = _batch_summary(path, d)
-        return {"run": r["run"], "what": what, "label": label, "rc": s["rc"],
+        with open(path, encoding="utf-8") as f:
+            out = summary_task(f.read(), LOG_EVERY)
+        return {"run": r["run"], "what": what, "label": label, "rc": out["rc"],
                 "full": r["last_quarter_leader_formation_err_max_m"],
-                "err": s.get("last_quarter_leader_formation_err_max_m")}
+                "err": (out["summary"] or {}).get("last_quarter_leader_formation_err_max_m")}
 
     return C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, "montecarlo diagnosis")
 

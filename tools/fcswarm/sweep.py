@@ -8,14 +8,14 @@ seed) or any dotted scenario key (e.g. controller.nitsm.l4, wind.mean_speed_mps)
 import math
 import os
 
-import numpy as np
 
 from . import campaign as C
-from .analysis import analyze, error_series
-from .lcmlog import read_log
+from .cluster import metrics_task, run_tasks
 
 
-def run_sweep(param, values, scenario, out_dir, jobs=None, duration=None, log=print):
+def run_sweep(param, values, scenario, out_dir, jobs=None, duration=None, log=print, scheduler=None):
+    """One run per value (cluster.metrics_task: here, or on the Dask cluster at
+    scheduler); each run's directory keeps its scenario and, when run here, its log."""
     base = C.load_doc(scenario)
     if duration:
         C.set_duration(base, duration)
@@ -31,16 +31,20 @@ def run_sweep(param, values, scenario, out_dir, jobs=None, duration=None, log=pr
         _refuse_bad(path)
         jobs_list.append({"value": v, "name": name, "dir": d, "scenario": path})
 
-    def work(j):
-        logp = os.path.join(j["dir"], "run.lcmlog")
-        rc, tail = C.run_batch(j["scenario"], logp)
-        res = dict(j, rc=rc, status={0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
-                   message=" ".join(tail) if rc else "")
-        if os.path.exists(logp) and os.path.getsize(logp) > 0:
-            res["metrics"] = analyze(logp, j["dir"], plots=False)
+    def prepare(j):
+        with open(j["scenario"], encoding="utf-8") as f:
+            text = f.read()
+        return (text,) if scheduler else (text, j["dir"])
+
+    def finish(j, out):
+        res = dict(j, **{k: out[k] for k in ("rc", "status", "message", "curves")})
+        if out["metrics"] is not None:
+            res["metrics"] = out["metrics"]
+            C.write_json(os.path.join(j["dir"], "metrics.json"), _clean(out["metrics"]))
         return res
 
-    results = C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, f"sweep {param}")
+    results = run_tasks(jobs_list, prepare, metrics_task, finish, jobs or os.cpu_count() or 1, f"sweep {param}",
+                        scheduler=scheduler)
     figure(results, param, os.path.join(out_dir, f"sweep_{param.replace('.', '_')}.png"))
     C.write_json(os.path.join(out_dir, "sweep.json"),
                  _clean({"param": param, "scenario": os.path.abspath(scenario),
@@ -87,18 +91,13 @@ def figure(results, param, path):
     import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 3, figsize=(16, 4.3))
     for r in results:
-        logp = os.path.join(r["dir"], "run.lcmlog")
-        if not os.path.exists(logp):
+        c = r.get("curves")
+        if not c:
             continue
-        log = read_log(logp)
-        s = error_series(log)
-        t = log.truth.t
-        k = max(1, len(t) // 4000)
         lab = f"{param} = {r['value']} ({r['status']})"
-        axs[0].semilogy(t[::k], np.nanmax(s["leader_formation"], axis=1)[::k], lw=0.8, label=lab)
-        axs[1].semilogy(t[::k], np.nanmax(s["leader_dfte"], axis=1)[::k], lw=0.8, label=lab)
-        c = int(np.nonzero(log.ids == log.ids[0])[0][0])
-        axs[2].plot(t[::k], log.telemetry.s[::k, c, 0], lw=0.6, label=lab)
+        axs[0].semilogy(c["t"], c["leader_formation_max"], lw=0.8, label=lab)
+        axs[1].semilogy(c["t"], c["leader_dfte_max"], lw=0.8, label=lab)
+        axs[2].plot(c["t"], c["first_s_x"], lw=0.6, label=lab)
     axs[0].set_ylabel("max leader formation error [m]")
     axs[1].set_ylabel("max leader DFTE error [m]")
     axs[2].set_ylabel("first UAV's s_x [m/s]")

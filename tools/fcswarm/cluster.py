@@ -1,0 +1,237 @@
+"""Where the runs of a campaign execute: this machine's cores, or a Dask cluster.
+
+`fcswarm montecarlo/sweep --scheduler tcp://HOST:PORT` sends one task per run to a Dask
+distributed scheduler (started with `dask scheduler`, workers with `dask worker
+tcp://HOST:PORT`; docs/campaigns.md). A task is a pure function of the run's scenario
+text: it runs fcswarm-batch in a temporary directory of the worker and returns what the
+campaign keeps (summary figures, the series of its figure), so workers need no shared
+file system, only the same fcswarm (the tools on PYTHONPATH and a built fcswarm-batch,
+FCSWARM_BATCH naming it if not at build/host/sitl/). The client writes every file of the
+campaign directory, so a campaign is resumed exactly as a local one, and a run finished
+twice (a worker lost mid-task is re-run by the scheduler) is written once.
+
+Without --scheduler the same task functions run here, `jobs` at a time in threads (each
+waits on its own batch process), so a local and a distributed campaign compute the
+same thing by the same code.
+"""
+
+import concurrent.futures as cf
+import functools
+import hashlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from . import campaign as C
+
+
+@functools.lru_cache(maxsize=8)
+def _binary_sha256(path, mtime_ns):  # mtime in the key: a rebuilt binary is hashed again
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def batch_sha256():
+    path = C.batch_binary()
+    try:
+        return _binary_sha256(path, os.stat(path).st_mtime_ns)
+    except OSError:
+        return "missing"
+
+
+def _where():
+    """The Dask worker's address when run as a task there, else "local"."""
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):
+        return "local"
+
+
+def _series(csv_path):
+    z = np.atleast_1d(np.genfromtxt(csv_path, delimiter=",", names=True))
+    return {name: z[name].tolist() for name in z.dtype.names}
+
+
+def summary_task(scenario_text, log_every, log_path=None):
+    """One Monte Carlo run: fcswarm-batch --summary --series on scenario_text.
+
+    Returns {"rc", "status", "message", "summary" (the batch's figures, or None),
+    "series" (column -> list, or None), "host", "worker", "batch_sha256"}. log_path (local runs
+    only): keep the run's log there."""
+    with tempfile.TemporaryDirectory(prefix="fcswarm-task-") as d:
+        path = os.path.join(d, "scenario.toml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(scenario_text)
+        sp, cp = os.path.join(d, "summary.json"), os.path.join(d, "series.csv")
+        rc, tail = C.run_batch(path, log_path, log_every=log_every, summary_path=sp, series_path=cp)
+        out = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+               "message": " ".join(tail) if rc else "", "summary": None, "series": None,
+               "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+        if os.path.exists(sp):
+            with open(sp) as f:
+                out["summary"] = json.load(f)
+            out["series"] = _series(cp)
+        return out
+
+
+def metrics_task(scenario_text, keep_dir=None):
+    """One sweep run: fcswarm-batch with its full log, analysed (fcswarm analyze's
+    metrics, no plots). Returns {"rc", "status", "message", "metrics", "curves" (the sweep
+    figure's series, at most ~4000 points), "host", "worker", "batch_sha256"}. keep_dir (local
+    runs only): run there and keep the log and metrics.json."""
+    from .analysis import analyze
+    with tempfile.TemporaryDirectory(prefix="fcswarm-task-") as tmp:
+        d = keep_dir or tmp
+        os.makedirs(d, exist_ok=True)
+        path = os.path.join(d, "scenario.toml")
+        if not (keep_dir and os.path.exists(path)):
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(scenario_text)
+        logp = os.path.join(d, "run.lcmlog")
+        rc, tail = C.run_batch(path, logp)
+        out = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+               "message": " ".join(tail) if rc else "", "metrics": None, "curves": None,
+               "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+        if os.path.exists(logp) and os.path.getsize(logp) > 0:
+            out["metrics"] = analyze(logp, d, plots=False)
+            out["curves"] = _sweep_curves(logp)
+        return out
+
+
+def _sweep_curves(logp):
+    from .analysis import error_series
+    from .lcmlog import read_log
+    log = read_log(logp)
+    s = error_series(log)
+    t = log.truth.t
+    k = max(1, len(t) // 4000)
+    return {"t": t[::k].tolist(),
+            "leader_formation_max": np.nanmax(s["leader_formation"], axis=1)[::k].tolist(),
+            "leader_dfte_max": np.nanmax(s["leader_dfte"], axis=1)[::k].tolist(),
+            "first_s_x": log.telemetry.s[::k, 0, 0].tolist()}
+
+
+class BinaryMismatch(RuntimeError):
+    """A worker ran another fcswarm-batch than the one the campaign's identity names."""
+
+
+def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
+    """For every item: args = prepare(item) here; result = task(*args) here (threads,
+    `jobs` at a time) or on the Dask cluster at `scheduler`; finish(item, result) here.
+    Returns finish's values in the order of items. With a scheduler, a task whose worker
+    ran another batch binary than this machine's raises BinaryMismatch."""
+    results = [None] * len(items)
+    prog = C.Progress(len(items), label + (f" on {scheduler}" if scheduler else ""))
+    if not items:
+        return results
+    if scheduler is None:
+        with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+            futs = {ex.submit(lambda it: finish(it, task(*prepare(it))), it): i for i, it in enumerate(items)}
+            for fut in cf.as_completed(futs):
+                i = futs[fut]
+                results[i] = fut.result()
+                prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+        return results
+
+    from distributed import Client, as_completed
+    mine = batch_sha256()
+    with Client(scheduler, timeout="30s") as client:
+        args = [prepare(it) for it in items]
+        tag = hashlib.sha256(json.dumps([label, [repr(a) for a in args]]).encode()).hexdigest()[:16]
+        futs = [client.submit(task, *a, key=f"fcswarm-{tag}-{i}", pure=False) for i, a in enumerate(args)]
+        index = {f.key: i for i, f in enumerate(futs)}
+        for fut in as_completed(futs):
+            i = index[fut.key]
+            res = fut.result()
+            if res.get("batch_sha256") != mine:
+                raise BinaryMismatch(f"worker {res.get('host')} ran fcswarm-batch {str(res.get('batch_sha256'))[:12]}, "
+                                     f"this machine has {mine[:12]}: build the same fcswarm everywhere")
+            results[i] = finish(items[i], res)
+            prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+    return results
+
+
+class ProcessCluster:
+    """A Dask cluster of real processes on this machine: `dask scheduler` and n `dask
+    worker` processes (one thread each, no nanny), for tests and benchmarks; close()
+    (or the with-block) stops them all. env: extra environment of the processes (the
+    paths in it made absolute: workers run in their own directory)."""
+
+    def __init__(self, work_dir, n_workers, env=None, start_timeout_s=90.0):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        self.address = f"tcp://127.0.0.1:{port}"
+        dask = os.path.join(os.path.dirname(sys.executable), "dask")
+        lcmgen = os.environ.get("FCSWARM_LCMGEN", os.path.join(C.repo_root(), "build", "host", "lcmgen", "python"))
+        full_env = dict(os.environ, FCSWARM_LCMGEN=os.path.abspath(lcmgen), FCSWARM_BATCH=os.path.abspath(C.batch_binary()))
+        full_env.update(env or {})
+        self.log_path = os.path.join(work_dir, "dask.log")
+        self._log = open(self.log_path, "w")
+        self.procs, self.workers = [], []
+        self.procs.append(self._spawn([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                       "--no-dashboard"], full_env, work_dir))
+        for i in range(n_workers):
+            p = self._spawn([dask, "worker", self.address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                             "--name", f"w{i}"], full_env, work_dir)
+            self.procs.append(p)
+            self.workers.append(p)
+        try:
+            self._wait(n_workers, start_timeout_s)
+        except BaseException:
+            self.close()
+            raise
+
+    def _spawn(self, cmd, env, cwd):
+        return subprocess.Popen(cmd, stdout=self._log, stderr=subprocess.STDOUT, env=env, cwd=cwd,
+                                start_new_session=True)
+
+    def _wait(self, n, timeout_s):
+        from distributed import Client
+        deadline = time.monotonic() + timeout_s
+        while True:  # the scheduler may take a moment to listen
+            try:
+                with Client(self.address, timeout="5s") as c:
+                    c.wait_for_workers(n, timeout=max(1.0, deadline - time.monotonic()))
+                    self.worker_addresses = sorted(c.scheduler_info()["workers"])
+                return
+            except (OSError, TimeoutError) as e:
+                if time.monotonic() > deadline:
+                    with open(self.log_path) as f:
+                        tail = f.read()[-2000:]
+                    raise TimeoutError(f"no Dask cluster of {n} workers at {self.address} after "
+                                       f"{timeout_s:.0f} s ({e}); {self.log_path}: {tail}") from None
+                time.sleep(0.5)
+
+    def kill(self, proc):
+        """SIGKILL one process (a worker, say) and reap it."""
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+
+    def close(self):
+        for p in reversed(self.procs):  # workers first, then the scheduler
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGINT)
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=20)
+        self._log.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
