@@ -58,6 +58,7 @@ static double bench_role(const char *name, int hears_target, fc_role role, int n
         for (j = 0; j < n_nb; ++j) {
             m[j].id = (uint16_t)(j + 1);
             m[j].step = (uint32_t)(k - 1);
+            m[j].valid = true;
             m[j].p_est = fc_v3(-500.0f + 0.2f * (float)k + 10.0f * (float)j, 30.0f, 1200.0f);
             m[j].q_est = fc_v3(20.0f, 0.0f, 0.0f);
         }

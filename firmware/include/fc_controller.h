@@ -11,6 +11,18 @@
  *
  * No heap, no I/O, no globals: all state is in the caller-owned fc_controller.
  * The command is always finite and inside the configured limits.
+ *
+ * Every input is gated (docs/firmware.md, "Plausibility gates"): a sensor sample outside
+ * the bounds of the airframe and the mission is held like a non-finite one
+ * (FC_WARN_SENSOR_IMPLAUSIBLE), a neighbour message outside them, or far from what its
+ * own last accepted estimate predicts, is not used (counted as implausible). A
+ * non-finite internal state is re-initialised from the current measurement
+ * (FC_WARN_STATE_RESET). Step numbers are serial numbers: they wrap at 2^32 and every
+ * comparison is on the difference modulo 2^32.
+ *
+ * Misuse (a NULL pointer, a controller that fc_controller_init did not accept, a negative
+ * message count) returns a status and writes nothing, except tel->status of
+ * fc_controller_step (which returns the all-zero command then).
  */
 #ifndef FC_CONTROLLER_H
 #define FC_CONTROLLER_H
@@ -30,6 +42,10 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* fc_controller.init_key of an initialised controller (garbage memory is unlikely to
+ * hold it and a true `initialised` at once). */
+#define FC_CONTROLLER_KEY 0x46435354u
 
 /* Compile-time bound on a UAV's neighbours (the target is not counted). */
 #ifndef FC_MAX_NEIGHBOURS
@@ -79,7 +95,9 @@ typedef struct {
 /* The estimator state a UAV sends its neighbours each step. */
 typedef struct {
     uint16_t id;
-    uint32_t step;
+    uint32_t step;  /* k, also on a step whose sensors were rejected */
+    bool valid;     /* false: the sender held its state at step k (sensors rejected); the
+                       estimates are its last ones, e_p = e_q = 0; receivers do not use it */
     fc_vec3 p_est;  /* p~ */
     fc_vec3 q_est;  /* q~ */
     fc_vec3 h;      /* h (followers: 0) */
@@ -94,7 +112,9 @@ typedef struct {
     uint32_t stale;      /* messages older than max_neighbour_age, or not older than k-1 */
     uint32_t unknown;    /* messages from ids not in the neighbour list */
     uint32_t nonfinite;  /* messages with a non-finite field */
-} fc_neighbour_counts;
+    uint32_t invalid;    /* messages their sender flagged not valid */
+    uint32_t implausible;/* messages outside the plausibility gates or their history */
+} fc_neighbour_counts; /* the totals saturate at UINT32_MAX instead of wrapping */
 
 typedef struct {
     uint32_t step;
@@ -110,9 +130,21 @@ typedef struct {
     fc_neighbour_counts total_counts; /* since init */
 } fc_telemetry;
 
+/* A neighbour's last accepted estimate, for the history gate. */
+typedef struct {
+    fc_vec3 p_est;
+    uint32_t step;
+    bool known;
+} fc_neighbour_history;
+
 typedef struct {
     fc_controller_params p;
     bool initialised;
+    uint32_t init_key;    /* FC_CONTROLLER_KEY once fc_controller_init accepted p */
+    float speed_max;      /* m/s, ground speed bound (docs/firmware.md) */
+    float airspeed_max;   /* m/s, the airframe's terminal dive speed */
+    float estimate_rate_max; /* m/s, bound of |p~' - q~| of a neighbour's (16)/(22) */
+    fc_neighbour_history history[FC_MAX_NEIGHBOURS];
     fc_formation_state formation;
     fc_dfte_state dfte;
     fc_fteso_state fteso;
@@ -132,22 +164,32 @@ typedef struct {
 fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc_vec3 p0,
                              fc_vec3 q0);
 
+/* Re-initialises the state from a measured position and velocity with the parameters
+ * of the last successful fc_controller_init (an integrator's reset after a fault, a
+ * re-launch, a GNSS re-acquisition). FC_ERR_INITIAL_STATE if p0 or q0 is not finite
+ * (nothing is changed then). */
+fc_status fc_controller_reset(fc_controller *c, fc_vec3 p0, fc_vec3 q0);
+
 /* One step: sensors of step k, neighbour messages (any order, any ids; only
  * the valid ones of the neighbour list are used), n of them. Returns the
- * command; fills tel if non-null. */
+ * command; fills tel if non-null (tel->status: the step's status). */
 fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
                               const fc_neighbour_msg *nbrs, int n, fc_telemetry *tel);
 
 /* This UAV's outgoing neighbour message of the step just computed. */
-void fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg);
+fc_status fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg);
 
 /* The two halves of fc_controller_step, for integrators with their own
  * actuator model (and for tests on ideal point masses, p'' = u + d): law() computes
  * the virtual control u of step k; commit() must follow once with the virtual
- * control the applied command achieves. fc_controller_step = law, alloc, commit. */
-fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
-                          int n, fc_telemetry *tel);
-void fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel);
+ * control the applied command achieves. fc_controller_step = law, alloc, commit.
+ * law() returns the step's status; on FC_WARN_SENSOR_NONFINITE / _IMPLAUSIBLE (and on any
+ * FC_ERR_*) *u is not written and there is nothing to commit: hold the last command.
+ * commit() returns FC_ERR_NO_PENDING_LAW without a law() of this step, FC_ERR_U_ACH for a
+ * non-finite u_ach (nothing is changed: commit again with a finite one). */
+fc_status fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
+                            int n, fc_vec3 *u, fc_telemetry *tel);
+fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel);
 
 /* The paper's parameters (sec 4.1 with SPEC E1, E6) and the project's default
  * repairs (E4, E17, E21), limits of sec 4.1, airframe of Table 2, dt = 0.01 s.

@@ -61,6 +61,19 @@ typedef struct {
 } fc_dfte_rates;
 
 fc_status fc_dfte_init(fc_dfte_state *st, const fc_dfte_params *p, fc_vec3 p0, fc_vec3 q0);
+/* The consensus sums of (16)/(22), sum_j a_ij ((p~_i - h_i) - (p~_j - h_j)) and its q
+ * counterpart (without offsets for followers), accumulated one neighbour at a time so
+ * that a caller can add its neighbours without copying them. */
+typedef struct {
+    fc_vec3 own_p, own_q; /* p~_i - h_i, q~_i - h_i' (followers: p~_i, q~_i) */
+    fc_vec3 sum_p, sum_q;
+} fc_dfte_sums;
+void fc_dfte_sums_begin(const fc_dfte_state *st, const fc_formation_ref *ref, fc_dfte_sums *s);
+void fc_dfte_sums_add(const fc_dfte_state *st, fc_dfte_sums *s, fc_vec3 p_est, fc_vec3 q_est,
+                      fc_vec3 h, fc_vec3 h_dot, float weight);
+/* The right-hand side of (16)/(22) from the sums, and one forward-Euler step with it. */
+fc_dfte_rates fc_dfte_rates_of(const fc_dfte_state *st, const fc_dfte_sums *s);
+fc_dfte_rates fc_dfte_step_sums(fc_dfte_state *st, const fc_dfte_sums *s, float dt);
 /* Right-hand side of (16)/(22) at the current state; nothing is advanced. */
 fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, const fc_formation_ref *ref,
                                const fc_dfte_neighbour *nb, int n);

@@ -10,9 +10,19 @@
  * Followers carry a zero ring (R = 0, height = 0): h = 0.
  *
  * Value ranges: |h| <= sqrt(R^2 + height^2) (< 1e3 m), |h'| <= R w, |h''| <= R w^2.
+ *
+ * Long missions: the controller evaluates the ring at an integer step k, never at a
+ * float time (a float t = k dt is off by 2.7 ms at 10 h and repeats from 2^24 steps).
+ * The angle w k dt is kept as a fraction of a turn in 2^-64 units: the increment per
+ * step w dt / 2pi is computed once at init from the exact float product w dt (integer
+ * arithmetic), and k times it wraps modulo one turn for free in unsigned arithmetic,
+ * so the phase at any step 0 .. 2^32 - 1 is within 2^-32 turn + one float rounding of
+ * the exact one: the accuracy of the first minute, for 497 days at 100 Hz.
  */
 #ifndef FC_FORMATION_H
 #define FC_FORMATION_H
+
+#include <stdint.h>
 
 #include "fc_math.h"
 #include "fc_status.h"
@@ -36,10 +46,17 @@ typedef struct {
 
 typedef struct {
     fc_formation_params p;
+    float dt;          /* s, the step of fc_formation_at_step */
+    uint32_t turn_hi;  /* w dt / 2pi per step, in 2^-64 turn: high word ... */
+    uint32_t turn_lo;  /* ... and low word (two's complement for w < 0) */
 } fc_formation_state;
 
-fc_status fc_formation_init(fc_formation_state *st, const fc_formation_params *p);
-/* Evaluate h, h', h'' at mission time t (s). Stateless: no integration drift. */
+/* dt: the controller step (s, finite, > 0). */
+fc_status fc_formation_init(fc_formation_state *st, const fc_formation_params *p, float dt);
+/* h, h', h'' at step k (mission time k dt), exact over the whole uint32 range of k. */
+fc_formation_ref fc_formation_at_step(const fc_formation_state *st, uint32_t k);
+/* h, h', h'' at a float time t (s), for short times only (tests, tools): the float
+ * angle w t + phase loses a bit of phase per doubling of t. */
 fc_formation_ref fc_formation_eval(const fc_formation_state *st, float t);
 
 #ifdef __cplusplus

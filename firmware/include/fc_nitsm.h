@@ -56,6 +56,10 @@ fc_status fc_nitsm_init(fc_nitsm_state *st, const fc_nitsm_params *p, fc_vec3 q0
 /* Equivalent control (26) from own errors, neighbour errors and q~'. */
 fc_vec3 fc_nitsm_equivalent(const fc_nitsm_state *st, fc_vec3 e_p, fc_vec3 e_q,
                             const fc_nitsm_neighbour *nb, int n, fc_vec3 q_est_dot);
+/* The same from the error sums sum_j a_ij (e_p,i - e_p,j), sum_j a_ij (e_q,i - e_q,j),
+ * for a caller that accumulates its neighbours without copying them. */
+fc_vec3 fc_nitsm_equivalent_sums(const fc_nitsm_state *st, fc_vec3 sum_p, fc_vec3 sum_q,
+                                 fc_vec3 q_est_dot);
 /* Sliding variable (25) at measured velocity q. */
 fc_vec3 fc_nitsm_surface(const fc_nitsm_state *st, fc_vec3 q);
 /* Advance the integral of (25) by one step: u_eq, plus (u_ach - u_cmd) when

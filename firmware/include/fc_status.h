@@ -77,7 +77,15 @@ extern "C" {
     X(FC_WARN_SENSOR_NONFINITE, "sensors")                                        \
     X(FC_WARN_TARGET_MISSING, "target")                                           \
     X(FC_WARN_STEP_ORDER, "sensors.step")                                         \
-    X(FC_ERR_NOT_INITIALISED, "(controller not initialised)")
+    X(FC_ERR_NOT_INITIALISED, "(controller not initialised)")                   \
+    /* issue 8: misuse, plausibility, recovery (appended: the codes above keep */ \
+    /* their values in logs) */                                                   \
+    X(FC_ERR_ID, "id")                                                            \
+    X(FC_ERR_N_MESSAGES, "n (neighbour message count)")                           \
+    X(FC_ERR_NO_PENDING_LAW, "(commit without a law of this step)")               \
+    X(FC_ERR_U_ACH, "u_ach")                                                      \
+    X(FC_WARN_SENSOR_IMPLAUSIBLE, "sensors (outside the plausibility bounds)")    \
+    X(FC_WARN_STATE_RESET, "internal state (a non-finite block re-initialised)")
 
 typedef enum {
 #define FC_STATUS_ENUM(name, field) name,

@@ -97,7 +97,7 @@ static fc_status validate_topology(const fc_controller_params *p)
         return FC_ERR_ROLE;
     }
     if (p->id == 0u) {
-        return FC_ERR_NEIGHBOUR_ID; /* 0 is the target */
+        return FC_ERR_ID; /* 0 is the target */
     }
     if (p->hears_target && p->role != FC_ROLE_LEADER) {
         return FC_ERR_TARGET_ACCESS; /* only leaders hear the target (eq (14)) */
@@ -125,11 +125,70 @@ static fc_status validate_topology(const fc_controller_params *p)
     if (p->max_neighbour_age < 1u || p->max_neighbour_age > 1000u) {
         return FC_ERR_MAX_AGE;
     }
-    if (p->role == FC_ROLE_FOLLOWER &&
-        (p->formation.radius != 0.0f || p->formation.height != 0.0f)) {
-        return FC_ERR_FORM_RADIUS; /* followers have no formation offset */
+    /* followers have no formation offset */
+    if (p->role == FC_ROLE_FOLLOWER && p->formation.radius != 0.0f) {
+        return FC_ERR_FORM_RADIUS;
+    }
+    if (p->role == FC_ROLE_FOLLOWER && p->formation.height != 0.0f) {
+        return FC_ERR_FORM_HEIGHT;
     }
     return FC_OK;
+}
+
+/* Plausibility bounds (docs/firmware.md, "Plausibility gates").
+ * Positions: each coordinate within 2^20 m (1049 km) of the local frame's origin, where a
+ * float still resolves 0.125 m; the mission must be flown in such a frame. */
+#define FC_POSITION_BOUND 1048576.0f
+/* A neighbour's history older than this many steps is forgotten (its next message in
+ * the bounds re-seeds it): a neighbour that re-initialised is heard again after it. */
+#define FC_HISTORY_STEPS 100u
+
+static float max_weight(const fc_controller_params *p)
+{
+    float w = p->hears_target ? p->target_weight : 0.0f;
+    int j;
+    for (j = 0; j < p->n_neighbours; ++j) {
+        w = fc_maxf(w, p->neighbour_weights[j]);
+    }
+    return w;
+}
+
+/* The airframe's speed bounds and the bound of a neighbour's estimator rate. */
+static void set_bounds(fc_controller *c)
+{
+    const fc_controller_params *p = &c->p;
+    const fc_alloc_params *a = &p->alloc;
+    /* steepest dive at full thrust: drag at the minimum drag coefficient C_D0 balances
+     * T_max + m g (eq (4) with zero lift) */
+    float dive = 2.0f * (a->thrust_max + a->mass * a->gravity) / (a->rho * a->wing_area * a->cd0);
+    /* |sum_j a_ij ((p~_i - h_i) - (p~_j - h_j))| per channel, all inside the bounds,
+     * at most FC_MAX_NEIGHBOURS + 1 terms of at most this UAV's largest weight (the swarm
+     * shares its gains and weights' scale) */
+    float terms = (float)(FC_MAX_NEIGHBOURS + 1) * max_weight(p);
+    c->airspeed_max = fc_sqrtf(dive);
+    /* ground speed: a wind faster than the airframe's top airspeed cannot be flown in */
+    c->speed_max = 2.0f * c->airspeed_max;
+    /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
+     * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
+    c->estimate_rate_max =
+        p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
+        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
+}
+
+static bool is_initialised(const fc_controller *c)
+{
+    return c->init_key == FC_CONTROLLER_KEY && c->initialised;
+}
+
+static void zero_counts(fc_neighbour_counts *n)
+{
+    n->used = 0u;
+    n->missing = 0u;
+    n->stale = 0u;
+    n->unknown = 0u;
+    n->nonfinite = 0u;
+    n->invalid = 0u;
+    n->implausible = 0u;
 }
 
 fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc_vec3 p0,
@@ -137,10 +196,12 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
 {
     fc_status st;
     fc_dfte_params dp;
+    int j;
     if (c == 0 || p == 0) {
         return FC_ERR_NULL;
     }
     c->initialised = false;
+    c->init_key = 0u;
     st = validate_topology(p);
     if (st != FC_OK) {
         return st;
@@ -148,7 +209,7 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     if (!fc_v3_isfinite(p0) || !fc_v3_isfinite(q0)) {
         return FC_ERR_INITIAL_STATE;
     }
-    st = fc_formation_init(&c->formation, &p->formation);
+    st = fc_formation_init(&c->formation, &p->formation, p->dt);
     if (st != FC_OK) {
         return st;
     }
@@ -176,9 +237,16 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     }
     c->p = *p;
     c->p.dfte.use_offsets = dp.use_offsets;
+    set_bounds(c);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        c->history[j].p_est = fc_v3_zero();
+        c->history[j].step = 0u;
+        c->history[j].known = false;
+    }
     c->next_step = 0u;
     c->out.id = p->id;
     c->out.step = 0u;
+    c->out.valid = false; /* no step computed yet */
     c->out.p_est = p0;
     c->out.q_est = q0;
     c->out.h = fc_v3_zero();
@@ -189,13 +257,32 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     c->pending_u_eq = fc_v3_zero();
     c->pending_u = fc_v3_zero();
     c->pending_p = p0;
-    c->total_counts.used = 0u;
-    c->total_counts.missing = 0u;
-    c->total_counts.stale = 0u;
-    c->total_counts.unknown = 0u;
-    c->total_counts.nonfinite = 0u;
+    zero_counts(&c->total_counts);
     c->initialised = true;
+    c->init_key = FC_CONTROLLER_KEY;
     return FC_OK;
+}
+
+fc_status fc_controller_reset(fc_controller *c, fc_vec3 p0, fc_vec3 q0)
+{
+    fc_controller_params prm;
+    if (c == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!is_initialised(c)) {
+        return FC_ERR_NOT_INITIALISED;
+    }
+    if (!fc_v3_isfinite(p0) || !fc_v3_isfinite(q0)) {
+        return FC_ERR_INITIAL_STATE;
+    }
+    prm = c->p; /* accepted by the last init: the init cannot fail on it */
+    return fc_controller_init(c, &prm, p0, q0);
+}
+
+/* |x_c| <= bound for each channel (false for a non-finite x). */
+static bool v3_within(fc_vec3 x, float bound)
+{
+    return fc_absf(x.v[0]) <= bound && fc_absf(x.v[1]) <= bound && fc_absf(x.v[2]) <= bound;
 }
 
 static bool msg_finite(const fc_neighbour_msg *m)
@@ -204,15 +291,65 @@ static bool msg_finite(const fc_neighbour_msg *m)
            fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q);
 }
 
+/* A neighbour's estimates are states of the same estimator inside the same bounds. */
+static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
+{
+    float v = c->speed_max;
+    return v3_within(m->p_est, FC_POSITION_BOUND) && v3_within(m->q_est, v) &&
+           v3_within(m->h, FC_POSITION_BOUND) && v3_within(m->h_dot, v) &&
+           v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v);
+}
+
+/* The history gate: over a steps since its last accepted estimate, a neighbour's p~
+ * moves by a dt q~ (its velocity estimate now) plus at most a dt estimate_rate_max. */
+static bool msg_fits_history(const fc_controller *c, const fc_neighbour_history *h,
+                             const fc_neighbour_msg *m)
+{
+    uint32_t age = m->step - h->step; /* serial-number difference */
+    uint32_t span;
+    float t;
+    if (!h->known) {
+        return true;
+    }
+    span = age < 0x80000000u ? age : 0u - age; /* a message older than the history: |age| */
+    if (span > FC_HISTORY_STEPS) {
+        return true; /* forgotten */
+    }
+    t = (float)span * c->p.dt;
+    return v3_within(fc_v3_sub(fc_v3_axpy(h->p_est, age < 0x80000000u ? t : -t, m->q_est), m->p_est),
+                     t * c->estimate_rate_max);
+}
+
 static bool sensors_finite(const fc_sensors *s)
 {
     return fc_v3_isfinite(s->p) && fc_v3_isfinite(s->q) && fc_isfinite(s->airspeed) &&
            fc_isfinite(s->theta) && fc_isfinite(s->psi);
 }
 
+/* FC_OK, FC_WARN_SENSOR_NONFINITE or FC_WARN_SENSOR_IMPLAUSIBLE */
+static fc_status sensors_gate(const fc_controller *c, const fc_sensors *s)
+{
+    if (!sensors_finite(s)) {
+        return FC_WARN_SENSOR_NONFINITE;
+    }
+    if (!v3_within(s->p, FC_POSITION_BOUND) || !v3_within(s->q, c->speed_max) ||
+        fc_absf(s->airspeed) > c->airspeed_max || fc_absf(s->theta) > 0.5f * FC_PI ||
+        fc_absf(s->psi) > 2.0f * FC_PI) {
+        return FC_WARN_SENSOR_IMPLAUSIBLE;
+    }
+    return FC_OK;
+}
+
+static bool target_usable(const fc_controller *c, const fc_sensors *s)
+{
+    return s->target_valid && v3_within(s->target_p, FC_POSITION_BOUND) &&
+           v3_within(s->target_q, c->speed_max);
+}
+
 /* Picks, for each configured neighbour, the newest usable message of
- * steps k-1 .. k-max_age; returns the chosen index per neighbour (-1: none). */
-static void select_neighbours(const fc_controller *c, uint32_t k, const fc_neighbour_msg *nbrs,
+ * steps k-1 .. k-max_age (serial numbers: ages 1 .. max_age modulo 2^32); returns the
+ * chosen index per neighbour (-1: none) and moves the history to the chosen ones. */
+static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_msg *nbrs,
                               int n, int chosen[FC_MAX_NEIGHBOURS], fc_neighbour_counts *cnt)
 {
     const fc_controller_params *p = &c->p;
@@ -222,6 +359,7 @@ static void select_neighbours(const fc_controller *c, uint32_t k, const fc_neigh
     }
     for (i = 0; i < n && nbrs != 0; ++i) {
         const fc_neighbour_msg *m = &nbrs[i];
+        uint32_t age = k - m->step;
         int slot = -1;
         for (j = 0; j < p->n_neighbours; ++j) {
             if (p->neighbour_ids[j] == m->id) {
@@ -232,7 +370,7 @@ static void select_neighbours(const fc_controller *c, uint32_t k, const fc_neigh
             cnt->unknown++;
             continue;
         }
-        if (m->step >= k || k - m->step > p->max_neighbour_age) {
+        if (age == 0u || age > p->max_neighbour_age) {
             cnt->stale++;
             continue;
         }
@@ -240,26 +378,83 @@ static void select_neighbours(const fc_controller *c, uint32_t k, const fc_neigh
             cnt->nonfinite++;
             continue;
         }
-        if (chosen[slot] < 0 || nbrs[chosen[slot]].step < m->step) {
+        if (!m->valid) {
+            cnt->invalid++;
+            continue;
+        }
+        if (!msg_plausible(c, m) || !msg_fits_history(c, &c->history[slot], m)) {
+            cnt->implausible++;
+            continue;
+        }
+        if (chosen[slot] < 0 || k - nbrs[chosen[slot]].step > age) {
             chosen[slot] = i;
         }
     }
     for (j = 0; j < p->n_neighbours; ++j) {
+        fc_neighbour_history *h = &c->history[j];
         if (chosen[j] < 0) {
             cnt->missing++;
-        } else {
-            cnt->used++;
+            continue;
+        }
+        cnt->used++;
+        if (!h->known || nbrs[chosen[j]].step - h->step < 0x80000000u) {
+            h->p_est = nbrs[chosen[j]].p_est;
+            h->step = nbrs[chosen[j]].step;
+            h->known = true;
         }
     }
 }
 
+static uint32_t sat_add(uint32_t a, uint32_t b)
+{
+    return a > 0xffffffffu - b ? 0xffffffffu : a + b;
+}
+
 static void add_counts(fc_neighbour_counts *a, const fc_neighbour_counts *b)
 {
-    a->used += b->used;
-    a->missing += b->missing;
-    a->stale += b->stale;
-    a->unknown += b->unknown;
-    a->nonfinite += b->nonfinite;
+    a->used = sat_add(a->used, b->used);
+    a->missing = sat_add(a->missing, b->missing);
+    a->stale = sat_add(a->stale, b->stale);
+    a->unknown = sat_add(a->unknown, b->unknown);
+    a->nonfinite = sat_add(a->nonfinite, b->nonfinite);
+    a->invalid = sat_add(a->invalid, b->invalid);
+    a->implausible = sat_add(a->implausible, b->implausible);
+}
+
+/* Re-initialises every block whose state is not finite from the measurement of this
+ * step (SPEC E8 as at init); returns true if one was. */
+static bool repair_state(fc_controller *c, const fc_sensors *s)
+{
+    bool repaired = false;
+    if (!fc_v3_isfinite(c->dfte.p_est) || !fc_v3_isfinite(c->dfte.q_est)) {
+        fc_dfte_params dp = c->dfte.p;
+        (void)fc_dfte_init(&c->dfte, &dp, s->p, s->q);
+        repaired = true;
+    }
+    if (!fc_v3_isfinite(c->fteso.p_hat) || !fc_v3_isfinite(c->fteso.q_hat) ||
+        !fc_v3_isfinite(c->fteso.d_hat)) {
+        fc_fteso_params fp = c->fteso.p;
+        (void)fc_fteso_init(&c->fteso, &fp, s->p, s->q);
+        repaired = true;
+    }
+    if (!fc_v3_isfinite(c->nitsm.integral) || !fc_v3_isfinite(c->nitsm.q_initial)) {
+        fc_nitsm_params np = c->nitsm.p;
+        (void)fc_nitsm_init(&c->nitsm, &np, s->q); /* s = 0 from here */
+        repaired = true;
+    }
+    if (!fc_v3_isfinite(c->switching.l1) || !fc_v3_isfinite(c->switching.l2) ||
+        !fc_v3_isfinite(c->switching.integral)) {
+        fc_switching_params sp = c->switching.p;
+        (void)fc_switching_init(&c->switching, &sp, c->p.dt);
+        repaired = true;
+    }
+    if (!fc_isfinite(c->alloc.last.thrust) || !fc_isfinite(c->alloc.last.alpha) ||
+        !fc_isfinite(c->alloc.last.phi)) {
+        fc_alloc_params ap = c->alloc.p;
+        (void)fc_alloc_init(&c->alloc, &ap); /* the safe command: trim */
+        repaired = true;
+    }
+    return repaired;
 }
 
 static void fill_gain_telemetry(const fc_controller *c, fc_telemetry *tel)
@@ -272,100 +467,78 @@ static void fill_gain_telemetry(const fc_controller *c, fc_telemetry *tel)
     tel->total_counts = c->total_counts;
 }
 
-fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
-                          int n, fc_telemetry *tel)
+/* A step whose sensors were rejected: nothing is advanced; the message carries step k,
+ * flagged not valid, with the estimates held and no tracking error. */
+static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref *ref,
+                           fc_status status, fc_telemetry *tel)
+{
+    int j;
+    c->out.id = c->p.id;
+    c->out.step = k;
+    c->out.valid = false;
+    c->out.p_est = c->dfte.p_est;
+    c->out.q_est = c->dfte.q_est;
+    c->out.h = ref->h;
+    c->out.h_dot = ref->h_dot;
+    c->out.e_p = fc_v3_zero();
+    c->out.e_q = fc_v3_zero();
+    if (tel != 0) {
+        for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+            tel->neighbour_age[j] = 0u;
+        }
+        tel->status = status;
+        tel->step = k;
+        zero_counts(&tel->step_counts);
+        tel->s = fc_v3_zero();
+        tel->u_eq = fc_v3_zero();
+        tel->u_sw = fc_v3_zero();
+        tel->u = fc_v3_zero();
+        tel->h = fc_v3_zero();
+        fill_gain_telemetry(c, tel);
+    }
+    return status;
+}
+
+/* fc_controller_law on checked arguments. */
+static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs, int n,
+                     fc_vec3 *u_out, fc_telemetry *tel)
 {
     const fc_controller_params *p = &c->p;
-    fc_dfte_neighbour dn[FC_MAX_NEIGHBOURS + 1];
-    fc_nitsm_neighbour nn[FC_MAX_NEIGHBOURS + 1];
     int chosen[FC_MAX_NEIGHBOURS];
-    fc_neighbour_counts cnt = {0u, 0u, 0u, 0u, 0u};
+    fc_neighbour_counts cnt;
     fc_formation_ref ref;
     fc_dfte_rates rates;
-    fc_vec3 e_p, e_q, u_eq, u_sw, u, sv;
-    uint32_t k;
-    int j, m = 0;
-    fc_status status = FC_OK;
+    fc_dfte_sums ds;
+    fc_vec3 e_p, e_q, u_eq, u_sw, u, sv, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
+    uint32_t k = s->step;
+    int j;
+    fc_status status = FC_OK, gate;
 
     c->pending_valid = false;
-    if (!sensors_finite(s)) {
-        /* nothing is advanced; the caller holds the last command */
-        if (tel != 0) {
-            for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
-                tel->neighbour_age[j] = 0u;
-            }
-            tel->status = FC_WARN_SENSOR_NONFINITE;
-            tel->step = s->step;
-            tel->step_counts = cnt;
-            tel->s = fc_v3_zero();
-            tel->u_eq = fc_v3_zero();
-            tel->u_sw = fc_v3_zero();
-            tel->u = fc_v3_zero();
-            tel->h = fc_v3_zero();
-            fill_gain_telemetry(c, tel);
-        }
-        return fc_v3_zero();
-    }
-    k = s->step;
     if (k != c->next_step) {
         status = FC_WARN_STEP_ORDER;
     }
     c->next_step = k + 1u;
-
-    ref = fc_formation_eval(&c->formation, (float)k * p->dt);
+    ref = fc_formation_at_step(&c->formation, k);
+    gate = sensors_gate(c, s);
+    if (gate != FC_OK) {
+        return hold_step(c, k, &ref, gate, tel);
+    }
+    if (repair_state(c, s)) {
+        status = FC_WARN_STATE_RESET;
+    }
+    zero_counts(&cnt);
     select_neighbours(c, k, nbrs, n, chosen, &cnt);
     for (j = 0; j < FC_MAX_NEIGHBOURS && tel != 0; ++j) {
         tel->neighbour_age[j] = 0u;
     }
-    for (j = 0; j < p->n_neighbours; ++j) {
-        const fc_neighbour_msg *msg;
-        if (chosen[j] < 0) {
-            continue;
-        }
-        msg = &nbrs[chosen[j]];
-        if (tel != 0) {
-            tel->neighbour_age[j] = (uint16_t)(k - msg->step); /* <= max age <= 1000 */
-        }
-        dn[m].p_est = msg->p_est;
-        dn[m].q_est = msg->q_est;
-        dn[m].h = msg->h;
-        dn[m].h_dot = msg->h_dot;
-        dn[m].weight = p->neighbour_weights[j];
-        nn[m].e_p = msg->e_p;
-        nn[m].e_q = msg->e_q;
-        if (p->predict_neighbours) {
-            /* D1: bring the neighbour's step k - a values to step k (first order) */
-            float lead = (float)(k - msg->step) * p->dt;
-            dn[m].p_est = fc_v3_axpy(dn[m].p_est, lead, msg->q_est);
-            dn[m].h = fc_v3_axpy(dn[m].h, lead, msg->h_dot);
-            nn[m].e_p = fc_v3_axpy(nn[m].e_p, lead, msg->e_q);
-        }
-        nn[m].weight = p->neighbour_weights[j];
-        ++m;
-    }
-    if (p->hears_target) {
-        if (s->target_valid && fc_v3_isfinite(s->target_p) && fc_v3_isfinite(s->target_q)) {
-            /* the target: p~_0 = p0, q~_0 = q0, h_0 = 0 (16); its tracking error is 0 */
-            dn[m].p_est = s->target_p;
-            dn[m].q_est = s->target_q;
-            dn[m].h = fc_v3_zero();
-            dn[m].h_dot = fc_v3_zero();
-            dn[m].weight = p->target_weight;
-            nn[m].e_p = fc_v3_zero();
-            nn[m].e_q = fc_v3_zero();
-            nn[m].weight = p->target_weight;
-            ++m;
-        } else if (status == FC_OK) {
-            status = FC_WARN_TARGET_MISSING;
-        }
-    }
-    add_counts(&c->total_counts, &cnt);
 
-    /* step k's reference and errors: the outgoing message */
+    /* step k's errors: the outgoing message */
     e_p = fc_v3_sub(s->p, c->dfte.p_est);
     e_q = fc_v3_sub(s->q, c->dfte.q_est);
     c->out.id = p->id;
     c->out.step = k;
+    c->out.valid = true;
     c->out.p_est = c->dfte.p_est;
     c->out.q_est = c->dfte.q_est;
     c->out.h = ref.h;
@@ -373,16 +546,57 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
     c->out.e_p = e_p;
     c->out.e_q = e_q;
 
+    /* the sums of (16)/(22) and (26), one neighbour message at a time (no copies) */
+    fc_dfte_sums_begin(&c->dfte, &ref, &ds);
+    for (j = 0; j < p->n_neighbours; ++j) {
+        const fc_neighbour_msg *msg;
+        fc_vec3 pj, hj, epj;
+        float w = p->neighbour_weights[j];
+        if (chosen[j] < 0) {
+            continue;
+        }
+        msg = &nbrs[chosen[j]];
+        if (tel != 0) {
+            tel->neighbour_age[j] = (uint16_t)(k - msg->step); /* <= max age <= 1000 */
+        }
+        pj = msg->p_est;
+        hj = msg->h;
+        epj = msg->e_p;
+        if (p->predict_neighbours) {
+            /* D1: bring the neighbour's step k - a values to step k (first order) */
+            float lead = (float)(k - msg->step) * p->dt;
+            pj = fc_v3_axpy(pj, lead, msg->q_est);
+            hj = fc_v3_axpy(hj, lead, msg->h_dot);
+            epj = fc_v3_axpy(epj, lead, msg->e_q);
+        }
+        fc_dfte_sums_add(&c->dfte, &ds, pj, msg->q_est, hj, msg->h_dot, w);
+        sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, epj));
+        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, msg->e_q));
+    }
+    if (p->hears_target) {
+        if (target_usable(c, s)) {
+            /* the target: p~_0 = p0, q~_0 = q0, h_0 = 0 (16); its tracking error is 0 */
+            float w = p->target_weight;
+            fc_dfte_sums_add(&c->dfte, &ds, s->target_p, s->target_q, fc_v3_zero(), fc_v3_zero(),
+                             w);
+            sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_zero()));
+            sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_zero()));
+        } else if (status == FC_OK) {
+            status = FC_WARN_TARGET_MISSING;
+        }
+    }
+    add_counts(&c->total_counts, &cnt);
+
     if (tel != 0) {
         tel->p_est = c->dfte.p_est;
         tel->q_est = c->dfte.q_est;
         tel->h = ref.h;
     }
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
-    rates = fc_dfte_step(&c->dfte, &ref, dn, m, p->dt);
+    rates = fc_dfte_step_sums(&c->dfte, &ds, p->dt);
 
     /* lower layer: (26), (25), (27)-(29), (30) */
-    u_eq = fc_nitsm_equivalent(&c->nitsm, e_p, e_q, nn, m, rates.q_dot);
+    u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sum_ep, sum_eq, rates.q_dot);
     sv = fc_nitsm_surface(&c->nitsm, s->q);
     if (tel != 0) {
         tel->l1 = c->switching.l1; /* gains in force at this step */
@@ -406,19 +620,63 @@ fc_vec3 fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighb
         tel->step_counts = cnt;
         tel->total_counts = c->total_counts;
     }
-    return u;
+    *u_out = u;
+    return status;
 }
 
-void fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel)
+/* FC_OK, or the misuse status of the arguments of a step / law. */
+static fc_status check_step_args(const fc_controller *c, const fc_sensors *s,
+                                 const fc_neighbour_msg *nbrs, int n)
+{
+    if (c == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!is_initialised(c)) {
+        return FC_ERR_NOT_INITIALISED;
+    }
+    if (s == 0 || (nbrs == 0 && n > 0)) {
+        return FC_ERR_NULL;
+    }
+    if (n < 0) {
+        return FC_ERR_N_MESSAGES;
+    }
+    return FC_OK;
+}
+
+static bool is_hold(fc_status st)
+{
+    return st == FC_WARN_SENSOR_NONFINITE || st == FC_WARN_SENSOR_IMPLAUSIBLE;
+}
+
+fc_status fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
+                            int n, fc_vec3 *u, fc_telemetry *tel)
+{
+    fc_status st = check_step_args(c, s, nbrs, n);
+    if (st != FC_OK) {
+        return st;
+    }
+    if (u == 0) {
+        return FC_ERR_NULL;
+    }
+    return law(c, s, nbrs, n, u, tel);
+}
+
+fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel)
 {
     fc_vec3 u_obs;
+    if (c == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!is_initialised(c)) {
+        return FC_ERR_NOT_INITIALISED;
+    }
     if (!c->pending_valid) {
-        return;
+        return FC_ERR_NO_PENDING_LAW;
+    }
+    if (!fc_v3_isfinite(u_ach)) {
+        return FC_ERR_U_ACH;
     }
     c->pending_valid = false;
-    if (!fc_v3_isfinite(u_ach)) {
-        u_ach = c->pending_u;
-    }
     /* E15/E17: the FTESO sees the achieved virtual control unless literal */
     u_obs = c->p.fteso.input == FC_FTESO_INPUT_ACHIEVED ? u_ach : c->pending_u;
     fc_fteso_step(&c->fteso, c->pending_p, u_obs, c->p.dt);
@@ -426,6 +684,7 @@ void fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel)
     if (tel != 0) {
         tel->u_ach = u_ach;
     }
+    return FC_OK;
 }
 
 fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
@@ -434,23 +693,24 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
     fc_telemetry scratch;
     fc_telemetry *t = tel != 0 ? tel : &scratch;
     fc_alloc_result a;
-    fc_vec3 u;
+    fc_vec3 u = fc_v3_zero();
+    fc_status st = check_step_args(c, s, nbrs, n);
 
-    if (c == 0 || !c->initialised) {
+    if (st == FC_ERR_NOT_INITIALISED || c == 0) {
         /* no state and no limits to trust: all-zero is inside any valid limits
          * (T_min >= 0 is not known here; callers must check the init status) */
         fc_command z = {0.0f, 0.0f, 0.0f};
         if (tel != 0) {
-            tel->status = FC_ERR_NOT_INITIALISED;
+            tel->status = st;
         }
         return z;
     }
-    if (s == 0) {
-        t->status = FC_ERR_NULL;
+    if (st != FC_OK) {
+        t->status = st;
         return fc_alloc_hold(&c->alloc).cmd;
     }
-    u = fc_controller_law(c, s, nbrs, n, t);
-    if (t->status == FC_WARN_SENSOR_NONFINITE) {
+    st = law(c, s, nbrs, n, &u, t);
+    if (is_hold(st)) {
         a = fc_alloc_hold(&c->alloc);
         t->saturated = a.saturated;
         t->cmd = a.cmd;
@@ -458,13 +718,20 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         return a.cmd;
     }
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
-    fc_controller_commit(c, a.u_ach, t);
+    (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
     t->saturated = a.saturated;
     t->cmd = a.cmd;
     return a.cmd;
 }
 
-void fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg)
+fc_status fc_controller_message(const fc_controller *c, fc_neighbour_msg *msg)
 {
+    if (c == 0 || msg == 0) {
+        return FC_ERR_NULL;
+    }
+    if (!is_initialised(c)) {
+        return FC_ERR_NOT_INITIALISED;
+    }
     *msg = c->out;
+    return FC_OK;
 }

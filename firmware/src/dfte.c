@@ -24,38 +24,67 @@ fc_status fc_dfte_init(fc_dfte_state *st, const fc_dfte_params *p, fc_vec3 p0, f
     return FC_OK;
 }
 
+void fc_dfte_sums_begin(const fc_dfte_state *st, const fc_formation_ref *ref, fc_dfte_sums *s)
+{
+    s->own_p = st->p_est;
+    s->own_q = st->q_est;
+    if (st->p.use_offsets) { /* (16): compare p~ - h, q~ - h' */
+        s->own_p = fc_v3_sub(s->own_p, ref->h);
+        s->own_q = fc_v3_sub(s->own_q, ref->h_dot);
+    }
+    s->sum_p = fc_v3_zero();
+    s->sum_q = fc_v3_zero();
+}
+
+void fc_dfte_sums_add(const fc_dfte_state *st, fc_dfte_sums *s, fc_vec3 p_est, fc_vec3 q_est,
+                      fc_vec3 h, fc_vec3 h_dot, float weight)
+{
+    if (st->p.use_offsets) {
+        p_est = fc_v3_sub(p_est, h);
+        q_est = fc_v3_sub(q_est, h_dot);
+    }
+    s->sum_p = fc_v3_axpy(s->sum_p, weight, fc_v3_sub(s->own_p, p_est));
+    s->sum_q = fc_v3_axpy(s->sum_q, weight, fc_v3_sub(s->own_q, q_est));
+}
+
+fc_dfte_rates fc_dfte_rates_of(const fc_dfte_state *st, const fc_dfte_sums *s)
+{
+    fc_dfte_rates r;
+    r.p_dot = fc_v3_axpy(st->q_est, -st->p.kp, fc_v3_sig(s->sum_p, st->p.sigma0));
+    r.q_dot = fc_v3_scale(fc_v3_sig(s->sum_q, st->p.sigma0), -st->p.kv);
+    return r;
+}
+
+fc_dfte_rates fc_dfte_step_sums(fc_dfte_state *st, const fc_dfte_sums *s, float dt)
+{
+    fc_dfte_rates r = fc_dfte_rates_of(st, s);
+    st->p_est = fc_v3_axpy(st->p_est, dt, r.p_dot);
+    st->q_est = fc_v3_axpy(st->q_est, dt, r.q_dot);
+    return r;
+}
+
+static void sums_of(const fc_dfte_state *st, const fc_formation_ref *ref,
+                    const fc_dfte_neighbour *nb, int n, fc_dfte_sums *s)
+{
+    int j;
+    fc_dfte_sums_begin(st, ref, s);
+    for (j = 0; j < n; ++j) {
+        fc_dfte_sums_add(st, s, nb[j].p_est, nb[j].q_est, nb[j].h, nb[j].h_dot, nb[j].weight);
+    }
+}
+
 fc_dfte_rates fc_dfte_rates_at(const fc_dfte_state *st, const fc_formation_ref *ref,
                                const fc_dfte_neighbour *nb, int n)
 {
-    const fc_dfte_params *p = &st->p;
-    fc_vec3 sum_p = fc_v3_zero(), sum_q = fc_v3_zero();
-    fc_vec3 own_p = st->p_est, own_q = st->q_est;
-    fc_dfte_rates r;
-    int j;
-
-    if (p->use_offsets) { /* (16): compare p~ - h, q~ - h' */
-        own_p = fc_v3_sub(own_p, ref->h);
-        own_q = fc_v3_sub(own_q, ref->h_dot);
-    }
-    for (j = 0; j < n; ++j) {
-        fc_vec3 pj = nb[j].p_est, qj = nb[j].q_est;
-        if (p->use_offsets) {
-            pj = fc_v3_sub(pj, nb[j].h);
-            qj = fc_v3_sub(qj, nb[j].h_dot);
-        }
-        sum_p = fc_v3_axpy(sum_p, nb[j].weight, fc_v3_sub(own_p, pj));
-        sum_q = fc_v3_axpy(sum_q, nb[j].weight, fc_v3_sub(own_q, qj));
-    }
-    r.p_dot = fc_v3_axpy(st->q_est, -p->kp, fc_v3_sig(sum_p, p->sigma0));
-    r.q_dot = fc_v3_scale(fc_v3_sig(sum_q, p->sigma0), -p->kv);
-    return r;
+    fc_dfte_sums s;
+    sums_of(st, ref, nb, n, &s);
+    return fc_dfte_rates_of(st, &s);
 }
 
 fc_dfte_rates fc_dfte_step(fc_dfte_state *st, const fc_formation_ref *ref,
                            const fc_dfte_neighbour *nb, int n, float dt)
 {
-    fc_dfte_rates r = fc_dfte_rates_at(st, ref, nb, n);
-    st->p_est = fc_v3_axpy(st->p_est, dt, r.p_dot);
-    st->q_est = fc_v3_axpy(st->q_est, dt, r.q_dot);
-    return r;
+    fc_dfte_sums s;
+    sums_of(st, ref, nb, n, &s);
+    return fc_dfte_step_sums(st, &s, dt);
 }

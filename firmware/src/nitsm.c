@@ -34,17 +34,21 @@ fc_status fc_nitsm_init(fc_nitsm_state *st, const fc_nitsm_params *p, fc_vec3 q0
 fc_vec3 fc_nitsm_equivalent(const fc_nitsm_state *st, fc_vec3 e_p, fc_vec3 e_q,
                             const fc_nitsm_neighbour *nb, int n, fc_vec3 q_est_dot)
 {
-    const fc_nitsm_params *p = &st->p;
     fc_vec3 sum_p = fc_v3_zero(), sum_q = fc_v3_zero();
-    fc_vec3 u;
     int j;
     for (j = 0; j < n; ++j) {
         sum_p = fc_v3_axpy(sum_p, nb[j].weight, fc_v3_sub(e_p, nb[j].e_p));
         sum_q = fc_v3_axpy(sum_q, nb[j].weight, fc_v3_sub(e_q, nb[j].e_q));
     }
-    u = fc_v3_axpy(q_est_dot, -p->l3, fc_v3_sig(sum_p, p->beta1));
-    u = fc_v3_axpy(u, -p->l4, fc_v3_sig(sum_q, p->beta2));
-    return u;
+    return fc_nitsm_equivalent_sums(st, sum_p, sum_q, q_est_dot);
+}
+
+fc_vec3 fc_nitsm_equivalent_sums(const fc_nitsm_state *st, fc_vec3 sum_p, fc_vec3 sum_q,
+                                 fc_vec3 q_est_dot)
+{
+    const fc_nitsm_params *p = &st->p;
+    fc_vec3 u = fc_v3_axpy(q_est_dot, -p->l3, fc_v3_sig(sum_p, p->beta1));
+    return fc_v3_axpy(u, -p->l4, fc_v3_sig(sum_q, p->beta2));
 }
 
 fc_vec3 fc_nitsm_surface(const fc_nitsm_state *st, fc_vec3 q)

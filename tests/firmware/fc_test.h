@@ -15,6 +15,7 @@ Suite *nitsm_suite(void);
 Suite *switching_suite(void);
 Suite *controller_suite(void);
 Suite *closed_loop_suite(void);
+Suite *robust_suite(void);
 
 /* --- canonical topology of SPEC sec 3 (node 0 = target, 1-8 leaders, 9-12 followers) --- */
 #define CANON_N 12
@@ -27,6 +28,13 @@ void canon_topology_params(int id, fc_controller_params *p);
 void canon_cubic_formation(int id, fc_formation_params *f);
 /* Initial positions of sec 4.1, index 0..11 for UAV 1..12. */
 extern const double canon_p0[CANON_N][3];
+
+/* Default parameters with the canonical topology and, for a leader, its cubic ring. */
+fc_controller_params canon_params(int id);
+/* Sensors of step k at UAV id's initial position, flying +x at 20 m/s; the target valid. */
+fc_sensors canon_sensors(uint32_t step, int id);
+/* A neighbour message of UAV id at step k at its initial position (e_p nonzero). */
+fc_neighbour_msg canon_message(int id, uint32_t step);
 
 /* --- small dense linear algebra (double) --- */
 /* Solve A X = B in place (A n x n, B n x m, row-major, n, m <= 16); returns 0 if singular. */

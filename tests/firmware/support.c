@@ -69,6 +69,43 @@ void canon_cubic_formation(int id, fc_formation_params *f)
     f->height = id <= 4 ? 25.0f : -25.0f;
 }
 
+fc_controller_params canon_params(int id)
+{
+    fc_controller_params p;
+    fc_controller_default_params(&p);
+    canon_topology_params(id, &p);
+    canon_cubic_formation(id, &p.formation);
+    return p;
+}
+
+fc_sensors canon_sensors(uint32_t step, int id)
+{
+    fc_sensors s;
+    memset(&s, 0, sizeof s);
+    s.step = step;
+    s.p = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1], (float)canon_p0[id - 1][2]);
+    s.q = fc_v3(20.0f, 0.0f, 0.0f);
+    s.airspeed = 18.0f;
+    s.target_valid = true;
+    s.target_p = fc_v3(-750.0f, 50.0f, 1299.0f);
+    s.target_q = fc_v3(26.0f, 1.0f, 15.0f);
+    return s;
+}
+
+fc_neighbour_msg canon_message(int id, uint32_t step)
+{
+    fc_neighbour_msg m;
+    memset(&m, 0, sizeof m);
+    m.id = (uint16_t)id;
+    m.step = step;
+    m.valid = true;
+    m.p_est = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1],
+                    (float)canon_p0[id - 1][2]);
+    m.q_est = fc_v3(20.0f, 0.0f, 0.0f);
+    m.e_p = fc_v3(1.0f, 0.5f, -0.5f);
+    return m;
+}
+
 int solve_dense(int n, int m, double *a, double *b)
 {
     int col, row, k;

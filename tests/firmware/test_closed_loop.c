@@ -79,14 +79,16 @@ cl_result run_closed_loop(const cl_config *cfg)
             s.target_valid = ctl[i].p.hears_target;
             s.target_p = fc_v3((float)tp[0], (float)tp[1], (float)tp[2]);
             s.target_q = fc_v3((float)tq[0], (float)tq[1], (float)tq[2]);
-            u = fc_controller_law(&ctl[i], &s, step > 0 ? prev : 0, step > 0 ? CANON_N : 0, &tel);
+            u = fc_v3(NAN, NAN, NAN); /* stays so if the law holds (it must not here) */
+            (void)fc_controller_law(&ctl[i], &s, step > 0 ? prev : 0, step > 0 ? CANON_N : 0, &u,
+                                    &tel);
             ua = u;
             if (accel_limit > 0.0) {
                 for (k = 0; k < 3; ++k) {
                     ua.v[k] = fc_satf(u.v[k], (float)-accel_limit, (float)accel_limit);
                 }
             }
-            fc_controller_commit(&ctl[i], ua, &tel);
+            (void)fc_controller_commit(&ctl[i], ua, &tel);
             fc_controller_message(&ctl[i], &cur[i]);
             if (!fc_v3_isfinite(u)) {
                 r.nonfinite = 1;

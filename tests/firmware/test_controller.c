@@ -5,42 +5,6 @@
 
 #include "fc_test.h"
 
-static fc_controller_params leader_params(int id)
-{
-    fc_controller_params p;
-    fc_controller_default_params(&p);
-    canon_topology_params(id, &p);
-    canon_cubic_formation(id, &p.formation);
-    return p;
-}
-
-static fc_sensors sensors_at(uint32_t step, int id)
-{
-    fc_sensors s;
-    memset(&s, 0, sizeof s);
-    s.step = step;
-    s.p = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1], (float)canon_p0[id - 1][2]);
-    s.q = fc_v3(20.0f, 0.0f, 0.0f);
-    s.airspeed = 18.0f;
-    s.target_valid = true;
-    s.target_p = fc_v3(-750.0f, 50.0f, 1299.0f);
-    s.target_q = fc_v3(26.0f, 1.0f, 15.0f);
-    return s;
-}
-
-static fc_neighbour_msg message_from(int id, uint32_t step)
-{
-    fc_neighbour_msg m;
-    memset(&m, 0, sizeof m);
-    m.id = (uint16_t)id;
-    m.step = step;
-    m.p_est = fc_v3((float)canon_p0[id - 1][0], (float)canon_p0[id - 1][1],
-                    (float)canon_p0[id - 1][2]);
-    m.q_est = fc_v3(20.0f, 0.0f, 0.0f);
-    m.e_p = fc_v3(1.0f, 0.5f, -0.5f);
-    return m;
-}
-
 static int command_in_limits(const fc_controller_params *p, fc_command c)
 {
     return isfinite(c.thrust) && isfinite(c.alpha) && isfinite(c.phi) &&
@@ -59,7 +23,7 @@ START_TEST(each_invalid_field_has_its_own_status)
 {
     fc_controller c;
     fc_vec3 z = fc_v3_zero();
-    fc_controller_params p = leader_params(2);
+    fc_controller_params p = canon_params(2);
     struct {
         fc_status want;
         const char *field;
@@ -68,7 +32,7 @@ START_TEST(each_invalid_field_has_its_own_status)
     ck_assert_int_eq(fc_controller_init(&c, &p, z, fc_v3(20, 0, 0)), FC_OK);
 #define CASE(mutation, code)                                                         \
     do {                                                                             \
-        p = leader_params(2);                                                        \
+        p = canon_params(2);                                                        \
         mutation;                                                                    \
         ck_assert_msg(fc_controller_init(&c, &p, z, fc_v3(20, 0, 0)) == (code),      \
                       "%s: got %s", #mutation,                                       \
@@ -101,7 +65,7 @@ START_TEST(each_invalid_field_has_its_own_status)
         ck_assert(strlen(cases[i].field) > 0);
         ck_assert(strncmp(fc_status_name(cases[i].want), "FC_ERR_", 7) == 0);
     }
-    p = leader_params(2);
+    p = canon_params(2);
     ck_assert_int_eq(fc_controller_init(&c, &p, fc_v3(NAN, 0, 0), z), FC_ERR_INITIAL_STATE);
     ck_assert_int_eq(fc_controller_init(&c, 0, z, z), FC_ERR_NULL);
 }
@@ -127,8 +91,8 @@ END_TEST
 START_TEST(bad_neighbour_data_is_ignored_and_counted)
 {
     fc_controller a, b;
-    fc_controller_params p = leader_params(2); /* hears 1 and 3 */
-    fc_sensors s0 = sensors_at(0, 2), s1 = sensors_at(1, 2);
+    fc_controller_params p = canon_params(2); /* hears 1 and 3 */
+    fc_sensors s0 = canon_sensors(0, 2), s1 = canon_sensors(1, 2);
     fc_neighbour_msg good[2], mixed[7];
     fc_telemetry ta, tb;
     fc_command ca, cb;
@@ -137,17 +101,17 @@ START_TEST(bad_neighbour_data_is_ignored_and_counted)
     fc_controller_step(&a, &s0, 0, 0, &ta);
     fc_controller_step(&b, &s0, 0, 0, &tb);
     ck_assert_uint_eq(ta.step_counts.missing, 2u); /* step 0: nothing yet */
-    good[0] = message_from(1, 0);
-    good[1] = message_from(3, 0);
-    mixed[0] = message_from(7, 0);        /* not a neighbour of 2 */
+    good[0] = canon_message(1, 0);
+    good[1] = canon_message(3, 0);
+    mixed[0] = canon_message(7, 0);        /* not a neighbour of 2 */
     mixed[1] = good[1];
-    mixed[2] = message_from(1, 1);        /* from step k: not older than k - 1 */
-    mixed[3] = message_from(3, 0);
+    mixed[2] = canon_message(1, 1);        /* from step k: not older than k - 1 */
+    mixed[3] = canon_message(3, 0);
     mixed[3].q_est.v[1] = NAN;            /* non-finite */
     mixed[4] = good[0];
-    mixed[5] = message_from(1, 0);
+    mixed[5] = canon_message(1, 0);
     mixed[5].p_est.v[0] = INFINITY;       /* non-finite */
-    mixed[6] = message_from(12, 0);       /* not a neighbour */
+    mixed[6] = canon_message(12, 0);       /* not a neighbour */
     ca = fc_controller_step(&a, &s1, good, 2, &ta);
     cb = fc_controller_step(&b, &s1, mixed, 7, &tb);
     ck_assert_uint_eq(ta.step_counts.used, 2u);
@@ -165,8 +129,8 @@ END_TEST
 START_TEST(stale_data_beyond_the_age_limit_is_not_used)
 {
     fc_controller c;
-    fc_controller_params p = leader_params(2);
-    fc_sensors s = sensors_at(0, 2);
+    fc_controller_params p = canon_params(2);
+    fc_sensors s = canon_sensors(0, 2);
     fc_neighbour_msg old[2];
     fc_telemetry t;
     uint32_t k;
@@ -176,8 +140,8 @@ START_TEST(stale_data_beyond_the_age_limit_is_not_used)
         s.step = k;
         fc_controller_step(&c, &s, 0, 0, &t);
     }
-    old[0] = message_from(1, 2); /* age 3 at step 5: used */
-    old[1] = message_from(3, 1); /* age 4: stale */
+    old[0] = canon_message(1, 2); /* age 3 at step 5: used */
+    old[1] = canon_message(3, 1); /* age 4: stale */
     s.step = 5;
     fc_controller_step(&c, &s, old, 2, &t);
     ck_assert_uint_eq(t.step_counts.used, 1u);
@@ -193,8 +157,8 @@ END_TEST
 START_TEST(non_finite_sensors_give_a_status_and_a_safe_command)
 {
     fc_controller c;
-    fc_controller_params p = leader_params(1);
-    fc_sensors s = sensors_at(0, 1);
+    fc_controller_params p = canon_params(1);
+    fc_sensors s = canon_sensors(0, 1);
     fc_telemetry t;
     fc_command cmd, before;
     fc_dfte_state dfte_before;
@@ -223,8 +187,8 @@ END_TEST
 START_TEST(a_leader_that_hears_the_target_reports_its_absence)
 {
     fc_controller c;
-    fc_controller_params p = leader_params(1);
-    fc_sensors s = sensors_at(0, 1);
+    fc_controller_params p = canon_params(1);
+    fc_sensors s = canon_sensors(0, 1);
     fc_telemetry t;
     ck_assert(p.hears_target);
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
@@ -237,8 +201,8 @@ END_TEST
 START_TEST(outgoing_message_carries_step_k_values)
 {
     fc_controller c;
-    fc_controller_params p = leader_params(3);
-    fc_sensors s = sensors_at(0, 3);
+    fc_controller_params p = canon_params(3);
+    fc_sensors s = canon_sensors(0, 3);
     fc_neighbour_msg m;
     fc_telemetry t;
     fc_formation_state f;
@@ -252,7 +216,7 @@ START_TEST(outgoing_message_carries_step_k_values)
     fc_controller_message(&c, &m);
     ck_assert_uint_eq(m.id, 3u);
     ck_assert_uint_eq(m.step, 1u);
-    ck_assert_int_eq(fc_formation_init(&f, &p.formation), FC_OK);
+    ck_assert_int_eq(fc_formation_init(&f, &p.formation, p.dt), FC_OK);
     ref = fc_formation_eval(&f, 0.01f);
     for (k = 0; k < 3; ++k) {
         /* the estimate used at step 1, and the error measured against it */
@@ -268,11 +232,11 @@ END_TEST
 START_TEST(commands_stay_inside_the_limits_for_any_sensor_values)
 {
     fc_controller c;
-    fc_controller_params p = leader_params(5);
+    fc_controller_params p = canon_params(5);
     unsigned long long rng = 2024;
     fc_telemetry t;
     uint32_t k;
-    fc_sensors s = sensors_at(0, 5);
+    fc_sensors s = canon_sensors(0, 5);
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
     for (k = 0; k < 20000; ++k) {
         fc_command cmd;
@@ -298,8 +262,8 @@ END_TEST
 START_TEST(the_same_inputs_give_the_same_outputs_bit_for_bit)
 {
     fc_controller a, b;
-    fc_controller_params p = leader_params(5);
-    fc_sensors s = sensors_at(0, 5);
+    fc_controller_params p = canon_params(5);
+    fc_sensors s = canon_sensors(0, 5);
     fc_telemetry ta, tb;
     uint32_t k;
     ck_assert_int_eq(fc_controller_init(&a, &p, s.p, s.q), FC_OK);
@@ -309,8 +273,8 @@ START_TEST(the_same_inputs_give_the_same_outputs_bit_for_bit)
         fc_command ca, cb;
         s.step = k;
         s.p.v[0] += 0.2f;
-        m[0] = message_from(4, k - 1u);
-        m[1] = message_from(6, k - 1u);
+        m[0] = canon_message(4, k - 1u);
+        m[1] = canon_message(6, k - 1u);
         ca = fc_controller_step(&a, &s, k ? m : 0, k ? 2 : 0, &ta);
         cb = fc_controller_step(&b, &s, k ? m : 0, k ? 2 : 0, &tb);
         ck_assert(memcmp(&ca, &cb, sizeof ca) == 0);

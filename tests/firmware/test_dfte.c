@@ -41,7 +41,7 @@ static dfte_run run_small_graph(float sigma0, double t_check, double t_end)
         /* estimators start at the UAVs' scattered positions, velocity 20 m/s along x */
         fc_vec3 p0 = fc_v3(-400.0f + 150.0f * (float)i, 5.0f * (float)i, 900.0f - 90.0f * (float)i);
         ck_assert_int_eq(fc_dfte_init(&st[i], &dp, p0, fc_v3(20, 0, 0)), FC_OK);
-        ck_assert_int_eq(fc_formation_init(&form[i], &fp), FC_OK);
+        ck_assert_int_eq(fc_formation_init(&form[i], &fp, 0.01f), FC_OK);
         prev_q[i] = st[i].q_est;
     }
     for (step = 0; step * (double)dt <= t_end; ++step) {

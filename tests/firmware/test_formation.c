@@ -12,7 +12,7 @@ START_TEST(cubic_ring_matches_table4)
         double t = 37.5, a = 0.02 * t + (2 * id - 1) * M_PI / 4.0;
         fc_formation_ref r;
         canon_cubic_formation(id, &p);
-        ck_assert_int_eq(fc_formation_init(&st, &p), FC_OK);
+        ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_OK);
         r = fc_formation_eval(&st, (float)t);
         ck_assert_float_eq_tol(r.h.v[0], (float)(500 * cos(a)), 1e-2f);
         ck_assert_float_eq_tol(r.h.v[1], id <= 4 ? 25.0f : -25.0f, 1e-6f);
@@ -28,7 +28,7 @@ START_TEST(derivatives_match_finite_differences)
     float t = 80.0f, dt = 0.05f;
     int k;
     fc_formation_ref a, b, c;
-    ck_assert_int_eq(fc_formation_init(&st, &p), FC_OK);
+    ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_OK);
     a = fc_formation_eval(&st, t - dt);
     b = fc_formation_eval(&st, t);
     c = fc_formation_eval(&st, t + dt);
@@ -43,16 +43,16 @@ START_TEST(invalid_fields_are_named)
 {
     fc_formation_params p = {-1.0f, 0.02f, 0.0f, 0.0f};
     fc_formation_state st;
-    ck_assert_int_eq(fc_formation_init(&st, &p), FC_ERR_FORM_RADIUS);
+    ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_ERR_FORM_RADIUS);
     p.radius = 1.0f;
     p.rate = NAN;
-    ck_assert_int_eq(fc_formation_init(&st, &p), FC_ERR_FORM_RATE);
+    ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_ERR_FORM_RATE);
     p.rate = 0.0f;
     p.phase = INFINITY;
-    ck_assert_int_eq(fc_formation_init(&st, &p), FC_ERR_FORM_PHASE);
+    ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_ERR_FORM_PHASE);
     p.phase = 0.0f;
     p.height = NAN;
-    ck_assert_int_eq(fc_formation_init(&st, &p), FC_ERR_FORM_HEIGHT);
+    ck_assert_int_eq(fc_formation_init(&st, &p, 0.01f), FC_ERR_FORM_HEIGHT);
     ck_assert_str_eq(fc_status_field(FC_ERR_FORM_HEIGHT), "formation.height");
 }
 END_TEST
