@@ -422,36 +422,33 @@ static void add_counts(fc_neighbour_counts *a, const fc_neighbour_counts *b)
 }
 
 /* Re-initialises every block whose state is not finite from the measurement of this
- * step (SPEC E8 as at init); returns true if one was. */
+ * step (SPEC E8 as at init); returns true if one was. Each block's init validates its
+ * own stored parameters again (they passed at init, so it cannot fail) and assigns them
+ * to themselves, an exact overlap that C allows (C99 6.5.16.1p3). */
 static bool repair_state(fc_controller *c, const fc_sensors *s)
 {
     bool repaired = false;
     if (!fc_v3_isfinite(c->dfte.p_est) || !fc_v3_isfinite(c->dfte.q_est)) {
-        fc_dfte_params dp = c->dfte.p;
-        (void)fc_dfte_init(&c->dfte, &dp, s->p, s->q);
+        (void)fc_dfte_init(&c->dfte, &c->dfte.p, s->p, s->q);
         repaired = true;
     }
     if (!fc_v3_isfinite(c->fteso.p_hat) || !fc_v3_isfinite(c->fteso.q_hat) ||
         !fc_v3_isfinite(c->fteso.d_hat)) {
-        fc_fteso_params fp = c->fteso.p;
-        (void)fc_fteso_init(&c->fteso, &fp, s->p, s->q);
+        (void)fc_fteso_init(&c->fteso, &c->fteso.p, s->p, s->q);
         repaired = true;
     }
     if (!fc_v3_isfinite(c->nitsm.integral) || !fc_v3_isfinite(c->nitsm.q_initial)) {
-        fc_nitsm_params np = c->nitsm.p;
-        (void)fc_nitsm_init(&c->nitsm, &np, s->q); /* s = 0 from here */
+        (void)fc_nitsm_init(&c->nitsm, &c->nitsm.p, s->q); /* s = 0 from here */
         repaired = true;
     }
     if (!fc_v3_isfinite(c->switching.l1) || !fc_v3_isfinite(c->switching.l2) ||
         !fc_v3_isfinite(c->switching.integral)) {
-        fc_switching_params sp = c->switching.p;
-        (void)fc_switching_init(&c->switching, &sp, c->p.dt);
+        (void)fc_switching_init(&c->switching, &c->switching.p, c->p.dt);
         repaired = true;
     }
     if (!fc_isfinite(c->alloc.last.thrust) || !fc_isfinite(c->alloc.last.alpha) ||
         !fc_isfinite(c->alloc.last.phi)) {
-        fc_alloc_params ap = c->alloc.p;
-        (void)fc_alloc_init(&c->alloc, &ap); /* the safe command: trim */
+        (void)fc_alloc_init(&c->alloc, &c->alloc.p); /* the safe command: trim */
         repaired = true;
     }
     return repaired;

@@ -204,6 +204,7 @@ void fc_neighbour_to_msg(const fc_neighbour_msg *m, int64_t utime, fcswarm_neigh
     out->utime = utime;
     out->id = (int32_t)m->id;
     out->step = (int32_t)m->step;
+    out->valid = m->valid ? 1 : 0;
     v3_to(out->p_est, m->p_est);
     v3_to(out->q_est, m->q_est);
     v3_to(out->h, m->h);
@@ -217,6 +218,7 @@ void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out)
     memset(out, 0, sizeof *out);
     out->id = (uint16_t)m->id;
     out->step = (uint32_t)m->step;
+    out->valid = m->valid != 0;
     v3_from(&out->p_est, m->p_est);
     v3_from(&out->q_est, m->q_est);
     v3_from(&out->h, m->h);
@@ -238,14 +240,21 @@ void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswa
     out->saturated = (int32_t)tel->saturated;
 }
 
+/* The counters are uint32 (saturating); the int32 fields saturate at INT32_MAX instead
+ * of showing a negative count after 2^31 (31 days of 8 neighbours at 100 Hz). */
+static int32_t count_to(uint32_t n)
+{
+    return n > (uint32_t)INT32_MAX ? INT32_MAX : (int32_t)n;
+}
+
 static void counts_to(const fc_neighbour_counts *c, int32_t *used, int32_t *missing, int32_t *stale,
                       int32_t *unknown, int32_t *nonfinite)
 {
-    *used = (int32_t)c->used;
-    *missing = (int32_t)c->missing;
-    *stale = (int32_t)c->stale;
-    *unknown = (int32_t)c->unknown;
-    *nonfinite = (int32_t)c->nonfinite;
+    *used = count_to(c->used);
+    *missing = count_to(c->missing);
+    *stale = count_to(c->stale);
+    *unknown = count_to(c->unknown);
+    *nonfinite = count_to(c->nonfinite);
 }
 
 void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,

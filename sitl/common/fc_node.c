@@ -21,21 +21,26 @@ int fc_node_slot(const fc_node *n, int32_t sender)
     return -1;
 }
 
-static int hist_index(int32_t step)
+static int hist_index(uint32_t step)
 {
-    return (int)((uint32_t)step % FC_NODE_HISTORY);
+    return (int)(step % FC_NODE_HISTORY);
+}
+
+bool fc_step_after(uint32_t a, uint32_t b)
+{
+    return a - b - 1u < 0x7fffffffu;
 }
 
 int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
 {
     int slot = fc_node_slot(n, m->id);
     int h;
-    if (slot < 0 || m->step < 0) {
+    if (slot < 0) {
         return -1;
     }
-    h = hist_index(m->step);
+    h = hist_index((uint32_t)m->step);
     /* never replace a newer message by an older one of the same ring slot */
-    if (n->have[slot][h] && (int32_t)n->hist[slot][h].step > m->step) {
+    if (n->have[slot][h] && fc_step_after(n->hist[slot][h].step, (uint32_t)m->step)) {
         return slot;
     }
     fc_neighbour_from_msg(m, &n->hist[slot][h]);
@@ -43,14 +48,14 @@ int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
     return slot;
 }
 
-bool fc_node_has_neighbour(const fc_node *n, int slot, int32_t step)
+bool fc_node_has_neighbour(const fc_node *n, int slot, uint32_t step)
 {
     int h;
-    if (slot < 0 || slot >= FC_MAX_NEIGHBOURS || step < 0) {
+    if (slot < 0 || slot >= FC_MAX_NEIGHBOURS) {
         return false;
     }
     h = hist_index(step);
-    return n->have[slot][h] && (int32_t)n->hist[slot][h].step == step;
+    return n->have[slot][h] && n->hist[slot][h].step == step;
 }
 
 void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_target_t *t,
@@ -64,12 +69,14 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     int j, h, m = 0;
 
     fc_sensors_from_msgs(s, t, &sens);
-    /* per neighbour, in the order of the list: its newest message of a step < k */
+    /* per neighbour, in the order of the list: its newest message of a step before k
+     * (serial numbers: the smallest age k - step modulo 2^32 in 1 .. 2^31 - 1) */
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
         int best = -1;
         for (h = 0; h < FC_NODE_HISTORY; ++h) {
-            if (n->have[j][h] && n->hist[j][h].step < k &&
-                (best < 0 || n->hist[j][h].step > n->hist[j][best].step)) {
+            uint32_t age = k - n->hist[j][h].step;
+            if (n->have[j][h] && age - 1u < 0x7fffffffu &&
+                (best < 0 || age < k - n->hist[j][best].step)) {
                 best = h;
             }
         }

@@ -41,7 +41,12 @@ int fc_node_slot(const fc_node *n, int32_t sender);
 int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m);
 
 /* True if the message of this slot and step is stored. */
-bool fc_node_has_neighbour(const fc_node *n, int slot, int32_t step);
+bool fc_node_has_neighbour(const fc_node *n, int slot, uint32_t step);
+
+/* Step numbers are uint32 serial numbers (they travel as the int32 bits on the wire):
+ * a is after b when (a - b) mod 2^32 is in 1 .. 2^31 - 1, so the order holds across
+ * the int32 sign change at 2^31 steps (248 days at 100 Hz) and the wrap at 2^32. */
+bool fc_step_after(uint32_t a, uint32_t b);
 
 /* One controller step (see above). utime of the outputs = s->utime. */
 void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_target_t *t,

@@ -120,7 +120,7 @@ static void on_sensors(const lcm_recv_buf_t *rbuf, const char *channel,
     if (msg->id != c->id) {
         return;
     }
-    if (!c->have_sensors || msg->step > c->sensors.step) {
+    if (!c->have_sensors || fc_step_after((uint32_t)msg->step, (uint32_t)c->sensors.step)) {
         c->sensors = *msg;
         c->have_sensors = 1;
     }
@@ -132,7 +132,7 @@ static void on_target(const lcm_recv_buf_t *rbuf, const char *channel,
     node_ctx *c = (node_ctx *)user;
     (void)rbuf;
     (void)channel;
-    if (!c->have_target || msg->step > c->target.step) {
+    if (!c->have_target || fc_step_after((uint32_t)msg->step, (uint32_t)c->target.step)) {
         c->target = *msg;
         c->have_target = 1;
     }
@@ -336,14 +336,14 @@ static int wait_config(node_ctx *c)
 }
 
 /* Waits for sensors(k) and, if the UAV hears the target, target(k). */
-static int wait_sensors(node_ctx *c, int32_t k)
+static int wait_sensors(node_ctx *c, uint32_t k)
 {
     const int hears = c->node.ctl.p.hears_target;
     const double limit = 2.0 * c->policy.timeout_s + 1.0;
     const double deadline = now_s() + limit;
     for (;;) {
-        int got_s = c->have_sensors && c->sensors.step == k;
-        int got_t = !hears || (c->have_target && c->target.step == k);
+        int got_s = c->have_sensors && (uint32_t)c->sensors.step == k;
+        int got_t = !hears || (c->have_target && (uint32_t)c->target.step == k);
         int rc;
         if (c->shutdown) {
             return EXIT_OK;
@@ -357,8 +357,8 @@ static int wait_sensors(node_ctx *c, int32_t k)
             publish_ready(c, FC_OK);
         }
         if (now_s() >= deadline) {
-            fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %d\n", c->id, limit,
-                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (int)k);
+            fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %u\n", c->id, limit,
+                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (unsigned)k);
             return EXIT_TIMEOUT;
         }
         rc = pump(c, deadline);
@@ -369,7 +369,7 @@ static int wait_sensors(node_ctx *c, int32_t k)
 }
 
 /* Waits for neighbour(k-1) of every neighbour that is not silent. */
-static int wait_neighbours(node_ctx *c, int32_t k)
+static int wait_neighbours(node_ctx *c, uint32_t k)
 {
     const int hold = c->policy.on_timeout == FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD;
     const double limit = hold ? 0.5 * c->policy.timeout_s : c->policy.timeout_s;
@@ -407,13 +407,13 @@ static int wait_neighbours(node_ctx *c, int32_t k)
             }
             if (hold) {
                 fprintf(stderr,
-                        "uav %d: no message of step %d from neighbour %s after %.1f s; going on "
+                        "uav %d: no message of step %u from neighbour %s after %.1f s; going on "
                         "without it (on_timeout = hold)\n",
-                        c->id, (int)(k - 1), ids, limit);
+                        c->id, (unsigned)(k - 1u), ids, limit);
                 return EXIT_OK;
             }
-            fprintf(stderr, "uav %d: timeout after %.1f s waiting for neighbour %s of step %d\n", c->id,
-                    limit, ids, (int)(k - 1));
+            fprintf(stderr, "uav %d: timeout after %.1f s waiting for neighbour %s of step %u\n", c->id,
+                    limit, ids, (unsigned)(k - 1u));
             return EXIT_TIMEOUT;
         }
         rc = pump(c, deadline);
@@ -426,7 +426,7 @@ static int wait_neighbours(node_ctx *c, int32_t k)
 static int run(node_ctx *c)
 {
     int rc;
-    int32_t k;
+    uint32_t k; /* a serial number: wraps at 2^32 like the firmware's step */
     fc_bus_channel(c->ch_config, sizeof c->ch_config, FC_CH_CONFIG, c->id);
     fc_bus_channel(c->ch_sensors, sizeof c->ch_sensors, FC_CH_SENSORS, c->id);
     fc_bus_channel(c->ch_target, sizeof c->ch_target, FC_CH_TARGET, c->id);
@@ -476,7 +476,7 @@ static int run(node_ctx *c)
         if (fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, &nb) != 0 ||
             fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &tel) != 0 ||
             fcswarm_command_t_publish(c->control, FC_CH_CMD, &cmd) != 0) {
-            fprintf(stderr, "uav %d: publishing step %d failed\n", c->id, (int)k);
+            fprintf(stderr, "uav %d: publishing step %u failed\n", c->id, (unsigned)k);
             return EXIT_ERR;
         }
     }

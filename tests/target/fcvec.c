@@ -255,6 +255,7 @@ void fcv_message(fcv_io *io, fc_neighbour_msg *m)
 {
     fcv_u16(io, &m->id);
     fcv_u32(io, &m->step);
+    fcv_bool(io, &m->valid);
     fcv_vec3(io, &m->p_est);
     fcv_vec3(io, &m->q_est);
     fcv_vec3(io, &m->h);
@@ -270,6 +271,8 @@ void fcv_counts(fcv_io *io, fc_neighbour_counts *c)
     fcv_u32(io, &c->stale);
     fcv_u32(io, &c->unknown);
     fcv_u32(io, &c->nonfinite);
+    fcv_u32(io, &c->invalid);
+    fcv_u32(io, &c->implausible);
 }
 
 /* The state in two parts. The constant part is set by fc_controller_init and never
@@ -282,7 +285,14 @@ void fcv_controller_const(fcv_io *io, fc_controller *c)
 {
     fcv_params(io, &c->p);
     fcv_bool(io, &c->initialised);
+    fcv_u32(io, &c->init_key);
+    fcv_f32(io, &c->speed_max);
+    fcv_f32(io, &c->airspeed_max);
+    fcv_f32(io, &c->estimate_rate_max);
     fcv_formation_params(io, &c->formation.p);
+    fcv_f32(io, &c->formation.dt);
+    fcv_u32(io, &c->formation.turn_hi);
+    fcv_u32(io, &c->formation.turn_lo);
     fcv_dfte_params(io, &c->dfte.p);
     fcv_fteso_params(io, &c->fteso.p);
     fcv_nitsm_params(io, &c->nitsm.p);
@@ -295,6 +305,7 @@ void fcv_controller_const(fcv_io *io, fc_controller *c)
 
 void fcv_controller_dyn(fcv_io *io, fc_controller *c)
 {
+    int j;
     fcv_vec3(io, &c->dfte.p_est);
     fcv_vec3(io, &c->dfte.q_est);
     fcv_vec3(io, &c->fteso.p_hat);
@@ -312,6 +323,11 @@ void fcv_controller_dyn(fcv_io *io, fc_controller *c)
     fcv_vec3(io, &c->pending_p);
     fcv_bool(io, &c->pending_valid);
     fcv_counts(io, &c->total_counts);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        fcv_vec3(io, &c->history[j].p_est);
+        fcv_u32(io, &c->history[j].step);
+        fcv_bool(io, &c->history[j].known);
+    }
 }
 
 void fcv_controller(fcv_io *io, fc_controller *c)

@@ -261,6 +261,7 @@ START_TEST(sensors_and_neighbour_mappings_copy_the_floats)
     memset(&m, 0, sizeof m);
     m.id = 7;
     m.step = 99;
+    m.valid = true;
     for (j = 0; j < 3; ++j) {
         m.p_est.v[j] = 1.5f + (float)j;
         m.q_est.v[j] = 2.5f + (float)j;
@@ -271,10 +272,17 @@ START_TEST(sensors_and_neighbour_mappings_copy_the_floats)
     }
     fc_neighbour_to_msg(&m, 990000, &nm);
     ck_assert_int_eq(nm.utime, 990000);
+    ck_assert_int_eq(nm.valid, 1);
     fc_neighbour_from_msg(&nm, &back);
     ck_assert(memcmp(&m, &back, sizeof m) == 0);
+    m.valid = false;
+    fc_neighbour_to_msg(&m, 990000, &nm);
+    ck_assert_int_eq(nm.valid, 0);
+    fc_neighbour_from_msg(&nm, &back);
+    ck_assert(!back.valid);
 }
 END_TEST
+
 
 /* A follower with one neighbour (UAV 1) for the fc_node tests. */
 static void follower_params(fc_controller_params *p)
@@ -291,6 +299,7 @@ static void neighbour_of(int32_t id, int32_t step, fcswarm_neighbour_t *m)
     memset(m, 0, sizeof *m);
     m->id = id;
     m->step = step;
+    m->valid = 1;
     m->p_est[1] = 100.0f;
     m->q_est[0] = 20.0f;
 }
@@ -346,6 +355,61 @@ START_TEST(node_uses_the_message_of_the_previous_step_even_if_one_step_ahead_arr
 }
 END_TEST
 
+/* The int32 wire step turns negative at 2^31 steps (248 days at 100 Hz) and wraps at
+ * 2^32: the node must keep using the message of step k - 1 across both, and the int32
+ * telemetry counters saturate instead of turning negative. */
+START_TEST(node_keeps_hearing_its_neighbour_across_the_step_sign_change_and_wrap)
+{
+    static fc_node node;
+    const uint32_t starts[2] = {0x7ffffffcu, 0xfffffffcu};
+    int r, i;
+    for (r = 0; r < 2; ++r) {
+        fc_controller_params p;
+        fcswarm_sensors_t s;
+        fcswarm_neighbour_t m, out;
+        fcswarm_telemetry_t tel;
+        fcswarm_command_t cmd;
+        uint32_t k = starts[r];
+        follower_params(&p);
+        ck_assert_int_eq(fc_node_init(&node, &p, fc_v3(0.0f, 100.0f, 0.0f), fc_v3(20.0f, 0.0f, 0.0f)),
+                         FC_OK);
+        memset(&s, 0, sizeof s);
+        s.id = 2;
+        s.p[1] = 100.0f;
+        s.q[0] = 20.0f;
+        s.airspeed = 20.0f;
+        for (i = 0; i < 8; ++i, ++k) {
+            s.step = (int32_t)k;
+            if (i > 0) {
+                neighbour_of(1, (int32_t)(k - 1u), &m);
+                ck_assert_int_eq(fc_node_put_neighbour(&node, &m), 0);
+                ck_assert(fc_node_has_neighbour(&node, 0, k - 1u));
+                neighbour_of(1, (int32_t)(k - 3u), &m); /* a late old one must not replace it */
+                (void)fc_node_put_neighbour(&node, &m);
+                ck_assert(fc_node_has_neighbour(&node, 0, k - 1u));
+            }
+            fc_node_compute(&node, &s, NULL, &out, &tel, &cmd);
+            ck_assert_int_eq(out.step, s.step);
+            if (i > 0) {
+                ck_assert_msg(tel.step_used == 1, "step %u: used %d", (unsigned)k, (int)tel.step_used);
+                ck_assert_int_eq(tel.neighbour_age[0], 1);
+            }
+        }
+    }
+    /* counters beyond INT32_MAX */
+    {
+        fc_telemetry t;
+        fcswarm_telemetry_t lt;
+        memset(&t, 0, sizeof t);
+        t.total_counts.missing = 0x80000005u;
+        t.total_counts.used = 0xffffffffu;
+        fc_telemetry_to_msg(&t, NULL, 2, 0, &lt);
+        ck_assert_int_eq(lt.total_missing, INT32_MAX);
+        ck_assert_int_eq(lt.total_used, INT32_MAX);
+    }
+}
+END_TEST
+
 Suite *msgmap_suite(void)
 {
     Suite *s = suite_create("msgmap");
@@ -356,6 +420,7 @@ Suite *msgmap_suite(void)
     tcase_add_test(tc, config_from_msg_rejects_what_the_struct_cannot_hold);
     tcase_add_test(tc, sensors_and_neighbour_mappings_copy_the_floats);
     tcase_add_test(tc, node_uses_the_message_of_the_previous_step_even_if_one_step_ahead_arrived);
+    tcase_add_test(tc, node_keeps_hearing_its_neighbour_across_the_step_sign_change_and_wrap);
     suite_add_tcase(s, tc);
     return s;
 }
