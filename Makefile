@@ -35,6 +35,7 @@ deps:
 
 include firmware/firmware.mk
 include tests/firmware/tests.mk
+-include tests/fuzz/fuzz.mk
 -include firmware/arm.mk
 -include sitl/sitl.mk
 -include sitl/runtime.mk
