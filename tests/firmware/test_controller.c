@@ -60,11 +60,23 @@ START_TEST(each_invalid_field_has_its_own_status)
     CASE(p.alloc.thrust_min = 30.0f, FC_ERR_AL_THRUST_LIMITS);
     CASE(p.formation.radius = -5.0f, FC_ERR_FORM_RADIUS);
 #undef CASE
-    /* every code names a field, and the names differ where the codes differ */
+    /* every case's code is an error that names a field; across all the codes, two codes
+     * never name the same field (an integrator could not tell them apart) */
     for (i = 0; i < n; ++i) {
-        ck_assert(strlen(cases[i].field) > 0);
         ck_assert(strncmp(fc_status_name(cases[i].want), "FC_ERR_", 7) == 0);
+        ck_assert_str_eq(cases[i].field, fc_status_field(cases[i].want));
     }
+    for (i = 1; i < (int)FC_STATUS_COUNT; ++i) {
+        int j;
+        ck_assert_msg(fc_status_field((fc_status)i)[0] != '\0', "%s names no field",
+                      fc_status_name((fc_status)i));
+        for (j = 1; j < i; ++j) {
+            ck_assert_msg(strcmp(fc_status_field((fc_status)i), fc_status_field((fc_status)j)) != 0,
+                          "%s and %s both name '%s'", fc_status_name((fc_status)i),
+                          fc_status_name((fc_status)j), fc_status_field((fc_status)i));
+        }
+    }
+    ck_assert_str_eq(fc_status_name(FC_STATUS_COUNT), "FC_STATUS_UNKNOWN");
     p = canon_params(2);
     ck_assert_int_eq(fc_controller_init(&c, &p, fc_v3(NAN, 0, 0), z), FC_ERR_INITIAL_STATE);
     ck_assert_int_eq(fc_controller_init(&c, 0, z, z), FC_ERR_NULL);
@@ -217,7 +229,7 @@ START_TEST(outgoing_message_carries_step_k_values)
     ck_assert_uint_eq(m.id, 3u);
     ck_assert_uint_eq(m.step, 1u);
     ck_assert_int_eq(fc_formation_init(&f, &p.formation, p.dt), FC_OK);
-    ref = fc_formation_eval(&f, 0.01f);
+    ref = fc_formation_at_step(&f, 1u);
     for (k = 0; k < 3; ++k) {
         /* the estimate used at step 1, and the error measured against it */
         ck_assert_float_eq(m.p_est.v[k], t.p_est.v[k]);
@@ -229,33 +241,59 @@ START_TEST(outgoing_message_carries_step_k_values)
 }
 END_TEST
 
-START_TEST(commands_stay_inside_the_limits_for_any_sensor_values)
+/* The command of step 0 of UAV 1 (hears the target, flies +x level at 18 m/s airspeed)
+ * when its GNSS position is displaced by d from its estimate, the estimate sitting on
+ * target + h (so the upper layer is at rest): u = -l3 sig(d)^beta1 per channel (26),
+ * and the allocation must turn it the right way, well inside the limits. */
+static fc_command displaced_command(fc_vec3 d, fc_telemetry *t)
 {
     fc_controller c;
-    fc_controller_params p = canon_params(5);
-    unsigned long long rng = 2024;
-    fc_telemetry t;
-    uint32_t k;
-    fc_sensors s = canon_sensors(0, 5);
+    fc_controller_params p = canon_params(1);
+    fc_sensors s = canon_sensors(0, 1);
+    fc_formation_state f;
+    fc_formation_ref ref;
+    fc_command cmd;
+    ck_assert_int_eq(fc_formation_init(&f, &p.formation, p.dt), FC_OK);
+    ref = fc_formation_at_step(&f, 0u);
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
-    for (k = 0; k < 20000; ++k) {
-        fc_command cmd;
-        int j;
-        s.step = k;
-        for (j = 0; j < 3; ++j) {
-            s.p.v[j] = (float)test_uniform(&rng, -5000, 5000);
-            s.q.v[j] = (float)test_uniform(&rng, -80, 80);
-        }
-        s.airspeed = (float)test_uniform(&rng, -5, 60);
-        s.theta = (float)test_uniform(&rng, -3, 3);
-        s.psi = (float)test_uniform(&rng, -10, 10);
-        if (k % 97 == 0) {
-            s.theta = NAN;
-        }
-        cmd = fc_controller_step(&c, &s, 0, 0, &t);
-        ck_assert_msg(command_in_limits(&p, cmd), "step %u: T %g a %g phi %g", k, cmd.thrust,
-                      cmd.alpha, cmd.phi);
-    }
+    s.target_p = fc_v3_sub(s.p, ref.h);
+    s.target_q = fc_v3_sub(s.q, ref.h_dot);
+    s.p = fc_v3_add(s.p, d);
+    cmd = fc_controller_step(&c, &s, 0, 0, t);
+    ck_assert_int_eq(t->status, FC_OK);
+    ck_assert_uint_eq(t->saturated, 0u);
+    return cmd;
+}
+
+START_TEST(commands_turn_towards_the_estimate)
+{
+    /* |u| = 0.6 * 20^0.6 = 3.6 m/s^2 per displaced channel; along the path 2 m, 0.91 m/s^2:
+     * 1.4 N less thrust than the 2.0 N drag of level flight, so T stays above T_min = 0 */
+    const float r = 20.0f, rx = 2.0f;
+    fc_telemetry t;
+    fc_command level = displaced_command(fc_v3_zero(), &t);
+    fc_command below = displaced_command(fc_v3(0.0f, -r, 0.0f), &t);
+    fc_command above, behind, ahead, left, right;
+    float expect = -0.6f * powf(r, 0.6f);
+    ck_assert(fabsf(t.u.v[1] + expect) < 1e-3f && t.u.v[0] == 0.0f && t.u.v[2] == 0.0f);
+    above = displaced_command(fc_v3(0.0f, r, 0.0f), &t);
+    ck_assert(fabsf(t.u.v[1] - expect) < 1e-3f);
+    behind = displaced_command(fc_v3(-rx, 0.0f, 0.0f), &t);
+    ck_assert(t.u.v[0] > 0.9f);
+    ahead = displaced_command(fc_v3(rx, 0.0f, 0.0f), &t);
+    left = displaced_command(fc_v3(0.0f, 0.0f, -r), &t);
+    ck_assert(t.u.v[2] > 3.0f);
+    right = displaced_command(fc_v3(0.0f, 0.0f, r), &t);
+    /* too low: more lift (angle of attack); too high: less */
+    ck_assert_msg(below.alpha > level.alpha + 0.01f && above.alpha < level.alpha - 0.01f,
+                  "alpha below %g level %g above %g", below.alpha, level.alpha, above.alpha);
+    /* behind: more thrust; ahead: less */
+    ck_assert_msg(behind.thrust > level.thrust + 1.0f && ahead.thrust < level.thrust - 1.0f,
+                  "T behind %g level %g ahead %g", behind.thrust, level.thrust, ahead.thrust);
+    /* sideways: bank one way and the other, by the same angle; level: wings level */
+    ck_assert_msg(fabsf(level.phi) < 1e-3f, "level phi %g", level.phi);
+    ck_assert_msg(left.phi > 0.1f && right.phi < -0.1f && fabsf(left.phi + right.phi) < 1e-3f,
+                  "phi left %g right %g", left.phi, right.phi);
 }
 END_TEST
 
@@ -296,7 +334,7 @@ Suite *controller_suite(void)
     tcase_add_test(tc, non_finite_sensors_give_a_status_and_a_safe_command);
     tcase_add_test(tc, a_leader_that_hears_the_target_reports_its_absence);
     tcase_add_test(tc, outgoing_message_carries_step_k_values);
-    tcase_add_test(tc, commands_stay_inside_the_limits_for_any_sensor_values);
+    tcase_add_test(tc, commands_turn_towards_the_estimate);
     tcase_add_test(tc, the_same_inputs_give_the_same_outputs_bit_for_bit);
     suite_add_tcase(s, tc);
     return s;
