@@ -49,7 +49,8 @@ $(LCMTYPES_LIB): $(LCMGEN_C_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-tools-tests: lcmtypes
+# fcswarm-batch: the tests that run it fail (never skip) without it
+tools-tests: lcmtypes $(BUILD)/sitl/fcswarm-batch
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
 	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
 TEST_TARGETS += tools-tests

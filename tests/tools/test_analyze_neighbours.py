@@ -66,7 +66,7 @@ def test_absent_telemetry_reads_as_minus_one(run, tmp_path):
     assert (te.neighbour_age[0, 0] == 0).all() and te.n_neighbours[0, 0] == 0
 
 
-@pytest.mark.skipif(not os.access(BATCH, os.X_OK), reason=f"{BATCH} not built")
+@pytest.mark.usefixtures("sitl_bins")  # fails when it is missing
 def test_batch_records_neighbour_age_one_from_step_one(tmp_path):
     path = tmp_path / "cubic.lcmlog"
     r = subprocess.run([str(BATCH), str(CUBIC), "--log", str(path), "--duration", "2"],

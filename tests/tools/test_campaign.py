@@ -15,8 +15,7 @@ from fcswarm import campaign as C
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CUBIC = os.path.join(ROOT, "sitl", "scenarios", "cubic.toml")
 BIN = os.path.join(ROOT, "build", "host", "sitl")
-needs_bins = pytest.mark.skipif(not os.path.exists(os.path.join(BIN, "fcswarm-batch")),
-                                reason="SITL binaries not built")
+needs_bins = pytest.mark.usefixtures("sitl_bins")  # fails when they are missing
 
 
 def test_montecarlo_draws_stay_in_the_ranges_of_sec_4_4():
