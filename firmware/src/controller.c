@@ -465,7 +465,8 @@ static void fill_gain_telemetry(const fc_controller *c, fc_telemetry *tel)
 }
 
 /* A step whose sensors were rejected: nothing is advanced; the message carries step k,
- * flagged not valid, with the estimates held and no tracking error. */
+ * flagged not valid, with the estimates held and no tracking error (always finite: the
+ * message's fields only ever take finite values). */
 static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref *ref,
                            fc_status status, fc_telemetry *tel)
 {
@@ -473,8 +474,11 @@ static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref 
     c->out.id = c->p.id;
     c->out.step = k;
     c->out.valid = false;
-    c->out.p_est = c->dfte.p_est;
-    c->out.q_est = c->dfte.q_est;
+    if (fc_v3_isfinite(c->dfte.p_est) && fc_v3_isfinite(c->dfte.q_est)) {
+        /* else (a state to be repaired at the next accepted sample) the last sent ones */
+        c->out.p_est = c->dfte.p_est;
+        c->out.q_est = c->dfte.q_est;
+    }
     c->out.h = ref->h;
     c->out.h_dot = ref->h_dot;
     c->out.e_p = fc_v3_zero();
