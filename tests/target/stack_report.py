@@ -43,6 +43,11 @@ NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"( shape : ellipse)
 EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
 
 
+def _function(title):
+    """A call-graph title without the "file.c:" that GCC puts before a static function."""
+    return title.rsplit(":", 1)[-1]
+
+
 def parse_ci(directory):
     defined = {}  # stem -> set of functions defined there
     edges = {}  # (stem, function) -> [callee names]
@@ -53,12 +58,12 @@ def parse_ci(directory):
             for line in f:
                 m = NODE.match(line)
                 if m and not m.group(3):
-                    defined[stem].add(m.group(1))
-                    edges.setdefault((stem, m.group(1)), [])
+                    defined[stem].add(_function(m.group(1)))
+                    edges.setdefault((stem, _function(m.group(1))), [])
                     continue
                 m = EDGE.match(line)
                 if m:
-                    edges.setdefault((stem, m.group(1)), []).append(m.group(2))
+                    edges.setdefault((stem, _function(m.group(1))), []).append(_function(m.group(2)))
     return defined, edges
 
 
