@@ -1,5 +1,5 @@
-/* dfte: eqs (16)/(22) on a small graph with a moving target; Lemma 1 on the
- * canonical topology of SPEC sec 3. */
+/* dfte: eqs (16)/(22) on a small graph with a moving target; Lemma 1 through the
+ * followers' estimators on the canonical topology of SPEC sec 3. */
 #include <math.h>
 #include <string.h>
 
@@ -137,35 +137,73 @@ START_TEST(dfte_converges_faster_and_chatters_less_than_the_sliding_mode_estimat
 }
 END_TEST
 
-START_TEST(lemma1_holds_on_the_canonical_topology)
+/* Lemma 1 through the product: the followers' estimators (22), fc_dfte, each hearing the
+ * neighbours its controller parameters list (as fc_controller_init accepts them), with
+ * the leaders' estimates held at scattered points, settle on W p_l, W = -L_ff^-1 L_lf of
+ * that graph, whose rows are non-negative and sum to 1 (the point is in the leaders'
+ * hull). Tolerance: the discrete sig^0.5 law keeps a residual of order (kp dt)^2 S per
+ * channel (1e-3 m at kp = 3.5, dt = 0.01 s and sums of a few units); 1e-2 m. */
+START_TEST(lemma1_the_estimators_settle_on_the_containment_point)
 {
-    double w[CANON_N - CANON_LEADERS][CANON_LEADERS], adj[CANON_N + 1][CANON_N + 1];
-    double lll[CANON_LEADERS * CANON_LEADERS], l0l[CANON_LEADERS];
-    int i, j;
+    enum { NF = CANON_N - CANON_LEADERS, NL = CANON_LEADERS };
+    double w[NF][NL];
+    fc_vec3 est_p[CANON_N + 1], est_q[CANON_N + 1];
+    fc_dfte_state st[NF];
+    fc_controller_params prm[NF];
+    unsigned long long rng = 11;
+    const float dt = 0.01f;
+    int i, j, step;
     canon_containment_weights(w);
-    for (i = 0; i < CANON_N - CANON_LEADERS; ++i) {
+    for (i = 0; i < NF; ++i) {
         double sum = 0.0;
-        for (j = 0; j < CANON_LEADERS; ++j) {
+        for (j = 0; j < NL; ++j) {
             ck_assert_msg(w[i][j] >= -1e-12, "(-L_ff^-1 L_lf)[%d][%d] = %g < 0", i, j, w[i][j]);
             sum += w[i][j];
         }
         ck_assert_double_eq_tol(sum, 1.0, 1e-12);
     }
-    /* and -L_ll^-1 L_0l: every leader is tied to the target with weight 1 */
-    canon_adjacency(adj);
-    for (i = 0; i < CANON_LEADERS; ++i) {
-        double deg = 0.0;
-        for (j = 0; j <= CANON_N; ++j) {
-            deg += adj[i + 1][j];
-        }
-        for (j = 0; j < CANON_LEADERS; ++j) {
-            lll[i * CANON_LEADERS + j] = (i == j ? deg : 0.0) - adj[i + 1][j + 1];
-        }
-        l0l[i] = adj[i + 1][0];
+    for (i = 1; i <= CANON_N; ++i) {
+        est_p[i] = fc_v3((float)test_uniform(&rng, -800, 800), (float)test_uniform(&rng, 0, 100),
+                         (float)test_uniform(&rng, -800, 800));
+        est_q[i] = i <= NL ? fc_v3_zero() : fc_v3(20.0f, 0.0f, 0.0f);
     }
-    ck_assert(solve_dense(CANON_LEADERS, 1, lll, l0l)); /* L_ll non-singular (Assumption 2) */
-    for (i = 0; i < CANON_LEADERS; ++i) {
-        ck_assert_double_eq_tol(l0l[i], 1.0, 1e-12);
+    for (i = 0; i < NF; ++i) {
+        fc_controller c;
+        prm[i] = canon_params(NL + 1 + i);
+        ck_assert_int_eq(fc_controller_init(&c, &prm[i], est_p[NL + 1 + i], est_q[NL + 1 + i]), FC_OK);
+        prm[i] = c.p; /* the topology the product accepted */
+        st[i] = c.dfte;
+        ck_assert(!st[i].p.use_offsets);
+    }
+    for (step = 0; step < 6000; ++step) { /* 60 s */
+        fc_formation_ref none;
+        memset(&none, 0, sizeof none);
+        for (i = 0; i < NF; ++i) {
+            fc_dfte_sums sums;
+            fc_dfte_sums_begin(&st[i], &none, &sums);
+            for (j = 0; j < prm[i].n_neighbours; ++j) {
+                int id = prm[i].neighbour_ids[j];
+                fc_dfte_sums_add(&st[i], &sums, est_p[id], est_q[id], fc_v3_zero(), fc_v3_zero(),
+                                 prm[i].neighbour_weights[j]);
+            }
+            (void)fc_dfte_step_sums(&st[i], &sums, dt);
+        }
+        for (i = 0; i < NF; ++i) { /* synchronous update: all used the step's values */
+            est_p[NL + 1 + i] = st[i].p_est;
+            est_q[NL + 1 + i] = st[i].q_est;
+        }
+    }
+    for (i = 0; i < NF; ++i) {
+        int k;
+        for (k = 0; k < 3; ++k) {
+            double want = 0.0;
+            for (j = 0; j < NL; ++j) {
+                want += w[i][j] * (double)est_p[1 + j].v[k];
+            }
+            ck_assert_msg(fabs((double)st[i].p_est.v[k] - want) < 1e-2,
+                          "follower %d, axis %d: p~ %.4f, containment point %.4f", NL + 1 + i, k,
+                          (double)st[i].p_est.v[k], want);
+        }
     }
 }
 END_TEST
@@ -194,7 +232,7 @@ Suite *dfte_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, leaders_reach_target_plus_offset_and_followers_the_containment_point);
     tcase_add_test(tc, dfte_converges_faster_and_chatters_less_than_the_sliding_mode_estimator);
-    tcase_add_test(tc, lemma1_holds_on_the_canonical_topology);
+    tcase_add_test(tc, lemma1_the_estimators_settle_on_the_containment_point);
     tcase_add_test(tc, invalid_fields_are_named);
     suite_add_tcase(s, tc);
     return s;
