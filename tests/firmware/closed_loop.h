@@ -23,6 +23,7 @@ typedef struct {
     double convergence_time;        /* first t after which leaders stay < 5 m; -1 never */
     double leader_est_err_last;     /* max over leaders of |p~ - p0 - h| at the end */
     double leader_track_err_last;   /* max over leaders of |p - p~| at the end */
+    double max_s; /* max |s| (25) = |q - q(0) - integral| over UAVs, channels, [t_from, t_end] */
 } cl_result;
 
 cl_result run_closed_loop(const cl_config *cfg);

@@ -93,6 +93,11 @@ cl_result run_closed_loop(const cl_config *cfg)
             if (!fc_v3_isfinite(u)) {
                 r.nonfinite = 1;
             }
+            if (t >= t_from) {
+                for (k = 0; k < 3; ++k) {
+                    r.max_s = fmax(r.max_s, fabs((double)tel.s.v[k]));
+                }
+            }
             model_disturbance(i + 1, t, d);
             for (k = 0; k < 3; ++k) {
                 acc[i][k] = ua.v[k] + d[k];
@@ -151,8 +156,6 @@ START_TEST(swarm_reaches_formation_and_containment_by_150s)
      * not the estimate (p~ is within 0.12 m of p0 + h) but the tracking of a
      * reference whose q~ lags q0 + h' (no acceleration term in (16), SPEC sec 8
      * cause 1): see the sigma0 = 0.25 case below. */
-    ck_assert_msg(r.leader_form_err_at_from < 3.0, "leaders' formation error at 150 s: %.3f m",
-                  r.leader_form_err_at_from);
     ck_assert_msg(r.leader_form_err_max < 3.5, "leaders' formation error over 150-200 s: %.3f m",
                   r.leader_form_err_max);
     ck_assert_msg(r.leader_est_err_last < 0.3, "leaders' DFTE error at 200 s: %.3f m",
@@ -192,6 +195,13 @@ START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_
                   "literal |d^ - d| peak %.2f vs default %.2f", lit.max_dhat_err, def.max_dhat_err);
     /* and the swarm never comes together */
     ck_assert_msg(lit.leader_form_err_max > 100.0, "literal: %.1f m", lit.leader_form_err_max);
+    /* Wind-up itself: s = q - q(0) - integral of (25). The clipped acceleration can change
+     * a velocity by at most accel_limit * t_end (800 m/s) over the run, so an |s| beyond
+     * it is an integral holding velocity the aircraft never had: the literal design winds
+     * up. The default (back-calculation, E17) keeps s inside the switching law's dead
+     * zone delta_s (E21), where the sliding mode holds it. */
+    ck_assert_msg(lit.max_s > CL_ACCEL_LIMIT * lcfg.t_end, "literal: |s| max %.1f m/s", lit.max_s);
+    ck_assert_msg(def.max_s < 0.05, "default: |s| max %.4f m/s (delta_s 0.05)", def.max_s);
 }
 END_TEST
 

@@ -1,5 +1,5 @@
 /* controller: parameter validation, neighbour data hygiene, non-finite inputs,
- * the outgoing message, and the command always inside the limits. */
+ * the outgoing message, and the direction and sign of the command. */
 #include <math.h>
 #include <string.h>
 
