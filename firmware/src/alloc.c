@@ -1,12 +1,10 @@
 /* alloc: virtual control -> (T, alpha, phi), eq (13) in the form of SPEC E4, with saturation. */
 #include "fc_alloc.h"
+#include "fc_params.h"
 
-#define ALLOC_MAX_ITERATIONS 8
 /* airspeeds above this are sensor faults for any airframe this module is for:
  * clamping keeps q S finite for any finite input */
 #define ALLOC_MAX_AIRSPEED 200.0f
-
-static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
 fc_status fc_alloc_init(fc_alloc_state *st, const fc_alloc_params *p)
 {
@@ -14,48 +12,14 @@ fc_status fc_alloc_init(fc_alloc_state *st, const fc_alloc_params *p)
     if (st == 0 || p == 0) {
         return FC_ERR_NULL;
     }
-    if (!positive(p->mass)) {
-        return FC_ERR_AL_MASS;
+    {
+        fc_status range = fc_params_check_alloc(p); /* fc_param_table.h */
+        if (range != FC_OK) {
+            return range;
+        }
     }
-    if (!positive(p->gravity)) {
-        return FC_ERR_AL_GRAVITY;
-    }
-    if (!positive(p->rho)) {
-        return FC_ERR_AL_RHO;
-    }
-    if (!positive(p->wing_area)) {
-        return FC_ERR_AL_AREA;
-    }
-    if (!positive(p->cl_alpha)) {
-        return FC_ERR_AL_CL_ALPHA;
-    }
-    if (!fc_isfinite(p->cl0)) {
-        return FC_ERR_AL_CL0;
-    }
-    if (!fc_isfinite(p->cd0) || p->cd0 < 0.0f) {
-        return FC_ERR_AL_CD0;
-    }
-    if (!positive(p->chord) || !positive(p->span)) {
-        return FC_ERR_AL_GEOMETRY;
-    }
-    if (!fc_isfinite(p->thrust_min) || !fc_isfinite(p->thrust_max) ||
-        p->thrust_min < 0.0f || p->thrust_max <= p->thrust_min) {
-        return FC_ERR_AL_THRUST_LIMITS;
-    }
-    if (!positive(p->alpha_max) || p->alpha_max >= 0.5f * FC_PI) {
-        return FC_ERR_AL_ALPHA_LIMIT;
-    }
-    if (!positive(p->phi_max) || p->phi_max >= 0.5f * FC_PI) {
-        return FC_ERR_AL_PHI_LIMIT;
-    }
-    if (p->mode != FC_ALLOC_ARCTAN && p->mode != FC_ALLOC_ATAN2 && p->mode != FC_ALLOC_EQ13) {
-        return FC_ERR_AL_MODE;
-    }
-    if (p->iterations < 0 || p->iterations > ALLOC_MAX_ITERATIONS) {
-        return FC_ERR_AL_ITERATIONS;
-    }
-    if (!positive(p->min_airspeed) || !positive(p->trim_airspeed)) {
-        return FC_ERR_AL_MIN_AIRSPEED;
+    if (p->thrust_max <= p->thrust_min) {
+        return FC_ERR_AL_THRUST_MAX;
     }
     st->p = *p;
     st->induced_k = p->chord / (FC_PI * p->span);

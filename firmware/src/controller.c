@@ -1,9 +1,20 @@
 /* controller: composition of the blocks into the per-UAV two-layer controller (sec 3). */
 #include "fc_controller.h"
+#include "fc_params.h"
 
 static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
-void fc_controller_default_params(fc_controller_params *p)
+/* A row's preset value: FC_PARAM_REF(p) = def (or lit), cast to the field's type. */
+#define SET_DEFAULT(p, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                    choices)                                                                  \
+    FC_PARAM_REF(p, block, field) = def;
+#define SET_LITERAL(p, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                    choices)                                                                  \
+    FC_PARAM_REF(p, block, field) = lit;
+
+/* The identity and topology fields (not in fc_param_table.h): a leader alone, to be set
+ * by the caller. */
+static void default_topology(fc_controller_params *p)
 {
     int j;
     p->id = 1u;
@@ -15,83 +26,26 @@ void fc_controller_default_params(fc_controller_params *p)
         p->neighbour_ids[j] = 0u;
         p->neighbour_weights[j] = 1.0f;
     }
-    p->max_neighbour_age = 1u;
-    p->predict_neighbours = true;
-    p->dt = 0.01f;
-    p->formation.radius = 0.0f;
-    p->formation.rate = 0.0f;
-    p->formation.phase = 0.0f;
-    p->formation.height = 0.0f;
-    /* sec 4.1 (i), SPEC E6 */
-    p->dfte.sigma0 = 0.5f;
-    p->dfte.kp = 3.5f;
-    p->dfte.kv = 2.5f;
-    p->dfte.use_offsets = true;
-    /* (ii) */
-    p->fteso.kappa = 0.5f;
-    p->fteso.k1 = 18.0f;
-    p->fteso.k2 = 108.0f;
-    p->fteso.k3 = 216.0f;
-    p->fteso.input = FC_FTESO_INPUT_ACHIEVED;
-    /* (iii) */
-    p->nitsm.beta1 = 0.6f;
-    p->nitsm.beta2 = 0.75f;
-    p->nitsm.l3 = 0.6f;
-    p->nitsm.l4 = 3.0f;
-    p->nitsm.integral = FC_NITSM_BACK_CALCULATION;
-    /* (iv), (v) with SPEC E1, E21 */
-    p->switching.law = FC_SW_AESTW;
-    p->switching.adaptation = FC_ADAPT_DEADZONE_LEAK;
-    p->switching.sigma1 = 0.7f;
-    p->switching.sigma2 = 0.4f;
-    p->switching.l1_init = 5.0f;
-    p->switching.w1 = 5.0f;
-    p->switching.v1 = 2.0f;
-    p->switching.chi = 0.5f;
-    p->switching.epsilon = 4.0f / 0.7f;
-    p->switching.delta_s = 0.05f;
-    p->switching.leak_rate = 0.5f;
-    p->switching.l1_max = 48.0f;
-    p->switching.sta_k[0] = 10.0f;
-    p->switching.sta_k[1] = 15.0f;
-    p->switching.sta_k[2] = 10.0f;
-    p->switching.sta_k[3] = 15.0f;
-    /* Table 2, SPEC sec 1 (CLa per rad), limits of sec 4.1 */
-    p->alloc.mass = 1.5f;
-    p->alloc.gravity = 9.81f;
-    p->alloc.rho = 1.225f;
-    p->alloc.wing_area = 0.06f;
-    p->alloc.cl0 = 0.06f;
-    p->alloc.cl_alpha = 0.4f / FC_DEG2RAD;
-    p->alloc.cd0 = 0.05f;
-    p->alloc.chord = 0.15f;
-    p->alloc.span = 0.6f;
-    p->alloc.thrust_min = 0.0f;
-    p->alloc.thrust_max = 25.0f;
-    p->alloc.alpha_max = 12.0f * FC_DEG2RAD;
-    p->alloc.phi_max = 60.0f * FC_DEG2RAD;
-    p->alloc.mode = FC_ALLOC_ARCTAN;
-    p->alloc.iterations = 3;
-    p->alloc.min_airspeed = 5.0f;
-    p->alloc.trim_airspeed = 20.0f;
+}
+
+void fc_controller_default_params(fc_controller_params *p)
+{
+    default_topology(p);
+    FC_PARAM_TABLE(SET_DEFAULT, p)
 }
 
 void fc_controller_literal_params(fc_controller_params *p)
 {
-    fc_controller_default_params(p);
-    p->fteso.input = FC_FTESO_INPUT_COMMANDED;
-    p->nitsm.integral = FC_NITSM_LITERAL;
-    p->switching.adaptation = FC_ADAPT_PAPER;
-    p->switching.delta_s = 1.0e-3f;
-    p->alloc.mode = FC_ALLOC_ATAN2;
-    p->predict_neighbours = false;
+    default_topology(p);
+    FC_PARAM_TABLE(SET_LITERAL, p)
 }
 
 static fc_status validate_topology(const fc_controller_params *p)
 {
     int j, k;
-    if (!positive(p->dt) || p->dt > 1.0f) {
-        return FC_ERR_DT;
+    fc_status st = fc_params_check_ctl(p); /* dt, max_neighbour_age: fc_param_table.h */
+    if (st != FC_OK) {
+        return st;
     }
     if (p->role != FC_ROLE_LEADER && p->role != FC_ROLE_FOLLOWER) {
         return FC_ERR_ROLE;
@@ -121,9 +75,6 @@ static fc_status validate_topology(const fc_controller_params *p)
         if (!positive(p->neighbour_weights[j])) {
             return FC_ERR_NEIGHBOUR_WEIGHT;
         }
-    }
-    if (p->max_neighbour_age < 1u || p->max_neighbour_age > 1000u) {
-        return FC_ERR_MAX_AGE;
     }
     if (p->role == FC_ROLE_FOLLOWER &&
         (p->formation.radius != 0.0f || p->formation.height != 0.0f)) {

@@ -1,19 +1,17 @@
 /* dfte: distributed finite-time estimator, eqs (16) (leaders) and (22) (followers). */
 #include "fc_dfte.h"
+#include "fc_params.h"
 
 fc_status fc_dfte_init(fc_dfte_state *st, const fc_dfte_params *p, fc_vec3 p0, fc_vec3 q0)
 {
     if (st == 0 || p == 0) {
         return FC_ERR_NULL;
     }
-    if (!fc_isfinite(p->sigma0) || p->sigma0 < 0.0f || p->sigma0 >= 1.0f) {
-        return FC_ERR_DFTE_SIGMA0;
-    }
-    if (!fc_isfinite(p->kp) || p->kp <= 0.0f) {
-        return FC_ERR_DFTE_KP;
-    }
-    if (!fc_isfinite(p->kv) || p->kv <= 0.0f) {
-        return FC_ERR_DFTE_KV;
+    {
+        fc_status range = fc_params_check_dfte(p); /* fc_param_table.h */
+        if (range != FC_OK) {
+            return range;
+        }
     }
     if (!fc_v3_isfinite(p0) || !fc_v3_isfinite(q0)) {
         return FC_ERR_INITIAL_STATE;

@@ -1,22 +1,17 @@
 /* formation: rotating-ring formation offset h_i(t) and its derivatives (Table 4, SPEC E3). */
 #include "fc_formation.h"
+#include "fc_params.h"
 
 fc_status fc_formation_init(fc_formation_state *st, const fc_formation_params *p)
 {
     if (st == 0 || p == 0) {
         return FC_ERR_NULL;
     }
-    if (!fc_isfinite(p->radius) || p->radius < 0.0f || p->radius > 1.0e5f) {
-        return FC_ERR_FORM_RADIUS;
-    }
-    if (!fc_isfinite(p->rate) || fc_absf(p->rate) > 10.0f) {
-        return FC_ERR_FORM_RATE;
-    }
-    if (!fc_isfinite(p->phase)) {
-        return FC_ERR_FORM_PHASE;
-    }
-    if (!fc_isfinite(p->height) || fc_absf(p->height) > 1.0e5f) {
-        return FC_ERR_FORM_HEIGHT;
+    {
+        fc_status range = fc_params_check_formation(p); /* fc_param_table.h */
+        if (range != FC_OK) {
+            return range;
+        }
     }
     st->p = *p;
     return FC_OK;

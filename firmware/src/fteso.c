@@ -1,25 +1,17 @@
 /* fteso: finite-time extended state observer, eq (24). */
 #include "fc_fteso.h"
+#include "fc_params.h"
 
 fc_status fc_fteso_init(fc_fteso_state *st, const fc_fteso_params *p, fc_vec3 p0, fc_vec3 q0)
 {
     if (st == 0 || p == 0) {
         return FC_ERR_NULL;
     }
-    if (!fc_isfinite(p->kappa) || p->kappa <= 0.0f || p->kappa >= 1.0f) {
-        return FC_ERR_FTESO_KAPPA;
-    }
-    if (!fc_isfinite(p->k1) || p->k1 <= 0.0f) {
-        return FC_ERR_FTESO_K1;
-    }
-    if (!fc_isfinite(p->k2) || p->k2 <= 0.0f) {
-        return FC_ERR_FTESO_K2;
-    }
-    if (!fc_isfinite(p->k3) || p->k3 <= 0.0f) {
-        return FC_ERR_FTESO_K3;
-    }
-    if (p->input != FC_FTESO_INPUT_ACHIEVED && p->input != FC_FTESO_INPUT_COMMANDED) {
-        return FC_ERR_FTESO_INPUT;
+    {
+        fc_status range = fc_params_check_fteso(p); /* fc_param_table.h */
+        if (range != FC_OK) {
+            return range;
+        }
     }
     if (!fc_v3_isfinite(p0) || !fc_v3_isfinite(q0)) {
         return FC_ERR_INITIAL_STATE;

@@ -1,26 +1,20 @@
 /* nitsm: sliding surface (25), equivalent control (26), back-calculation of SPEC E17. */
 #include "fc_nitsm.h"
+#include "fc_params.h"
 
 fc_status fc_nitsm_init(fc_nitsm_state *st, const fc_nitsm_params *p, fc_vec3 q0)
 {
     if (st == 0 || p == 0) {
         return FC_ERR_NULL;
     }
-    if (!fc_isfinite(p->beta1) || p->beta1 <= 0.0f || p->beta1 >= 1.0f) {
-        return FC_ERR_NITSM_BETA1;
+    {
+        fc_status range = fc_params_check_nitsm(p); /* fc_param_table.h */
+        if (range != FC_OK) {
+            return range;
+        }
     }
-    if (!fc_isfinite(p->beta2) ||
-        fc_absf(p->beta2 - 2.0f * p->beta1 / (p->beta1 + 1.0f)) > 1.0e-3f) {
-        return FC_ERR_NITSM_BETA2;
-    }
-    if (!fc_isfinite(p->l3) || p->l3 <= 0.0f) {
-        return FC_ERR_NITSM_L3;
-    }
-    if (!fc_isfinite(p->l4) || p->l4 <= 0.0f) {
-        return FC_ERR_NITSM_L4;
-    }
-    if (p->integral != FC_NITSM_BACK_CALCULATION && p->integral != FC_NITSM_LITERAL) {
-        return FC_ERR_NITSM_INTEGRAL;
+    if (fc_absf(p->beta2 - 2.0f * p->beta1 / (p->beta1 + 1.0f)) > 1.0e-3f) {
+        return FC_ERR_NITSM_BETA2; /* (25): beta2 = 2 beta1 / (beta1 + 1) */
     }
     if (!fc_v3_isfinite(q0)) {
         return FC_ERR_INITIAL_STATE;

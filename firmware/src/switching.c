@@ -1,5 +1,6 @@
 /* switching: AESTW (27)-(29) with the adaptive laws (28) / SPEC E21, and STA / FSTA (E16). */
 #include "fc_switching.h"
+#include "fc_params.h"
 
 static float l2_of_l1(const fc_switching_params *p, float l1)
 {
@@ -23,51 +24,26 @@ fc_status fc_switching_init(fc_switching_state *st, const fc_switching_params *p
     if (!positive(dt)) {
         return FC_ERR_DT;
     }
-    if (p->law != FC_SW_AESTW && p->law != FC_SW_STA && p->law != FC_SW_FSTA) {
-        return FC_ERR_SW_LAW;
+    {
+        fc_status range = fc_params_check_switching(p); /* fc_param_table.h, every law */
+        if (range != FC_OK) {
+            return range;
+        }
     }
     if (p->law == FC_SW_AESTW) {
-        if (!fc_isfinite(p->sigma1) || p->sigma1 <= 0.5f || p->sigma1 >= 1.0f) {
-            return FC_ERR_SW_SIGMA1;
+        if (fc_absf(p->sigma2 - (2.0f * p->sigma1 - 1.0f)) > 1.0e-3f) {
+            return FC_ERR_SW_SIGMA2; /* (27) */
         }
-        if (!fc_isfinite(p->sigma2) || fc_absf(p->sigma2 - (2.0f * p->sigma1 - 1.0f)) > 1.0e-3f) {
-            return FC_ERR_SW_SIGMA2;
-        }
-        if (!positive(p->l1_init)) {
-            return FC_ERR_SW_L1_INIT;
-        }
-        if (!positive(p->w1)) {
-            return FC_ERR_SW_W1;
-        }
-        if (!positive(p->v1)) {
-            return FC_ERR_SW_V1;
-        }
-        if (!positive(p->chi)) {
-            return FC_ERR_SW_CHI;
-        }
-        if (!fc_isfinite(p->epsilon) || p->epsilon * p->sigma1 <= 1.0f) {
+        if (p->epsilon * p->sigma1 <= 1.0f) {
             return FC_ERR_SW_EPSILON; /* eps > 1/sigma1, (35) */
         }
-        if (!positive(p->delta_s)) {
-            return FC_ERR_SW_DELTA_S;
-        }
-        if (p->adaptation != FC_ADAPT_DEADZONE_LEAK && p->adaptation != FC_ADAPT_PAPER) {
-            return FC_ERR_SW_ADAPT;
-        }
         if (p->adaptation == FC_ADAPT_DEADZONE_LEAK) {
-            if (!fc_isfinite(p->leak_rate) || p->leak_rate < 0.0f || p->leak_rate * dt >= 1.0f) {
-                return FC_ERR_SW_LEAK;
+            if (p->leak_rate * dt >= 1.0f) {
+                return FC_ERR_SW_LEAK; /* the leak may not overshoot l1(0) in one step */
             }
-            if (!fc_isfinite(p->l1_max) || p->l1_max < p->l1_init ||
+            if (p->l1_max < p->l1_init ||
                 p->l1_max > fc_switching_l1_bound(p->delta_s, p->sigma1, dt)) {
                 return FC_ERR_SW_L1_MAX;
-            }
-        }
-    } else {
-        int n = p->law == FC_SW_STA ? 2 : 4;
-        for (j = 0; j < n; ++j) {
-            if (!positive(p->sta_k[j])) {
-                return FC_ERR_SW_STA_GAINS;
             }
         }
     }

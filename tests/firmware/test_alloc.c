@@ -174,7 +174,7 @@ START_TEST(init_rejects_each_invalid_field)
     ck_assert_int_eq(fc_alloc_init(&st, &ap), FC_ERR_AL_MASS);
     ap = default_alloc();
     ap.thrust_max = ap.thrust_min;
-    ck_assert_int_eq(fc_alloc_init(&st, &ap), FC_ERR_AL_THRUST_LIMITS);
+    ck_assert_int_eq(fc_alloc_init(&st, &ap), FC_ERR_AL_THRUST_MAX);
     ap = default_alloc();
     ap.phi_max = 1.6f;
     ck_assert_int_eq(fc_alloc_init(&st, &ap), FC_ERR_AL_PHI_LIMIT);

@@ -93,7 +93,7 @@ START_TEST(each_invalid_field_has_its_own_status)
     CASE(p.nitsm.l4 = 0.0f, FC_ERR_NITSM_L4);
     CASE(p.switching.epsilon = 1.0f, FC_ERR_SW_EPSILON);
     CASE(p.switching.l1_max = 60.0f, FC_ERR_SW_L1_MAX);
-    CASE(p.alloc.thrust_min = 30.0f, FC_ERR_AL_THRUST_LIMITS);
+    CASE(p.alloc.thrust_min = 30.0f, FC_ERR_AL_THRUST_MAX); /* above thrust_max */
     CASE(p.formation.radius = -5.0f, FC_ERR_FORM_RADIUS);
 #undef CASE
     /* every code names a field, and the names differ where the codes differ */
@@ -104,6 +104,90 @@ START_TEST(each_invalid_field_has_its_own_status)
     p = leader_params(2);
     ck_assert_int_eq(fc_controller_init(&c, &p, fc_v3(NAN, 0, 0), z), FC_ERR_INITIAL_STATE);
     ck_assert_int_eq(fc_controller_init(&c, 0, z, z), FC_ERR_NULL);
+}
+END_TEST
+
+/* Each row of fc_param_table.h: a value just outside either end of its range (and NaN for
+ * floats) is refused with the row's own status, which names the row's field; no two rows
+ * share a status. */
+typedef struct {
+    const char *path;
+    fc_status code;
+    int refused;
+} table_row_result;
+
+static void expect_refused(fc_controller_params *p, const fc_controller_params *good,
+                           table_row_result *r, fc_status want, const char *what)
+{
+    fc_controller c;
+    fc_status got = fc_controller_init(&c, p, fc_v3_zero(), fc_v3(20, 0, 0));
+    ck_assert_msg(got == want, "%s (%s): got %s, want %s", r->path, what, fc_status_name(got),
+                  fc_status_name(want));
+    ck_assert(!c.initialised);
+    r->refused++;
+    *p = *good;
+}
+
+/* the float just outside an end: the end itself when it is open */
+static float outside_lo(float lo, int open) { return open ? lo : nextafterf(lo, -INFINITY); }
+static float outside_hi(float hi, int open) { return open ? hi : nextafterf(hi, INFINITY); }
+
+START_TEST(every_table_row_is_checked_against_its_range)
+{
+    const fc_controller_params good = leader_params(2);
+    fc_controller_params p = good;
+    fc_controller c;
+    table_row_result rows[80];
+    int n = 0, i, j;
+    ck_assert_int_eq(fc_controller_init(&c, &good, fc_v3_zero(), fc_v3(20, 0, 0)), FC_OK);
+#define ROW_F(ref, lo, hi, range, st)                                                        \
+    ref = outside_lo((lo), FC_PARAM_LO_OPEN_##range);                                         \
+    expect_refused(&p, &good, &rows[n], st, "below");                                         \
+    ref = outside_hi((hi), FC_PARAM_HI_OPEN_##range);                                         \
+    expect_refused(&p, &good, &rows[n], st, "above");                                         \
+    ref = (float)NAN;                                                                         \
+    expect_refused(&p, &good, &rows[n], st, "NaN");
+#define ROW_I(ref, lo, hi, range, st)                                                        \
+    ref = (lo) - 1;                                                                           \
+    expect_refused(&p, &good, &rows[n], st, "below");                                         \
+    ref = (hi) + 1;                                                                           \
+    expect_refused(&p, &good, &rows[n], st, "above");
+#define ROW_U(ref, lo, hi, range, st)                                                        \
+    ref = (lo) - 1u;                                                                          \
+    expect_refused(&p, &good, &rows[n], st, "below");                                         \
+    ref = (hi) + 1u;                                                                          \
+    expect_refused(&p, &good, &rows[n], st, "above");
+#define ROW_E(ref, lo, hi, range, st)                                                        \
+    memset(&ref, 0xff, sizeof ref); /* -1 in any enum representation */                      \
+    expect_refused(&p, &good, &rows[n], st, "below");                                         \
+    ref = (hi) + 1;                                                                           \
+    expect_refused(&p, &good, &rows[n], st, "above");
+#define ROW_B(ref, lo, hi, range, st)
+#define ROW(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, choices) \
+    rows[n].path = FC_PARAM_PATH(block, field);                                               \
+    rows[n].code = FC_ERR_##status;                                                         \
+    rows[n].refused = 0;                                                                      \
+    ROW_##kind(FC_PARAM_REF(&p, block, field), lo, hi, range, rows[n].code)                 \
+    if (rows[n].refused > 0) {                                                                \
+        ++n;                                                                                  \
+    }
+#define FC_ERR_NONE FC_OK
+    FC_PARAM_TABLE(ROW, 0)
+#undef FC_ERR_NONE
+#undef ROW
+#undef ROW_F
+#undef ROW_I
+#undef ROW_U
+#undef ROW_E
+#undef ROW_B
+    ck_assert_int_ge(n, 50); /* every row but the bools */
+    for (i = 0; i < n; ++i) {
+        ck_assert_str_eq(fc_status_field(rows[i].code), rows[i].path);
+        for (j = 0; j < i; ++j) {
+            ck_assert_msg(rows[i].code != rows[j].code, "%s and %s share %s", rows[i].path,
+                          rows[j].path, fc_status_name(rows[i].code));
+        }
+    }
 }
 END_TEST
 
@@ -326,6 +410,7 @@ Suite *controller_suite(void)
     tcase_set_timeout(tc, 60);
     tcase_add_test(tc, controller_state_fits_in_1k);
     tcase_add_test(tc, each_invalid_field_has_its_own_status);
+    tcase_add_test(tc, every_table_row_is_checked_against_its_range);
     tcase_add_test(tc, literal_params_differ_in_the_e20_fields);
     tcase_add_test(tc, bad_neighbour_data_is_ignored_and_counted);
     tcase_add_test(tc, stale_data_beyond_the_age_limit_is_not_used);

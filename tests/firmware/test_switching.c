@@ -185,7 +185,7 @@ START_TEST(invalid_fields_are_named)
     p = default_sw();
     p.law = FC_SW_STA;
     p.sta_k[1] = 0.0f;
-    ck_assert_int_eq(fc_switching_init(&st, &p, 0.01f), FC_ERR_SW_STA_GAINS);
+    ck_assert_int_eq(fc_switching_init(&st, &p, 0.01f), FC_ERR_SW_STA_K2);
     p = default_sw();
     ck_assert_int_eq(fc_switching_init(&st, &p, 0.0f), FC_ERR_DT);
 }

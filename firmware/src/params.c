@@ -1,0 +1,63 @@
+/* fc_params: the per-block range checks, expanded from fc_param_table.h. */
+#include "fc_params.h"
+
+/* One row of a block's table: return its status when the field is outside its range.
+ * Integer kinds compare in their own type (a uint32_t never goes through float). */
+#define CHECK_ROW(p, block, field, name, kind, def, lit, lo, hi, range, status, load, key,    \
+                  choices)                                                                    \
+    CHECK_##kind((p)->field, lo, hi, range, status)
+#define CHECK_F(x, lo, hi, range, status)                                                     \
+    if (!fc_params_float_ok((x), (lo), (hi), FC_PARAM_LO_OPEN_##range,                         \
+                            FC_PARAM_HI_OPEN_##range)) {                                      \
+        return FC_ERR_##status;                                                               \
+    }
+#define CHECK_INT(x, lo, hi, status)                                                          \
+    if ((x) < (lo) || (x) > (hi)) {                                                           \
+        return FC_ERR_##status;                                                               \
+    }
+#define CHECK_I(x, lo, hi, range, status) CHECK_INT((x), (lo), (hi), status)
+#define CHECK_U(x, lo, hi, range, status) CHECK_INT((x), (lo), (hi), status)
+#define CHECK_E(x, lo, hi, range, status) CHECK_INT((int)(x), (lo), (hi), status)
+#define CHECK_B(x, lo, hi, range, status)
+
+fc_status fc_params_check_ctl(const fc_controller_params *p)
+{
+    FC_PARAMS_CTL(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_formation(const fc_formation_params *p)
+{
+    FC_PARAMS_FORMATION(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_dfte(const fc_dfte_params *p)
+{
+    FC_PARAMS_DFTE(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_fteso(const fc_fteso_params *p)
+{
+    FC_PARAMS_FTESO(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_nitsm(const fc_nitsm_params *p)
+{
+    FC_PARAMS_NITSM(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_switching(const fc_switching_params *p)
+{
+    FC_PARAMS_SWITCHING(CHECK_ROW, p)
+    return FC_OK;
+}
+
+fc_status fc_params_check_alloc(const fc_alloc_params *p)
+{
+    FC_PARAMS_ALLOC(CHECK_ROW, p)
+    return FC_OK;
+}
