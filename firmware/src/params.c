@@ -20,44 +20,18 @@
 #define CHECK_E(x, lo, hi, range, status) CHECK_INT((int)(x), (lo), (hi), status)
 #define CHECK_B(x, lo, hi, range, status)
 
-fc_status fc_params_check_ctl(const fc_controller_params *p)
-{
-    FC_PARAMS_CTL(CHECK_ROW, p)
-    return FC_OK;
-}
+/* fc_params_check_<block>: the rows of that block, in table order. */
+#define CHECK_FUNCTION(block, type, rows)                                                     \
+    fc_status fc_params_check_##block(const type *p)                                          \
+    {                                                                                         \
+        rows(CHECK_ROW, p)                                                                    \
+        return FC_OK;                                                                         \
+    }
 
-fc_status fc_params_check_formation(const fc_formation_params *p)
-{
-    FC_PARAMS_FORMATION(CHECK_ROW, p)
-    return FC_OK;
-}
-
-fc_status fc_params_check_dfte(const fc_dfte_params *p)
-{
-    FC_PARAMS_DFTE(CHECK_ROW, p)
-    return FC_OK;
-}
-
-fc_status fc_params_check_fteso(const fc_fteso_params *p)
-{
-    FC_PARAMS_FTESO(CHECK_ROW, p)
-    return FC_OK;
-}
-
-fc_status fc_params_check_nitsm(const fc_nitsm_params *p)
-{
-    FC_PARAMS_NITSM(CHECK_ROW, p)
-    return FC_OK;
-}
-
-fc_status fc_params_check_switching(const fc_switching_params *p)
-{
-    FC_PARAMS_SWITCHING(CHECK_ROW, p)
-    return FC_OK;
-}
-
-fc_status fc_params_check_alloc(const fc_alloc_params *p)
-{
-    FC_PARAMS_ALLOC(CHECK_ROW, p)
-    return FC_OK;
-}
+CHECK_FUNCTION(ctl, fc_controller_params, FC_PARAMS_CTL)
+CHECK_FUNCTION(formation, fc_formation_params, FC_PARAMS_FORMATION)
+CHECK_FUNCTION(dfte, fc_dfte_params, FC_PARAMS_DFTE)
+CHECK_FUNCTION(fteso, fc_fteso_params, FC_PARAMS_FTESO)
+CHECK_FUNCTION(nitsm, fc_nitsm_params, FC_PARAMS_NITSM)
+CHECK_FUNCTION(switching, fc_switching_params, FC_PARAMS_SWITCHING)
+CHECK_FUNCTION(alloc, fc_alloc_params, FC_PARAMS_ALLOC)
