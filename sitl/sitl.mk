@@ -79,3 +79,11 @@ $(SCNT_BIN): $(SCNT_SRCS) $(wildcard tests/sitl/scenario/*.hpp) $(SCN_HDRS) $(PL
 sitl-scenario-tests: $(SCNT_BIN) $(SCN_CLI)
 	@CK_FORK=yes FCSWARM_SCENARIO_CLI=$(SCN_CLI) $(SCNT_BIN)
 TEST_TARGETS += sitl-scenario-tests
+
+# The parameter tables of sitl/scenario/README.md are generated from fc_param_table.h.
+.PHONY: sitl-scenario-readme scenario-readme
+sitl-scenario-readme: $(SCN_CLI)
+	@bash scripts/scenario_readme.sh $(SCN_CLI) check
+TEST_TARGETS += sitl-scenario-readme
+scenario-readme: $(SCN_CLI)
+	@bash scripts/scenario_readme.sh $(SCN_CLI) write

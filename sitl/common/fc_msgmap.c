@@ -11,71 +11,32 @@
 #error "FC_MAX_NEIGHBOURS > 8: grow telemetry_t.neighbour_ids / neighbour_age"
 #endif
 
-/* The fields of fc_controller_params, one list for both directions:
- * X(message field, params field). */
-#define FC_PARAM_FLOATS(X)                                                                  \
-    X(target_weight, target_weight)                                                        \
-    X(dt, dt)                                                                              \
-    X(formation_radius, formation.radius)                                                  \
-    X(formation_rate, formation.rate)                                                      \
-    X(formation_phase, formation.phase)                                                    \
-    X(formation_height, formation.height)                                                  \
-    X(dfte_sigma0, dfte.sigma0)                                                            \
-    X(dfte_kp, dfte.kp)                                                                    \
-    X(dfte_kv, dfte.kv)                                                                    \
-    X(fteso_kappa, fteso.kappa)                                                            \
-    X(fteso_k1, fteso.k1)                                                                  \
-    X(fteso_k2, fteso.k2)                                                                  \
-    X(fteso_k3, fteso.k3)                                                                  \
-    X(nitsm_beta1, nitsm.beta1)                                                            \
-    X(nitsm_beta2, nitsm.beta2)                                                            \
-    X(nitsm_l3, nitsm.l3)                                                                  \
-    X(nitsm_l4, nitsm.l4)                                                                  \
-    X(switching_sigma1, switching.sigma1)                                                  \
-    X(switching_sigma2, switching.sigma2)                                                  \
-    X(switching_l1_init, switching.l1_init)                                                \
-    X(switching_w1, switching.w1)                                                          \
-    X(switching_v1, switching.v1)                                                          \
-    X(switching_chi, switching.chi)                                                        \
-    X(switching_epsilon, switching.epsilon)                                                \
-    X(switching_delta_s, switching.delta_s)                                                \
-    X(switching_leak_rate, switching.leak_rate)                                            \
-    X(switching_l1_max, switching.l1_max)                                                  \
-    X(switching_sta_k[0], switching.sta_k[0])                                              \
-    X(switching_sta_k[1], switching.sta_k[1])                                              \
-    X(switching_sta_k[2], switching.sta_k[2])                                              \
-    X(switching_sta_k[3], switching.sta_k[3])                                              \
-    X(alloc_mass, alloc.mass)                                                              \
-    X(alloc_gravity, alloc.gravity)                                                        \
-    X(alloc_rho, alloc.rho)                                                                \
-    X(alloc_wing_area, alloc.wing_area)                                                    \
-    X(alloc_cl0, alloc.cl0)                                                                \
-    X(alloc_cl_alpha, alloc.cl_alpha)                                                      \
-    X(alloc_cd0, alloc.cd0)                                                                \
-    X(alloc_chord, alloc.chord)                                                            \
-    X(alloc_span, alloc.span)                                                              \
-    X(alloc_thrust_min, alloc.thrust_min)                                                  \
-    X(alloc_thrust_max, alloc.thrust_max)                                                  \
-    X(alloc_alpha_max, alloc.alpha_max)                                                    \
-    X(alloc_phi_max, alloc.phi_max)                                                        \
-    X(alloc_min_airspeed, alloc.min_airspeed)                                              \
-    X(alloc_trim_airspeed, alloc.trim_airspeed)
+/* Every row of fc_param_table.h, both directions: F rows to/from msg->reals, the others
+ * to/from msg->integers, each in table order (nr, ni count along). */
+#define TO_MSG(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key,       \
+               choices)                                                                       \
+    TO_MSG_##kind(FC_PARAM_REF(prm, block, field))
+#define TO_MSG_F(x) out->reals[nr++] = (x);
+#define TO_MSG_I(x) out->integers[ni++] = (int64_t)(x);
+#define TO_MSG_U(x) TO_MSG_I(x)
+#define TO_MSG_E(x) TO_MSG_I((int)(x)) /* enums are int-sized, their bits carried as int */
+#define TO_MSG_B(x) out->integers[ni++] = (x) ? 1 : 0;
 
-/* X(message field, params field) of the bools */
-#define FC_PARAM_BOOLS(X)                                                                   \
-    X(hears_target, hears_target)                                                          \
-    X(predict_neighbours, predict_neighbours)                                              \
-    X(dfte_use_offsets, dfte.use_offsets)
-
-/* X(message field, params field, C type) of the enums and ints carried as int32 */
-#define FC_PARAM_INTS(X)                                                                    \
-    X(role, role, fc_role)                                                                 \
-    X(fteso_input, fteso.input, fc_fteso_input)                                            \
-    X(nitsm_integral, nitsm.integral, fc_nitsm_integral)                                   \
-    X(switching_law, switching.law, fc_switching_law)                                      \
-    X(switching_adaptation, switching.adaptation, fc_adaptation)                           \
-    X(alloc_mode, alloc.mode, fc_alloc_mode)                                               \
-    X(alloc_iterations, alloc.iterations, int)
+/* The integer rows: the range the field's C type holds (int and enums are int-sized). */
+#define FROM_MSG(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key,     \
+                 choices)                                                                     \
+    FROM_MSG_##kind(FC_PARAM_REF(prm, block, field), name)
+#define FROM_MSG_F(x, name) (x) = msg->reals[nr++];
+#define FROM_MSG_INT(x, name, lo, hi, type)                                                   \
+    if (msg->integers[ni] < (lo) || msg->integers[ni] > (hi)) {                               \
+        return fail(err, errlen, "config of UAV %d: %s = %lld outside %lld..%lld", (int)msg->id, \
+                    #name, (long long)msg->integers[ni], (long long)(lo), (long long)(hi));   \
+    }                                                                                         \
+    (x) = (type)msg->integers[ni++];
+#define FROM_MSG_I(x, name) FROM_MSG_INT(x, name, INT32_MIN, INT32_MAX, int)
+#define FROM_MSG_U(x, name) FROM_MSG_INT(x, name, 0, (int64_t)UINT32_MAX, uint32_t)
+#define FROM_MSG_E(x, name) FROM_MSG_INT(x, name, INT32_MIN, INT32_MAX, int)
+#define FROM_MSG_B(x, name) FROM_MSG_INT(x, name, 0, 1, bool)
 
 #define fail fc_fail /* fc_error.h */
 
@@ -83,19 +44,13 @@ void fc_params_to_msg(const fc_controller_params *prm, fc_vec3 p0, fc_vec3 q0,
                       const fc_bus_policy *bus, fc_config_msg *out)
 {
     fcswarm_node_config_t *msg = &out->msg;
-    int j;
+    int j, nr = 0, ni = 0;
     memset(out, 0, sizeof *out);
     msg->utime = 0;
     msg->id = (int32_t)prm->id;
-#define FC_TO_F(mf, pf) msg->mf = prm->pf;
-#define FC_TO_B(mf, pf) msg->mf = prm->pf ? 1 : 0;
-#define FC_TO_I(mf, pf, type) msg->mf = (int32_t)prm->pf;
-    FC_PARAM_FLOATS(FC_TO_F)
-    FC_PARAM_BOOLS(FC_TO_B)
-    FC_PARAM_INTS(FC_TO_I)
-#undef FC_TO_F
-#undef FC_TO_B
-#undef FC_TO_I
+    msg->role = (int32_t)prm->role;
+    msg->hears_target = prm->hears_target ? 1 : 0;
+    msg->target_weight = prm->target_weight;
     msg->n_neighbours = (int32_t)prm->n_neighbours;
     msg->n_slots = FC_MAX_NEIGHBOURS;
     for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
@@ -104,7 +59,11 @@ void fc_params_to_msg(const fc_controller_params *prm, fc_vec3 p0, fc_vec3 q0,
     }
     msg->neighbour_ids = out->ids;
     msg->neighbour_weights = out->weights;
-    msg->max_neighbour_age = (int64_t)prm->max_neighbour_age;
+    FC_PARAM_TABLE(TO_MSG, 0)
+    msg->n_reals = nr;
+    msg->reals = out->reals;
+    msg->n_integers = ni;
+    msg->integers = out->integers;
     for (j = 0; j < 3; ++j) {
         msg->p0[j] = p0.v[j];
         msg->q0[j] = q0.v[j];
@@ -116,7 +75,7 @@ void fc_params_to_msg(const fc_controller_params *prm, fc_vec3 p0, fc_vec3 q0,
 int fc_params_from_msg(const fcswarm_node_config_t *msg, fc_controller_params *prm, fc_vec3 *p0,
                        fc_vec3 *q0, fc_bus_policy *bus, char *err, size_t errlen)
 {
-    int j;
+    int j, nr = 0, ni = 0;
     if (msg->id < 0 || msg->id > 65535) {
         return fail(err, errlen, "config: id %d outside 0..65535", (int)msg->id);
     }
@@ -134,27 +93,24 @@ int fc_params_from_msg(const fcswarm_node_config_t *msg, fc_controller_params *p
                         (int)msg->id, j, (int)msg->neighbour_ids[j]);
         }
     }
-    if (msg->max_neighbour_age < 0 || msg->max_neighbour_age > (int64_t)UINT32_MAX) {
-        return fail(err, errlen, "config of UAV %d: max_neighbour_age %lld outside uint32",
-                    (int)msg->id, (long long)msg->max_neighbour_age);
+    if (msg->n_reals != FC_MSGMAP_N_REALS || msg->n_integers != FC_MSGMAP_N_INTEGERS) {
+        return fail(err, errlen,
+                    "config of UAV %d: %d real and %d integer parameters, this build's "
+                    "fc_param_table.h has %d and %d",
+                    (int)msg->id, (int)msg->n_reals, (int)msg->n_integers, FC_MSGMAP_N_REALS,
+                    FC_MSGMAP_N_INTEGERS);
     }
     memset(prm, 0, sizeof *prm);
     prm->id = (uint16_t)msg->id;
-#define FC_FROM_F(mf, pf) prm->pf = msg->mf;
-#define FC_FROM_B(mf, pf) prm->pf = msg->mf != 0;
-#define FC_FROM_I(mf, pf, type) prm->pf = (type)msg->mf;
-    FC_PARAM_FLOATS(FC_FROM_F)
-    FC_PARAM_BOOLS(FC_FROM_B)
-    FC_PARAM_INTS(FC_FROM_I)
-#undef FC_FROM_F
-#undef FC_FROM_B
-#undef FC_FROM_I
+    prm->role = (fc_role)msg->role;
+    prm->hears_target = msg->hears_target != 0;
+    prm->target_weight = msg->target_weight;
     prm->n_neighbours = (int)msg->n_neighbours;
     for (j = 0; j < msg->n_slots && j < FC_MAX_NEIGHBOURS; ++j) {
         prm->neighbour_ids[j] = (uint16_t)msg->neighbour_ids[j];
         prm->neighbour_weights[j] = msg->neighbour_weights[j];
     }
-    prm->max_neighbour_age = (uint32_t)msg->max_neighbour_age;
+    FC_PARAM_TABLE(FROM_MSG, 0)
     if (p0 != NULL && q0 != NULL) {
         for (j = 0; j < 3; ++j) {
             p0->v[j] = msg->p0[j];

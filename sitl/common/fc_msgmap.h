@@ -33,11 +33,31 @@ typedef struct {
     int8_t on_timeout;  /* FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_STOP / _HOLD */
 } fc_bus_policy;
 
-/* A node_config_t together with the storage its two variable arrays point into. */
+/* How many rows of fc_param_table.h node_config_t carries in reals (F rows) and in
+ * integers (every other kind). */
+#define FC_MSGMAP_REAL_F 1
+#define FC_MSGMAP_REAL_I 0
+#define FC_MSGMAP_REAL_U 0
+#define FC_MSGMAP_REAL_E 0
+#define FC_MSGMAP_REAL_B 0
+#define FC_MSGMAP_COUNT_REAL(A, block, field, name, kind, def, lit, lo, hi, range, status,   \
+                             load, key, choices)                                             \
+    +FC_MSGMAP_REAL_##kind
+#define FC_MSGMAP_COUNT_ROW(A, block, field, name, kind, def, lit, lo, hi, range, status,    \
+                            load, key, choices)                                              \
+    +1
+enum {
+    FC_MSGMAP_N_REALS = 0 FC_PARAM_TABLE(FC_MSGMAP_COUNT_REAL, 0),
+    FC_MSGMAP_N_INTEGERS = 0 FC_PARAM_TABLE(FC_MSGMAP_COUNT_ROW, 0) - FC_MSGMAP_N_REALS
+};
+
+/* A node_config_t together with the storage its variable arrays point into. */
 typedef struct {
     fcswarm_node_config_t msg;
     int32_t ids[FC_MAX_NEIGHBOURS];
     float weights[FC_MAX_NEIGHBOURS];
+    float reals[FC_MSGMAP_N_REALS];
+    int64_t integers[FC_MSGMAP_N_INTEGERS];
 } fc_config_msg;
 
 /* params + initial state + bus policy -> out->msg (every neighbour slot is sent,
@@ -47,8 +67,8 @@ void fc_params_to_msg(const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0,
 
 /* The inverse. p is zeroed first (padding included), so that two equal parameter
  * sets compare equal with memcmp. Returns 0, or -1 with a one-line reason in err
- * (n_neighbours or n_slots out of range, an id outside 0..65535, a negative
- * max_neighbour_age). The values themselves are fc_controller_init's to check. */
+ * (n_neighbours or n_slots out of range, an id outside 0..65535, parameter counts
+ * other than this build's table, an integer parameter its field cannot hold). The values themselves are fc_controller_init's to check. */
 int fc_params_from_msg(const fcswarm_node_config_t *m, fc_controller_params *p, fc_vec3 *p0,
                        fc_vec3 *q0, fc_bus_policy *bus, char *err, size_t errlen);
 

@@ -35,7 +35,7 @@ const BadCase kBad[] = {
     {"follower_hears_target", "topology.edges[15]", "follower 5 hears the target (sender 0): only leaders may"},
     {"leader_hears_follower", "topology.edges[15]", "leader 1 hears follower 5: eq (14) has no follower-to-leader block"},
     {"l1_max_bound", "controller.switching.l1_max", "60 exceeds the E21 bound 48.85 for dt = 0.01 s"},
-    {"controller_init", "controller.dfte.sigma0", "FC_ERR_DFTE_SIGMA0"},
+    {"controller_init", "controller.nitsm.beta2", "FC_ERR_NITSM_BETA2"},
 };
 
 std::string bad_path(const char* name) { return std::string("tests/sitl/scenario/bad/") + name + ".toml"; }
@@ -190,13 +190,18 @@ START_TEST(test_more_refusals)
                                    "role = \"follower\"\nformation = { radius_m = 0, rate_radps = 0, phase_deg = 0, "
                                    "height_m = 0 }\nposition_m = [-20, 100, 0]"}}),
                       "uav[4].formation", "a follower has no formation offset");
-    // fc_controller_init statuses, in the file's terms
+    // a value outside its fc_param_table.h range, at its key
     expect_text_error(small_with({{"[controller.switching]", "[controller.fteso]\nkappa = 1.5\n\n[controller.switching]"}}),
-                      "controller.fteso.kappa", "FC_ERR_FTESO_KAPPA");
+                      "controller.fteso.kappa", "must be in (0, 1), got 1.5");
+    expect_text_error(small_with({{"[controller.switching]", "[controller.alloc]\nmin_airspeed_mps = 0\n\n[controller.switching]"}}),
+                      "controller.alloc.min_airspeed_mps", "must be > 0, got 0");
+    expect_text_error(small_with({{"l1_max = 40.0", "l1_max = 40.0\nleak_rate = -0.5"}}), "controller.switching.leak_rate",
+                      "must be >= 0, got -0.5");
+    // fc_controller_init statuses, in the file's terms
     expect_text_error(small_with({{"[controller.switching]", "[controller.dfte]\nm3 = -1\n\n[controller.switching]"}}),
                       "controller.dfte.m3", "FC_ERR_DFTE_KP (fc_controller_init refused uav 5");
-    expect_text_error(small_with({{"[controller.switching]", "[controller.alloc]\nmin_airspeed_mps = 0\n\n[controller.switching]"}}),
-                      "controller.alloc.min_airspeed_mps", "FC_ERR_AL_MIN_AIRSPEED");
+    expect_text_error(small_with({{"[controller.switching]", "[controller.switching]\nfsta_gains = [10, 15, 0, 15]"}}),
+                      "controller.switching.fsta_gains", "FC_ERR_SW_STA_K3");
     expect_text_error(small_with({{"l1_max = 40.0", "l1_max = 40.0\nsigma2 = 0.2"}}), "controller.switching.sigma2",
                       "FC_ERR_SW_SIGMA2");
     expect_text_error(small_with({{"l1_max = 40.0", "l1_max = 4.0"}}), "controller.switching.l1_max",

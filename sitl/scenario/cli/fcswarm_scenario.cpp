@@ -3,6 +3,8 @@
 //                                 the error ("file:key: what is wrong") on stderr
 //   fcswarm-scenario dump FILE    the JSON summary (name, dt, duration, seed, UAVs with
 //                                 roles, hears_target and neighbours, edges) on stdout
+//   fcswarm-scenario schema       the parameter tables of sitl/scenario/README.md (markdown,
+//                                 from firmware/include/fc_param_table.h)
 // Exit 2 for a usage error.
 #include <cstdio>
 #include <cstring>
@@ -14,8 +16,12 @@
 
 int main(int argc, char** argv)
 {
+    if (argc == 2 && std::strcmp(argv[1], "schema") == 0) {
+        std::cout << fcswarm::controller_schema_markdown();
+        return std::cout.good() ? 0 : 1;
+    }
     if (argc != 3 || (std::strcmp(argv[1], "check") != 0 && std::strcmp(argv[1], "dump") != 0)) {
-        std::cerr << "usage: fcswarm-scenario check|dump FILE\n";
+        std::cerr << "usage: fcswarm-scenario check|dump FILE | schema\n";
         return 2;
     }
     const std::string cmd = argv[1];

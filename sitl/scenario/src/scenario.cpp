@@ -4,6 +4,7 @@
 #include "fcswarm/scenario.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -600,13 +601,124 @@ struct ControllerBase {
     float m1, m2, m3, m4;    // DFTE gains: leaders m1, m2; followers m3, m4
 };
 
-const std::vector<std::string> kFtesoInput = {"achieved", "commanded"};
-const std::vector<std::string> kNitsmIntegral = {"back_calculation", "literal"};
-const std::vector<std::string> kSwitchingLaw = {"aestw", "sta", "fsta"};
-const std::vector<std::string> kAdaptation = {"deadzone_leak", "paper"};
-const std::vector<std::string> kAllocMode = {"arctan", "atan2", "eq13"};
-
 float f32(double v) { return static_cast<float>(v); }
+
+// The rows of fc_param_table.h as data: what the loader, status_key and the README's
+// schema need of each.
+struct ParamRow {
+    const char* name;     // switching_leak_rate
+    const char* path;     // "switching.leak_rate" (fc_status_field)
+    char kind;            // 'F', 'I', 'U', 'E', 'B'
+    bool from_file;       // load FILE: read at key by read_controller
+    std::string key;      // "controller.switching.leak_rate"
+    std::vector<std::string> choices;  // E rows: the file's strings of 0, 1, ...
+    Range range;          // FLT_MAX ends are unbounded
+    fc_status status;     // FC_OK for B rows (never invalid)
+    void* (*field)(fc_controller_params&);
+    std::string value(const fc_controller_params& p) const;  // the field, in the file's terms
+
+    std::string table() const { return key.substr(0, key.rfind('.')); }  // "controller.switching"
+    std::string leaf() const { return key.substr(key.rfind('.') + 1); }   // "leak_rate"
+};
+
+std::vector<std::string> split_words(const char* s)
+{
+    std::vector<std::string> out;
+    std::istringstream in(s);
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+}
+
+Range row_range(double lo, double hi, bool lo_open, bool hi_open)
+{
+    const double inf = std::numeric_limits<double>::infinity();
+    const double flt_max = static_cast<double>(FLT_MAX);
+    return Range{lo <= -flt_max ? -inf : lo, hi >= flt_max ? inf : hi, !lo_open, !hi_open};
+}
+
+const std::vector<ParamRow>& param_rows()
+{
+#define FC_ERR_NONE FC_OK
+#define PARAM_ROW(A, block, field_, name_, kind_, def, lit, lo, hi, range_, status_, load_, key_, \
+                  choices_)                                                                      \
+    ParamRow{#name_,                                                                             \
+             FC_PARAM_PATH(block, field_),                                                       \
+             #kind_[0],                                                                          \
+             std::string(#load_) == "FILE",                                                      \
+             key_,                                                                               \
+             split_words(choices_),                                                              \
+             row_range(static_cast<double>(lo), static_cast<double>(hi),                         \
+                       FC_PARAM_LO_OPEN_##range_ != 0, FC_PARAM_HI_OPEN_##range_ != 0),          \
+             FC_ERR_##status_,                                                                   \
+             [](fc_controller_params& p) -> void* { return &FC_PARAM_REF(&p, block, field_); }},
+    static const std::vector<ParamRow> rows = {FC_PARAM_TABLE(PARAM_ROW, 0)};
+#undef PARAM_ROW
+#undef FC_ERR_NONE
+    return rows;
+}
+
+std::string ParamRow::value(const fc_controller_params& p) const
+{
+    void* f = field(const_cast<fc_controller_params&>(p));
+    switch (kind) {
+    case 'F': return num(*static_cast<float*>(f));
+    case 'I': return std::to_string(*static_cast<int*>(f));
+    case 'U': return std::to_string(*static_cast<std::uint32_t*>(f));
+    case 'E': {
+        const int v = *static_cast<int*>(f);  // every fc_* enum is int-sized
+        return v >= 0 && static_cast<std::size_t>(v) < choices.size() ? quoted(choices[v]) : std::to_string(v);
+    }
+    default: return *static_cast<bool*>(f) ? "true" : "false";
+    }
+}
+
+// The keys of one [controller.x] table: its rows' leaves (FILE and SET), then extra.
+std::vector<std::string> table_keys(const std::string& table, std::initializer_list<const char*> extra = {})
+{
+    std::vector<std::string> keys;
+    for (const ParamRow& r : param_rows())
+        if (r.table() == table && std::find(keys.begin(), keys.end(), r.leaf()) == keys.end())
+            keys.push_back(r.leaf());
+    for (const char* e : extra) keys.emplace_back(e);
+    return keys;
+}
+
+// Reads every FILE row of [controller.x] from t into p: floats in single precision
+// within the row's range, integers within theirs, enums by name.
+void read_param_rows(const Table& t, const std::string& table, fc_controller_params& p)
+{
+    for (const ParamRow& r : param_rows()) {
+        if (!r.from_file || r.table() != table) continue;
+        const std::string k = r.leaf();
+        void* f = r.field(p);
+        switch (r.kind) {
+        case 'F':
+            if (const auto v = t.opt_number(k)) {
+                const float x = f32(*v);
+                if (!std::isfinite(x) || !r.range.contains(static_cast<double>(x)))
+                    t.fail(k, "must be " + r.range.describe() + ", got " + num(*v));
+                *static_cast<float*>(f) = x;
+            }
+            break;
+        case 'I':
+            if (const auto v = t.opt_integer(k, static_cast<std::int64_t>(r.range.lo),
+                                             static_cast<std::int64_t>(r.range.hi)))
+                *static_cast<int*>(f) = static_cast<int>(*v);
+            break;
+        case 'U':
+            if (const auto v = t.opt_integer(k, static_cast<std::int64_t>(r.range.lo),
+                                             static_cast<std::int64_t>(r.range.hi)))
+                *static_cast<std::uint32_t*>(f) = static_cast<std::uint32_t>(*v);
+            break;
+        case 'E':
+            if (const auto v = t.opt_choice(k, r.choices)) *static_cast<int*>(f) = *v;
+            break;
+        default:
+            if (const auto v = t.opt_boolean(k)) *static_cast<bool*>(f) = *v;
+            break;
+        }
+    }
+}
 
 void set_f(const Table& t, const char* key, float& field)
 {
@@ -642,78 +754,49 @@ ControllerBase read_controller(const Table& c, const Airframe& af, double cl_alp
     p.alloc.alpha_max = f32(lim.alpha_max_deg) * FC_DEG2RAD;
     p.alloc.phi_max = f32(lim.phi_max_deg) * FC_DEG2RAD;
 
+    // Every [controller.x] table: the FILE rows of fc_param_table.h, then the keys the
+    // table sets by rule (dfte m1..m4, the STA/FSTA gain arrays).
+    std::map<std::string, Table> sub;
+    for (const char* name : {"dfte", "fteso", "nitsm", "switching", "alloc", "comms"}) {
+        const std::string table = std::string("controller.") + name;
+        const std::vector<std::string> keys =
+            std::string(name) == "dfte" ? table_keys(table, {"m3", "m4"}) : table_keys(table);
+        if (auto t = c.opt_table(name, keys)) {
+            read_param_rows(*t, table, p);
+            sub.emplace(name, std::move(*t));
+        }
+    }
+    auto given = [&](const char* table, const char* key) {
+        const auto it = sub.find(table);
+        return it != sub.end() && it->second.has(key);
+    };
+
     b.m1 = p.dfte.kp;
     b.m2 = p.dfte.kv;
-    if (const auto t = c.opt_table("dfte", {"sigma0", "m1", "m2", "m3", "m4"})) {
-        set_f(*t, "sigma0", p.dfte.sigma0);
-        set_f(*t, "m1", b.m1);
-        set_f(*t, "m2", b.m2);
-        b.m3 = b.m1;  // SPEC E6: m3 = m1, m4 = m2 unless given
-        b.m4 = b.m2;
-        set_f(*t, "m3", b.m3);
-        set_f(*t, "m4", b.m4);
-    } else {
-        b.m3 = b.m1;
-        b.m4 = b.m2;
+    if (const auto it = sub.find("dfte"); it != sub.end()) {
+        set_f(it->second, "m1", b.m1);
+        set_f(it->second, "m2", b.m2);
     }
-    if (const auto t = c.opt_table("fteso", {"kappa", "k1", "k2", "k3", "input"})) {
-        set_f(*t, "kappa", p.fteso.kappa);
-        set_f(*t, "k1", p.fteso.k1);
-        set_f(*t, "k2", p.fteso.k2);
-        set_f(*t, "k3", p.fteso.k3);
-        if (const auto v = t->opt_choice("input", kFtesoInput)) p.fteso.input = static_cast<fc_fteso_input>(*v);
+    b.m3 = b.m1;  // SPEC E6: m3 = m1, m4 = m2 unless given
+    b.m4 = b.m2;
+    if (const auto it = sub.find("dfte"); it != sub.end()) {
+        set_f(it->second, "m3", b.m3);
+        set_f(it->second, "m4", b.m4);
     }
-    if (const auto t = c.opt_table("nitsm", {"beta1", "beta2", "l3", "l4", "integral"})) {
-        // beta2 = 2 beta1 / (beta1 + 1) follows beta1 unless given.
-        if (const auto v = t->opt_number("beta1")) {
-            p.nitsm.beta1 = f32(*v);
-            p.nitsm.beta2 = 2.0f * p.nitsm.beta1 / (p.nitsm.beta1 + 1.0f);
-        }
-        set_f(*t, "beta2", p.nitsm.beta2);
-        set_f(*t, "l3", p.nitsm.l3);
-        set_f(*t, "l4", p.nitsm.l4);
-        if (const auto v = t->opt_choice("integral", kNitsmIntegral))
-            p.nitsm.integral = static_cast<fc_nitsm_integral>(*v);
-    }
-    const std::optional<Table> sw =
-        c.opt_table("switching", {"law", "adaptation", "sigma1", "sigma2", "l1_init", "w1", "v1", "chi", "epsilon",
-                                  "delta_s", "leak_rate", "l1_max", "sta_gains", "fsta_gains"});
+    // beta2 = 2 beta1 / (beta1 + 1) and sigma2 = 2 sigma1 - 1 (27) follow unless given.
+    if (given("nitsm", "beta1") && !given("nitsm", "beta2"))
+        p.nitsm.beta2 = 2.0f * p.nitsm.beta1 / (p.nitsm.beta1 + 1.0f);
+    if (given("switching", "sigma1") && !given("switching", "sigma2"))
+        p.switching.sigma2 = 2.0f * p.switching.sigma1 - 1.0f;
+    const Table* sw = sub.count("switching") ? &sub.at("switching") : nullptr;
     if (sw) {
-        const Table* t = &*sw;
         fc_switching_params& s = p.switching;
-        if (const auto v = t->opt_choice("law", kSwitchingLaw)) s.law = static_cast<fc_switching_law>(*v);
-        if (const auto v = t->opt_choice("adaptation", kAdaptation)) s.adaptation = static_cast<fc_adaptation>(*v);
-        // sigma2 = 2 sigma1 - 1 (27) follows sigma1 unless given.
-        if (const auto v = t->opt_number("sigma1")) {
-            s.sigma1 = f32(*v);
-            s.sigma2 = 2.0f * s.sigma1 - 1.0f;
-        }
-        set_f(*t, "sigma2", s.sigma2);
-        set_f(*t, "l1_init", s.l1_init);
-        set_f(*t, "w1", s.w1);
-        set_f(*t, "v1", s.v1);
-        set_f(*t, "chi", s.chi);
-        set_f(*t, "epsilon", s.epsilon);
-        set_f(*t, "delta_s", s.delta_s);
-        set_f(*t, "leak_rate", s.leak_rate);
-        set_f(*t, "l1_max", s.l1_max);
-        if (t->has("sta_gains") && t->has("fsta_gains"))
-            t->fail("fsta_gains", "give sta_gains (STA: k1, k2) or fsta_gains (FSTA: k1..k4), not both");
-        if (const auto g = t->opt_numbers("sta_gains", 2))
+        if (sw->has("sta_gains") && sw->has("fsta_gains"))
+            sw->fail("fsta_gains", "give sta_gains (STA: k1, k2) or fsta_gains (FSTA: k1..k4), not both");
+        if (const auto g = sw->opt_numbers("sta_gains", 2))
             for (std::size_t j = 0; j < 2; ++j) s.sta_k[j] = f32((*g)[j]);
-        if (const auto g = t->opt_numbers("fsta_gains", 4))
+        if (const auto g = sw->opt_numbers("fsta_gains", 4))
             for (std::size_t j = 0; j < 4; ++j) s.sta_k[j] = f32((*g)[j]);
-    }
-    if (const auto t = c.opt_table("alloc", {"mode", "iterations", "min_airspeed_mps", "trim_airspeed_mps"})) {
-        if (const auto v = t->opt_choice("mode", kAllocMode)) p.alloc.mode = static_cast<fc_alloc_mode>(*v);
-        if (const auto v = t->opt_integer("iterations", 0, 8)) p.alloc.iterations = static_cast<int>(*v);
-        set_f(*t, "min_airspeed_mps", p.alloc.min_airspeed);
-        set_f(*t, "trim_airspeed_mps", p.alloc.trim_airspeed);
-    }
-    if (const auto t = c.opt_table("comms", {"max_neighbour_age_steps", "predict_neighbours"})) {
-        if (const auto v = t->opt_integer("max_neighbour_age_steps", 1, 1000))
-            p.max_neighbour_age = static_cast<std::uint32_t>(*v);
-        if (const auto v = t->opt_boolean("predict_neighbours")) p.predict_neighbours = *v;
     }
     // The discrete-time bound of SPEC E21 (which fc_controller_init enforces too), checked
     // here to say it in the file's terms.
@@ -740,45 +823,54 @@ ControllerBase read_controller(const Table& c, const Airframe& af, double cl_alp
     return b;
 }
 
-// The TOML key an fc_controller_init status blames (fc_status_field in the file's terms).
+std::string kind_name(const ParamRow& r)
+{
+    switch (r.kind) {
+    case 'F': return "float";
+    case 'I': return "int";
+    case 'U': return "int";
+    case 'E': return "string";
+    default: return "bool";
+    }
+}
+
+std::string values_of(const ParamRow& r)
+{
+    if (r.kind == 'B') return "";
+    if (r.kind == 'E') {
+        std::string v;
+        for (std::size_t i = 0; i < r.choices.size(); ++i) v += (i ? ", " : "") + quoted(r.choices[i]);
+        return v;
+    }
+    return r.range.describe();
+}
+
+// The TOML key an fc_controller_init status blames (fc_status_field in the file's terms):
+// the key of its fc_param_table.h row, or a topology key.
 std::string status_key(fc_status st, std::size_t uav, bool leader, fc_switching_law law)
 {
     const std::string u = "uav[" + std::to_string(uav) + "]";
     switch (st) {
-    case FC_ERR_DT: return "run.dt_s";
     case FC_ERR_ROLE: return u + ".role";
     case FC_ERR_TARGET_ACCESS:
     case FC_ERR_N_NEIGHBOURS:
     case FC_ERR_NEIGHBOUR_ID:
     case FC_ERR_NEIGHBOUR_WEIGHT:
     case FC_ERR_TARGET_WEIGHT: return "topology.edges";
-    case FC_ERR_MAX_AGE: return "controller.comms.max_neighbour_age_steps";
     case FC_ERR_INITIAL_STATE: return u + ".position_m";
-    case FC_ERR_FORM_RADIUS: return u + ".formation.radius_m";
-    case FC_ERR_FORM_RATE: return u + ".formation.rate_radps";
-    case FC_ERR_FORM_PHASE: return u + ".formation.phase_deg";
-    case FC_ERR_FORM_HEIGHT: return u + ".formation.height_m";
     case FC_ERR_DFTE_KP: return leader ? "controller.dfte.m1" : "controller.dfte.m3";
     case FC_ERR_DFTE_KV: return leader ? "controller.dfte.m2" : "controller.dfte.m4";
-    case FC_ERR_SW_STA_GAINS: return law == FC_SW_FSTA ? "controller.switching.fsta_gains" : "controller.switching.sta_gains";
-    case FC_ERR_AL_MASS: return "airframe.mass_kg";
-    case FC_ERR_AL_GRAVITY: return "airframe.gravity_mps2";
-    case FC_ERR_AL_RHO: return "airframe.rho_kgpm3";
-    case FC_ERR_AL_AREA: return "airframe.wing_area_m2";
-    case FC_ERR_AL_CL_ALPHA: return "airframe.cl_alpha_per_deg";
-    case FC_ERR_AL_CL0: return "airframe.cl0";
-    case FC_ERR_AL_CD0: return "airframe.cd0";
-    case FC_ERR_AL_GEOMETRY: return "airframe.chord_m";
-    case FC_ERR_AL_THRUST_LIMITS: return "limits.thrust_max_n";
-    case FC_ERR_AL_ALPHA_LIMIT: return "limits.alpha_max_deg";
-    case FC_ERR_AL_PHI_LIMIT: return "limits.phi_max_deg";
-    case FC_ERR_AL_MIN_AIRSPEED: return "controller.alloc.min_airspeed_mps";
     default: break;
     }
-    // dfte.sigma0, fteso.*, nitsm.*, switching.*, alloc.mode, alloc.iterations: same names.
-    const std::string field = fc_status_field(st);
-    if (field.empty() || field[0] == '(') return "controller";
-    return "controller." + field;
+    for (const ParamRow& r : param_rows()) {
+        if (r.kind == 'B' || r.status != st) continue;
+        std::string key = r.key;
+        if (key.rfind("uav[i]", 0) == 0) key = u + key.substr(6);
+        if (law == FC_SW_FSTA && r.table() == "controller.switching" && r.leaf() == "sta_gains")
+            key = "controller.switching.fsta_gains";  // FSTA sets k1, k2 from fsta_gains too
+        return key;
+    }
+    return "controller";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1120,6 +1212,34 @@ Scenario load_scenario(const std::string& path)
     Scenario sc = parse_named(ss.str(), path);
     sc.path = path;
     return sc;
+}
+
+// The README's schema of the parameters (sitl/scenario/README.md, `fcswarm-scenario schema`).
+std::string controller_schema_markdown()
+{
+    fc_controller_params def, lit;
+    fc_controller_default_params(&def);
+    fc_controller_literal_params(&lit);
+    std::ostringstream out;
+    out << "Every key of the `[controller.*]` tables that sets one parameter (optional; the preset's\n"
+           "value when absent; floats are converted to single precision and must lie in the range):\n\n"
+           "| key | type | range / values | `default` | `literal` | maps to |\n"
+           "|---|---|---|---|---|---|\n";
+    for (const ParamRow& r : param_rows()) {
+        if (!r.from_file) continue;
+        const std::string table = r.table().substr(std::string("controller.").size());
+        out << "| `[controller." << table << "]` `" << r.leaf() << "` | " << kind_name(r) << " | "
+            << values_of(r) << " | " << r.value(def) << " | " << r.value(lit) << " | `" << r.path << "` |\n";
+    }
+    out << "\nThe other parameters, set by the loader from the key shown (unit conversions in the\n"
+           "text below; the firmware's own default when the controller is built without a file):\n\n"
+           "| parameter | from | range | firmware default |\n"
+           "|---|---|---|---|\n";
+    for (const ParamRow& r : param_rows()) {
+        if (r.from_file) continue;
+        out << "| `" << r.path << "` | `" << r.key << "` | " << values_of(r) << " | " << r.value(def) << " |\n";
+    }
+    return out.str();
 }
 
 }  // namespace fcswarm

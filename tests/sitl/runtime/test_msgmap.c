@@ -2,6 +2,7 @@
  * fc_controller_params), the per-step mappings, the neighbour history of fc_node. */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -10,29 +11,48 @@
 #include "fc_msgmap.h"
 #include "fc_node.h"
 
-/* Every field of fc_controller_params, listed independently of fc_msgmap.c. */
+/* The fields of fc_controller_params outside fc_param_table.h; with the table's rows,
+ * every field (params_struct_has_not_grown checks that nothing else is left). */
 #define MEMBER_SIZE(m) sizeof(((fc_controller_params *)0)->m)
-#define PARAM_FIELDS(X)                                                                     \
+#define TOPOLOGY_FIELDS(X)                                                                  \
     X(id) X(role) X(hears_target) X(target_weight) X(n_neighbours) X(neighbour_ids)        \
-    X(neighbour_weights) X(max_neighbour_age) X(predict_neighbours) X(dt)                  \
-    X(formation.radius) X(formation.rate) X(formation.phase) X(formation.height)           \
-    X(dfte.sigma0) X(dfte.kp) X(dfte.kv) X(dfte.use_offsets)                               \
-    X(fteso.kappa) X(fteso.k1) X(fteso.k2) X(fteso.k3) X(fteso.input)                      \
-    X(nitsm.beta1) X(nitsm.beta2) X(nitsm.l3) X(nitsm.l4) X(nitsm.integral)                \
-    X(switching.law) X(switching.adaptation) X(switching.sigma1) X(switching.sigma2)       \
-    X(switching.l1_init) X(switching.w1) X(switching.v1) X(switching.chi)                  \
-    X(switching.epsilon) X(switching.delta_s) X(switching.leak_rate) X(switching.l1_max)   \
-    X(switching.sta_k)                                                                     \
-    X(alloc.mass) X(alloc.gravity) X(alloc.rho) X(alloc.wing_area) X(alloc.cl0)            \
-    X(alloc.cl_alpha) X(alloc.cd0) X(alloc.chord) X(alloc.span) X(alloc.thrust_min)        \
-    X(alloc.thrust_max) X(alloc.alpha_max) X(alloc.phi_max) X(alloc.mode)                  \
-    X(alloc.iterations) X(alloc.min_airspeed) X(alloc.trim_airspeed)
+    X(neighbour_weights)
+
+/* For each row of the table: X(name, the field in *pa, the field in *pb). */
+#define ROW_PAIR(X, block, field, name, kind, def, lit, lo, hi, range, status, load, key,   \
+                 choices)                                                                   \
+    X(name, FC_PARAM_REF(pa, block, field), FC_PARAM_REF(pb, block, field))
+#define EVERY_ROW(X) FC_PARAM_TABLE(ROW_PAIR, X)
+
+/* Every field of *pa and *pb has the same bytes; the first one that differs is named. */
+static void assert_same_fields(const fc_controller_params *pa, const fc_controller_params *pb,
+                               const char *what)
+{
+#define SAME_TOPOLOGY(m) \
+    ck_assert_msg(memcmp(&pa->m, &pb->m, MEMBER_SIZE(m)) == 0, #m " changed (%s)", what);
+#define SAME_ROW(name, a, b) \
+    ck_assert_msg(memcmp(&(a), &(b), sizeof(a)) == 0, #name " changed (%s)", what);
+    TOPOLOGY_FIELDS(SAME_TOPOLOGY)
+    EVERY_ROW(SAME_ROW)
+#undef SAME_TOPOLOGY
+#undef SAME_ROW
+}
 
 /* A parameter set where every field differs from the defaults and from each other. */
+#define ALTER_ROW(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                  choices)                                                                 \
+    ALTER_##kind(FC_PARAM_REF(p, block, field), hi);                                        \
+    ++row;
+#define ALTER_F(x, hi) (x) = (x) * 1.0625f + 0.03125f * (float)(row + 1)
+#define ALTER_I(x, hi) (x) = (x) + 1 + row % 2
+#define ALTER_U(x, hi) (x) = (x) + 4000000000u /* beyond int32: the widening is exercised */
+#define ALTER_E(x, hi) (x) = ((int)(x) + 1) % ((hi) + 1)
+#define ALTER_B(x, hi) (x) = !(x)
 static void non_default_params(fc_controller_params *p)
 {
-    int j;
+    int j, row = 0;
     memset(p, 0, sizeof *p);
+    fc_controller_default_params(p);
     p->id = 513u;
     p->role = FC_ROLE_FOLLOWER;
     p->hears_target = true;
@@ -42,60 +62,14 @@ static void non_default_params(fc_controller_params *p)
         p->neighbour_ids[j] = (uint16_t)(60000 + j);
         p->neighbour_weights[j] = 0.125f * (float)(j + 1);
     }
-    p->max_neighbour_age = 4000000000u;
-    p->predict_neighbours = false;
-    p->dt = 0.0123f;
-    p->formation.radius = 1.1f;
-    p->formation.rate = -0.031f;
-    p->formation.phase = 2.7f;
-    p->formation.height = -24.5f;
-    p->dfte.sigma0 = 0.26f;
-    p->dfte.kp = 3.51f;
-    p->dfte.kv = 2.49f;
-    p->dfte.use_offsets = false;
-    p->fteso.kappa = 0.55f;
-    p->fteso.k1 = 18.5f;
-    p->fteso.k2 = 108.5f;
-    p->fteso.k3 = 216.5f;
-    p->fteso.input = FC_FTESO_INPUT_COMMANDED;
-    p->nitsm.beta1 = 0.61f;
-    p->nitsm.beta2 = 0.7577f;
-    p->nitsm.l3 = 0.62f;
-    p->nitsm.l4 = 3.3f;
-    p->nitsm.integral = FC_NITSM_LITERAL;
-    p->switching.law = FC_SW_FSTA;
-    p->switching.adaptation = FC_ADAPT_PAPER;
-    p->switching.sigma1 = 0.71f;
-    p->switching.sigma2 = 0.42f;
-    p->switching.l1_init = 5.5f;
-    p->switching.w1 = 5.25f;
-    p->switching.v1 = 2.125f;
-    p->switching.chi = 0.53f;
-    p->switching.epsilon = 5.75f;
-    p->switching.delta_s = 0.0011f;
-    p->switching.leak_rate = 0.45f;
-    p->switching.l1_max = 41.5f;
-    for (j = 0; j < 4; ++j) {
-        p->switching.sta_k[j] = 10.0f + (float)j * 1.5f;
-    }
-    p->alloc.mass = 1.55f;
-    p->alloc.gravity = 9.80665f;
-    p->alloc.rho = 1.2f;
-    p->alloc.wing_area = 0.061f;
-    p->alloc.cl0 = 0.061f;
-    p->alloc.cl_alpha = 22.9f;
-    p->alloc.cd0 = 0.051f;
-    p->alloc.chord = 0.151f;
-    p->alloc.span = 0.61f;
-    p->alloc.thrust_min = 0.5f;
-    p->alloc.thrust_max = 20.0f;
-    p->alloc.alpha_max = 0.2f;
-    p->alloc.phi_max = 0.9f;
-    p->alloc.mode = FC_ALLOC_EQ13;
-    p->alloc.iterations = 7;
-    p->alloc.min_airspeed = 4.5f;
-    p->alloc.trim_airspeed = 19.5f;
+    FC_PARAM_TABLE(ALTER_ROW, 0)
 }
+#undef ALTER_ROW
+#undef ALTER_F
+#undef ALTER_I
+#undef ALTER_U
+#undef ALTER_E
+#undef ALTER_B
 
 /* params -> msg -> LCM bytes -> msg -> params */
 static void round_trip(const fc_controller_params *in, fc_vec3 p0, fc_vec3 q0, const fc_bus_policy *bus,
@@ -130,14 +104,19 @@ START_TEST(config_round_trip_is_lossless)
     /* the test value really is not the default anywhere */
     memset(&def, 0, sizeof def);
     fc_controller_default_params(&def);
-#define NOT_DEFAULT(m) \
-    ck_assert_msg(memcmp(&in.m, &def.m, MEMBER_SIZE(m)) != 0, "test value of " #m " is the default");
-    PARAM_FIELDS(NOT_DEFAULT)
-#undef NOT_DEFAULT
+    {
+        const fc_controller_params *pa = &in, *pb = &def;
+#define NOT_DEFAULT_TOPOLOGY(m) \
+    ck_assert_msg(memcmp(&pa->m, &pb->m, MEMBER_SIZE(m)) != 0, "test value of " #m " is the default");
+#define NOT_DEFAULT_ROW(name, a, b) \
+    ck_assert_msg(memcmp(&(a), &(b), sizeof(a)) != 0, "test value of " #name " is the default");
+        TOPOLOGY_FIELDS(NOT_DEFAULT_TOPOLOGY)
+        EVERY_ROW(NOT_DEFAULT_ROW)
+#undef NOT_DEFAULT_TOPOLOGY
+#undef NOT_DEFAULT_ROW
+    }
     round_trip(&in, p0, q0, &bus, &out, &p0o, &q0o, &buso);
-#define SAME(m) ck_assert_msg(memcmp(&in.m, &out.m, MEMBER_SIZE(m)) == 0, #m " changed in the round trip");
-    PARAM_FIELDS(SAME)
-#undef SAME
+    assert_same_fields(&in, &out, "round trip");
     ck_assert(memcmp(&in, &out, sizeof in) == 0);
     ck_assert(memcmp(&p0, &p0o, sizeof p0) == 0);
     ck_assert(memcmp(&q0, &q0o, sizeof q0) == 0);
@@ -157,16 +136,21 @@ START_TEST(config_round_trip_keeps_every_byte_of_every_field)
         memset(&in, patterns[t], sizeof in);
         memset(&p0, patterns[t], sizeof p0);
         memset(&q0, patterns[t], sizeof q0);
+        char what[32];
         in.hears_target = true; /* bools must hold 0 or 1 */
-        in.predict_neighbours = true;
-        in.dfte.use_offsets = true;
+#define BOOL_TRUE(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                  choices)                                                                 \
+    BOOL_TRUE_##kind(FC_PARAM_REF(&in, block, field))
+#define BOOL_TRUE_B(x) (x) = true;
+#define BOOL_TRUE_F(x)
+#define BOOL_TRUE_I(x)
+#define BOOL_TRUE_U(x)
+#define BOOL_TRUE_E(x)
+        FC_PARAM_TABLE(BOOL_TRUE, 0)
         in.n_neighbours = FC_MAX_NEIGHBOURS;
-        in.max_neighbour_age &= 0x7fffffffu;
         round_trip(&in, p0, q0, NULL, &out, &p0o, &q0o, NULL);
-#define SAME(m) \
-    ck_assert_msg(memcmp(&in.m, &out.m, MEMBER_SIZE(m)) == 0, #m " changed (pattern 0x%02x)", patterns[t]);
-        PARAM_FIELDS(SAME)
-#undef SAME
+        snprintf(what, sizeof what, "pattern 0x%02x", patterns[t]);
+        assert_same_fields(&in, &out, what);
         ck_assert(memcmp(&p0, &p0o, sizeof p0) == 0);
         ck_assert(memcmp(&q0, &q0o, sizeof q0) == 0);
     }
@@ -176,12 +160,18 @@ END_TEST
 START_TEST(params_struct_has_not_grown)
 {
     /* Guard: fc_controller_params gained or lost a field. Update fc_params_to_msg /
-     * fc_params_from_msg (sitl/common/fc_msgmap.c), lcmtypes/node_config_t.lcm and
-     * PARAM_FIELDS above, then this size. */
+     * a new parameter needs a row in firmware/include/fc_param_table.h (a topology field:
+     * fc_msgmap.c, node_config_t.lcm and TOPOLOGY_FIELDS above), then this size. */
     size_t listed = 0;
-#define ADD(m) listed += MEMBER_SIZE(m);
-    PARAM_FIELDS(ADD)
-#undef ADD
+    const fc_controller_params *pa = 0, *pb = 0;
+#define ADD_TOPOLOGY(m) listed += MEMBER_SIZE(m);
+#define ADD_ROW(name, a, b) listed += sizeof(a);
+    TOPOLOGY_FIELDS(ADD_TOPOLOGY)
+    EVERY_ROW(ADD_ROW)
+#undef ADD_TOPOLOGY
+#undef ADD_ROW
+    (void)pa;
+    (void)pb;
 #if FC_MAX_NEIGHBOURS == 8
     ck_assert_uint_eq(sizeof(fc_controller_params), 284u);
 #endif
@@ -213,10 +203,18 @@ START_TEST(config_from_msg_rejects_what_the_struct_cannot_hold)
     cm.msg.id = -3;
     ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), -1);
     cm.msg.id = 1;
-    cm.msg.max_neighbour_age = -1;
+    /* max_neighbour_age, a uint32_t, is the table's first integer row */
+    cm.integers[0] = -1;
     ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), -1);
     ck_assert_msg(strstr(err, "max_neighbour_age") != NULL, "%s", err);
-    cm.msg.max_neighbour_age = 1;
+    cm.integers[0] = (int64_t)UINT32_MAX + 1;
+    ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), -1);
+    cm.integers[0] = 1;
+    cm.msg.n_reals = FC_MSGMAP_N_REALS - 1; /* another build's table */
+    ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), -1);
+    ck_assert_msg(strstr(err, "fc_param_table.h") != NULL, "%s", err);
+    cm.msg.n_reals = FC_MSGMAP_N_REALS;
+    ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), 0);
     cm.msg.n_slots = 1; /* fewer slots than neighbours */
     ck_assert_int_eq(fc_params_from_msg(&cm.msg, &q, NULL, NULL, NULL, err, sizeof err), -1);
 }

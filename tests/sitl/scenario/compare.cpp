@@ -134,59 +134,21 @@ std::vector<std::string> diff_params(const fc_controller_params& a, const fc_con
         return v;
     };
     if (nb(a) != nb(b)) d.out.push_back("neighbours: differ");
-    d.cmp("max_neighbour_age", a.max_neighbour_age, b.max_neighbour_age);
-    d.cmp("predict_neighbours", a.predict_neighbours, b.predict_neighbours);
-    d.cmp("dt", a.dt, b.dt);
-    d.cmp("formation.radius", a.formation.radius, b.formation.radius);
-    d.cmp("formation.rate", a.formation.rate, b.formation.rate);
-    d.cmp("formation.phase", a.formation.phase, b.formation.phase);
-    d.cmp("formation.height", a.formation.height, b.formation.height);
-    d.cmp("dfte.sigma0", a.dfte.sigma0, b.dfte.sigma0);
-    d.cmp("dfte.kp", a.dfte.kp, b.dfte.kp);
-    d.cmp("dfte.kv", a.dfte.kv, b.dfte.kv);
-    d.cmp("dfte.use_offsets", a.dfte.use_offsets, b.dfte.use_offsets);
-    d.cmp("fteso.kappa", a.fteso.kappa, b.fteso.kappa);
-    d.cmp("fteso.k1", a.fteso.k1, b.fteso.k1);
-    d.cmp("fteso.k2", a.fteso.k2, b.fteso.k2);
-    d.cmp("fteso.k3", a.fteso.k3, b.fteso.k3);
-    d.cmp("fteso.input", static_cast<int>(a.fteso.input), static_cast<int>(b.fteso.input));
-    d.cmp("nitsm.beta1", a.nitsm.beta1, b.nitsm.beta1);
-    d.cmp("nitsm.beta2", a.nitsm.beta2, b.nitsm.beta2);
-    d.cmp("nitsm.l3", a.nitsm.l3, b.nitsm.l3);
-    d.cmp("nitsm.l4", a.nitsm.l4, b.nitsm.l4);
-    d.cmp("nitsm.integral", static_cast<int>(a.nitsm.integral), static_cast<int>(b.nitsm.integral));
-    const fc_switching_params &s = a.switching, &t = b.switching;
-    d.cmp("switching.law", static_cast<int>(s.law), static_cast<int>(t.law));
-    d.cmp("switching.adaptation", static_cast<int>(s.adaptation), static_cast<int>(t.adaptation));
-    d.cmp("switching.sigma1", s.sigma1, t.sigma1);
-    d.cmp("switching.sigma2", s.sigma2, t.sigma2);
-    d.cmp("switching.l1_init", s.l1_init, t.l1_init);
-    d.cmp("switching.w1", s.w1, t.w1);
-    d.cmp("switching.v1", s.v1, t.v1);
-    d.cmp("switching.chi", s.chi, t.chi);
-    d.cmp("switching.epsilon", s.epsilon, t.epsilon);
-    d.cmp("switching.delta_s", s.delta_s, t.delta_s);
-    d.cmp("switching.leak_rate", s.leak_rate, t.leak_rate);
-    d.cmp("switching.l1_max", s.l1_max, t.l1_max);
-    for (int j = 0; j < 4; ++j) d.cmp("switching.sta_k[" + std::to_string(j) + "]", s.sta_k[j], t.sta_k[j]);
-    const fc_alloc_params &x = a.alloc, &y = b.alloc;
-    d.cmp("alloc.mass", x.mass, y.mass);
-    d.cmp("alloc.gravity", x.gravity, y.gravity);
-    d.cmp("alloc.rho", x.rho, y.rho);
-    d.cmp("alloc.wing_area", x.wing_area, y.wing_area);
-    d.cmp("alloc.cl0", x.cl0, y.cl0);
-    d.cmp("alloc.cl_alpha", x.cl_alpha, y.cl_alpha);
-    d.cmp("alloc.cd0", x.cd0, y.cd0);
-    d.cmp("alloc.chord", x.chord, y.chord);
-    d.cmp("alloc.span", x.span, y.span);
-    d.cmp("alloc.thrust_min", x.thrust_min, y.thrust_min);
-    d.cmp("alloc.thrust_max", x.thrust_max, y.thrust_max);
-    d.cmp("alloc.alpha_max", x.alpha_max, y.alpha_max);
-    d.cmp("alloc.phi_max", x.phi_max, y.phi_max);
-    d.cmp("alloc.mode", static_cast<int>(x.mode), static_cast<int>(y.mode));
-    d.cmp("alloc.iterations", x.iterations, y.iterations);
-    d.cmp("alloc.min_airspeed", x.min_airspeed, y.min_airspeed);
-    d.cmp("alloc.trim_airspeed", x.trim_airspeed, y.trim_airspeed);
+    // every row of fc_param_table.h (enums compared as their int value)
+#define CMP_ROW(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, choices) \
+    CMP_##kind(FC_PARAM_PATH(block, field), FC_PARAM_REF(&a, block, field), FC_PARAM_REF(&b, block, field))
+#define CMP_F(path, x, y) d.cmp(path, x, y);
+#define CMP_I(path, x, y) d.cmp(path, x, y);
+#define CMP_U(path, x, y) d.cmp(path, x, y);
+#define CMP_B(path, x, y) d.cmp(path, x, y);
+#define CMP_E(path, x, y) d.cmp(path, static_cast<int>(x), static_cast<int>(y));
+    FC_PARAM_TABLE(CMP_ROW, 0)
+#undef CMP_ROW
+#undef CMP_F
+#undef CMP_I
+#undef CMP_U
+#undef CMP_B
+#undef CMP_E
     return names(d);
 }
 

@@ -101,6 +101,10 @@ std::string scenario_summary_line(const Scenario& s);
 // neighbour_weights}], edges [[receiver, sender, weight], ...].
 std::string scenario_summary_json(const Scenario& s);
 
+// Markdown tables of every parameter of firmware/include/fc_param_table.h: its key, type,
+// range, both presets' values (the generated part of sitl/scenario/README.md).
+std::string controller_schema_markdown();
+
 }  // namespace fcswarm
 
 #endif
