@@ -57,10 +57,12 @@ void canon_topology_params(int id, fc_controller_params *p)
 void canon_cubic_formation(int id, fc_formation_params *f)
 {
     if (id > CANON_LEADERS) {
-        f->radius = 0.0f;
-        f->rate = 0.0f;
-        f->phase = 0.0f;
-        f->height = 0.0f;
+        /* followers have no offset: every formation row at its default (all zero) */
+#define FOLLOWER_ROW(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                     choices)                                                                  \
+    f->field = def;
+        FC_PARAMS_FORMATION(FOLLOWER_ROW, 0)
+#undef FOLLOWER_ROW
         return;
     }
     f->radius = 500.0f;

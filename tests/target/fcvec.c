@@ -149,77 +149,25 @@ static void fcv_f32n(fcv_io *io, float *v, int n)
 
 void fcv_vec3(fcv_io *io, fc_vec3 *v) { fcv_f32n(io, v->v, 3); }
 
-static void fcv_formation_params(fcv_io *io, fc_formation_params *p)
-{
-    fcv_f32(io, &p->radius);
-    fcv_f32(io, &p->rate);
-    fcv_f32(io, &p->phase);
-    fcv_f32(io, &p->height);
-}
+/* The rows of fc_param_table.h of one block, in table order (the struct's order); p is
+ * the block's struct (ctl: fc_controller_params itself). */
+#define FCV_ROW(io_, block, field, name, kind, def, lit, lo, hi, range, status, load, key,    \
+                choices)                                                                      \
+    FCV_ROW_##kind(io_, p->field);
+#define FCV_ROW_F(io_, x) fcv_f32(io_, &(x))
+#define FCV_ROW_I(io_, x) fcv_int(io_, &(x))
+#define FCV_ROW_U(io_, x) fcv_u32(io_, &(x))
+#define FCV_ROW_B(io_, x) fcv_bool(io_, &(x))
+#define FCV_ROW_E(io_, x) FCV_ENUM(io_, x, int)
+#define FCV_BLOCK(block, type, rows)                                                           \
+    static void fcv_##block##_params(fcv_io *io, type *p) { rows(FCV_ROW, io) }
 
-static void fcv_dfte_params(fcv_io *io, fc_dfte_params *p)
-{
-    fcv_f32(io, &p->sigma0);
-    fcv_f32(io, &p->kp);
-    fcv_f32(io, &p->kv);
-    fcv_bool(io, &p->use_offsets);
-}
-
-static void fcv_fteso_params(fcv_io *io, fc_fteso_params *p)
-{
-    fcv_f32(io, &p->kappa);
-    fcv_f32(io, &p->k1);
-    fcv_f32(io, &p->k2);
-    fcv_f32(io, &p->k3);
-    FCV_ENUM(io, p->input, fc_fteso_input);
-}
-
-static void fcv_nitsm_params(fcv_io *io, fc_nitsm_params *p)
-{
-    fcv_f32(io, &p->beta1);
-    fcv_f32(io, &p->beta2);
-    fcv_f32(io, &p->l3);
-    fcv_f32(io, &p->l4);
-    FCV_ENUM(io, p->integral, fc_nitsm_integral);
-}
-
-static void fcv_switching_params(fcv_io *io, fc_switching_params *p)
-{
-    FCV_ENUM(io, p->law, fc_switching_law);
-    FCV_ENUM(io, p->adaptation, fc_adaptation);
-    fcv_f32(io, &p->sigma1);
-    fcv_f32(io, &p->sigma2);
-    fcv_f32(io, &p->l1_init);
-    fcv_f32(io, &p->w1);
-    fcv_f32(io, &p->v1);
-    fcv_f32(io, &p->chi);
-    fcv_f32(io, &p->epsilon);
-    fcv_f32(io, &p->delta_s);
-    fcv_f32(io, &p->leak_rate);
-    fcv_f32(io, &p->l1_max);
-    fcv_f32n(io, p->sta_k, 4);
-}
-
-static void fcv_alloc_params(fcv_io *io, fc_alloc_params *p)
-{
-    fcv_f32(io, &p->mass);
-    fcv_f32(io, &p->gravity);
-    fcv_f32(io, &p->rho);
-    fcv_f32(io, &p->wing_area);
-    fcv_f32(io, &p->cl0);
-    fcv_f32(io, &p->cl_alpha);
-    fcv_f32(io, &p->cd0);
-    fcv_f32(io, &p->chord);
-    fcv_f32(io, &p->span);
-    fcv_f32(io, &p->thrust_min);
-    fcv_f32(io, &p->thrust_max);
-    fcv_f32(io, &p->alpha_max);
-    fcv_f32(io, &p->phi_max);
-    FCV_ENUM(io, p->mode, fc_alloc_mode);
-    fcv_int(io, &p->iterations);
-    fcv_f32(io, &p->min_airspeed);
-    fcv_f32(io, &p->trim_airspeed);
-}
+FCV_BLOCK(formation, fc_formation_params, FC_PARAMS_FORMATION)
+FCV_BLOCK(dfte, fc_dfte_params, FC_PARAMS_DFTE)
+FCV_BLOCK(fteso, fc_fteso_params, FC_PARAMS_FTESO)
+FCV_BLOCK(nitsm, fc_nitsm_params, FC_PARAMS_NITSM)
+FCV_BLOCK(switching, fc_switching_params, FC_PARAMS_SWITCHING)
+FCV_BLOCK(alloc, fc_alloc_params, FC_PARAMS_ALLOC)
 
 void fcv_params(fcv_io *io, fc_controller_params *p)
 {
@@ -233,9 +181,7 @@ void fcv_params(fcv_io *io, fc_controller_params *p)
         fcv_u16(io, &p->neighbour_ids[j]);
     }
     fcv_f32n(io, p->neighbour_weights, FC_MAX_NEIGHBOURS);
-    fcv_u32(io, &p->max_neighbour_age);
-    fcv_bool(io, &p->predict_neighbours);
-    fcv_f32(io, &p->dt);
+    FC_PARAMS_CTL(FCV_ROW, io)
     fcv_formation_params(io, &p->formation);
     fcv_dfte_params(io, &p->dfte);
     fcv_fteso_params(io, &p->fteso);
