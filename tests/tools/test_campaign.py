@@ -126,3 +126,20 @@ def test_three_run_montecarlo_end_to_end_and_resumable(tmp_path):
     r2 = _fcswarm(*args)
     assert r2.returncode == 0, r2.stderr
     assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("summary.json")} == stamps  # not redone
+
+
+def test_e21_bound_and_presets_come_from_the_firmware():
+    # fcswarm-scenario evaluates fc_switching_l1_bound in single precision: within float
+    # rounding (a few ulp of 36.2) of the double evaluation of 0.6 * 2 ds^(1 - sigma1) / dt
+    for ds, s1, dt in [(0.05, 0.6, 0.01), (0.05, 0.7, 0.01), (1e-3, 0.7, 0.01), (0.05, 0.7, 0.02)]:
+        want = 0.6 * 2.0 * ds ** (1.0 - s1) / dt
+        assert abs(C.l1_bound(ds, s1, dt) - want) <= 4 * 2.0 ** -23 * want
+    # the presets differ exactly in the SPEC E20 keys a file may set
+    d = {k: C.preset_value("default", k) for k in C._preset("default")}
+    lit = {k: C.preset_value("literal", k) for k in C._preset("literal")}
+    assert d.keys() == lit.keys()
+    assert {k for k in d if d[k] != lit[k]} == {
+        "controller.comms.predict_neighbours", "controller.fteso.input", "controller.nitsm.integral",
+        "controller.switching.adaptation", "controller.switching.delta_s", "controller.alloc.mode"}
+    with pytest.raises(KeyError, match="controller.switching.l1max"):
+        C.preset_value("default", "controller.switching.l1max")

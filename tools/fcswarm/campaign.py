@@ -8,6 +8,7 @@ run, `jobs` at a time; a run whose `summary.json` exists is not redone (resumabl
 
 import concurrent.futures as cf
 import copy
+import functools
 import json
 import math
 import os
@@ -18,6 +19,7 @@ import tomllib
 
 import numpy as np
 
+from .launch import tool
 from .tomlwrite import dumps
 
 # --- scenario documents ------------------------------------------------------------
@@ -64,6 +66,36 @@ def parse_value(text):
         return text
 
 
+def _scenario_tool(*args):
+    """stdout of `fcswarm-scenario ARGS` (the firmware's parameter table and E21 bound)."""
+    exe = tool("fcswarm-scenario")
+    try:
+        r = subprocess.run([exe, *args], capture_output=True, text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        raise RuntimeError(f"{exe} {' '.join(args)}: no answer within 60 s") from None
+    if r.returncode != 0:
+        raise RuntimeError(f"{exe} {' '.join(args)}: exit {r.returncode}: {r.stderr.strip()}")
+    return r.stdout
+
+
+@functools.lru_cache(maxsize=None)
+def _preset(name):
+    return json.loads(_scenario_tool("preset", name))
+
+
+def preset_value(preset, dotted):
+    """The value a file of this preset gets for a [controller.*] key it leaves out."""
+    values = _preset(preset)
+    if dotted not in values:
+        raise KeyError(f"{dotted}: not a parameter key of the [controller.*] tables")
+    return values[dotted]
+
+
+def l1_bound(delta_s, sigma1, dt):
+    """The E21 bound on l1_max, as fc_controller_init and the loader compute it."""
+    return float(_scenario_tool("l1-bound", repr(float(delta_s)), repr(float(sigma1)), repr(float(dt))))
+
+
 def _limit_scale(doc, v):
     lim = doc["limits"]
     for k in ("thrust_max_n", "alpha_max_deg", "phi_max_deg"):
@@ -75,14 +107,17 @@ def _sigma1(doc, v):
     set_key(doc, "controller.switching.sigma1", v)
     set_key(doc, "controller.switching.sigma2", 2.0 * v - 1.0)
     set_key(doc, "controller.switching.epsilon", 4.0 / v)
-    if get_key(doc, "controller.preset", "default") == "default":
-        # E21: the l1 clamp may not exceed 0.6 * 2 ds^(1 - sigma1) / dt, which falls with
-        # sigma1 (36.2 at sigma1 = 0.6, dt = 0.01 s): lower the clamp to it when needed
-        ds = float(get_key(doc, "controller.switching.delta_s", 0.05))
-        bound = 0.6 * 2.0 * ds ** (1.0 - v) / float(doc["run"]["dt_s"])
-        l1_max = float(get_key(doc, "controller.switching.l1_max", 48.0))
+    preset = get_key(doc, "controller.preset", "default")
+    if preset == "default":
+        # E21: the l1 clamp may not exceed the discrete-time bound, which falls with sigma1
+        # (36.2 at sigma1 = 0.6, dt = 0.01 s): lower the clamp to it when needed. The bound
+        # and the preset's delta_s and l1_max are the firmware's (fcswarm-scenario).
+        key = "controller.switching."
+        ds = float(get_key(doc, key + "delta_s", preset_value(preset, key + "delta_s")))
+        bound = l1_bound(ds, v, float(doc["run"]["dt_s"]))
+        l1_max = float(get_key(doc, key + "l1_max", preset_value(preset, key + "l1_max")))
         if l1_max > bound:
-            set_key(doc, "controller.switching.l1_max", math.floor(bound * 100.0) / 100.0)
+            set_key(doc, key + "l1_max", math.floor(bound * 100.0) / 100.0)
 
 
 def _estimator(doc, v):

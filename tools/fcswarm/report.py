@@ -351,13 +351,14 @@ def fig9(R, out):
         ax.set_xlabel("t [s]")
         ax.axvline(60, color="grey", ls=":")
         ax.axvline(120, color="grey", ls=":")
-    fig.suptitle("AESTW adaptive gains, every UAV (E21 law: dead zone, leakage, clamp 48)")
+    clamp = float(C.preset_value("default", "controller.switching.l1_max"))
+    fig.suptitle(f"AESTW adaptive gains, every UAV (E21 law: dead zone, leakage, clamp {clamp:g})")
     _savefig(fig, os.path.join(out, "fig09_adaptive_gains.png"))
     l1max = float(np.nanmax(te.l1))
     l1end = res["metrics"]["final_l1_max"]
     rows = [("l1 max over the run", _fmt(l1max), "converges"), ("l1 max at the end", _fmt(l1end), ""),
-            ("l1 clamp (E21)", "48", "none (law (28))")]
-    verdicts = [("the adaptive gains converge (stay bounded)", l1max <= 48.0 + 1e-6,
+            ("l1 clamp (E21)", f"{clamp:g}", "none (law (28))")]
+    verdicts = [("the adaptive gains converge (stay bounded)", l1max <= clamp + 1e-6,
                  f"l1 <= {_fmt(l1max)} over the run, {_fmt(l1end)} at the end")]
     return {"id": "fig9", "title": "Fig. 9 — adaptive gains (cubic)", "figure": "fig09_adaptive_gains.png",
             "commands": [_cmd_batch("cubic", [])], "rows": rows, "verdicts": verdicts}
@@ -685,7 +686,8 @@ def planar_residual(R, out):
             ("(3) lowest desired airspeed of a leader", _fmt(float(np.nanmin(air_des)), "m/s"), "")]
     verdicts = [("planar: bounded — followers inside the hull, gains bounded, formation error < 30 m over 150-200 s",
                  res["rc"] == 0 and f50 < 30.0 and _lw(res["metrics"])["follower_hull_dist_max_m"] < HULL_TOL_M
-                 and res["metrics"]["final_l1_max"] <= 48.0,
+                 and res["metrics"]["final_l1_max"]
+                 <= float(C.preset_value("default", "controller.switching.l1_max")),
                  f"{_fmt(f50, 'm')}, hull distance "
                  f"{_fmt(_lw(res['metrics'])['follower_hull_dist_max_m'], 'm')}, final l1 "
                  f"{_fmt(res['metrics']['final_l1_max'])}"),

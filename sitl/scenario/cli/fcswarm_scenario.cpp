@@ -5,8 +5,12 @@
 //                                 roles, hears_target and neighbours, edges) on stdout
 //   fcswarm-scenario schema       the parameter tables of sitl/scenario/README.md (markdown,
 //                                 from firmware/include/fc_param_table.h)
+//   fcswarm-scenario preset default|literal   JSON {key: value} of every [controller.*] key
+//   fcswarm-scenario l1-bound DELTA_S SIGMA1 DT  the E21 bound on l1_max (fc_switching_l1_bound)
 // Exit 2 for a usage error.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -20,8 +24,33 @@ int main(int argc, char** argv)
         std::cout << fcswarm::controller_schema_markdown();
         return std::cout.good() ? 0 : 1;
     }
+    if (argc == 3 && std::strcmp(argv[1], "preset") == 0 &&
+        (std::strcmp(argv[2], "default") == 0 || std::strcmp(argv[2], "literal") == 0)) {
+        std::cout << fcswarm::controller_preset_json(std::strcmp(argv[2], "default") == 0
+                                                         ? fcswarm::ControllerPreset::Default
+                                                         : fcswarm::ControllerPreset::Literal)
+                  << "\n";
+        return std::cout.good() ? 0 : 1;
+    }
+    if (argc == 5 && std::strcmp(argv[1], "l1-bound") == 0) {
+        float v[3];
+        for (int i = 0; i < 3; ++i) {
+            char* end = nullptr;
+            const double d = std::strtod(argv[2 + i], &end);
+            if (end == argv[2 + i] || *end != '\0' || !std::isfinite(d)) {
+                std::cerr << "fcswarm-scenario l1-bound: '" << argv[2 + i] << "' is not a finite number\n";
+                return 2;
+            }
+            v[i] = static_cast<float>(d);
+        }
+        char out[32];
+        std::snprintf(out, sizeof out, "%.9g", static_cast<double>(fc_switching_l1_bound(v[0], v[1], v[2])));
+        std::cout << out << "\n";
+        return std::cout.good() ? 0 : 1;
+    }
     if (argc != 3 || (std::strcmp(argv[1], "check") != 0 && std::strcmp(argv[1], "dump") != 0)) {
-        std::cerr << "usage: fcswarm-scenario check|dump FILE | schema\n";
+        std::cerr << "usage: fcswarm-scenario check|dump FILE | schema | preset default|literal |\n"
+                     "       l1-bound DELTA_S SIGMA1 DT\n";
         return 2;
     }
     const std::string cmd = argv[1];

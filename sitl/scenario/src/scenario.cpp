@@ -1214,6 +1214,22 @@ Scenario load_scenario(const std::string& path)
     return sc;
 }
 
+// {"key": value, ...} of every FILE row at a preset (`fcswarm-scenario preset NAME`).
+std::string controller_preset_json(ControllerPreset preset)
+{
+    fc_controller_params p;
+    if (preset == ControllerPreset::Default)
+        fc_controller_default_params(&p);
+    else
+        fc_controller_literal_params(&p);
+    std::string out = "{";
+    for (const ParamRow& r : param_rows()) {
+        if (!r.from_file) continue;
+        out += (out.size() > 1 ? ", " : "") + quoted(r.key) + ": " + r.value(p);
+    }
+    return out + "}";
+}
+
 // The README's schema of the parameters (sitl/scenario/README.md, `fcswarm-scenario schema`).
 std::string controller_schema_markdown()
 {

@@ -104,6 +104,9 @@ std::string scenario_summary_json(const Scenario& s);
 // Markdown tables of every parameter of firmware/include/fc_param_table.h: its key, type,
 // range, both presets' values (the generated part of sitl/scenario/README.md).
 std::string controller_schema_markdown();
+// JSON {"controller.switching.l1_max": 48, ...}: every key of the [controller.*] tables
+// at the preset (what a file that leaves the key out gets).
+std::string controller_preset_json(ControllerPreset preset);
 
 }  // namespace fcswarm
 
