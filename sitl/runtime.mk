@@ -14,6 +14,9 @@
 RT_BIN_DIR := $(BUILD)/sitl
 RT_NODE := $(RT_BIN_DIR)/fcswarm-node
 RT_PLANT := $(RT_BIN_DIR)/fcswarm-plant
+# The bus layout constants of fc_bus.h for the launcher (tools/fcswarm/launch.py), next to
+# the binaries: expanded by the C preprocessor, so the header stays their one place.
+RT_BUS_LAYOUT := $(RT_BIN_DIR)/fc_bus_layout.json
 RT_BATCH := $(RT_BIN_DIR)/fcswarm-batch
 RT_LOGGER := $(RT_BIN_DIR)/fcswarm-logger
 RT_LIB := $(BUILD)/sitl/libfcruntime.a
@@ -39,7 +42,7 @@ RT_OBJS := $(patsubst sitl/common/%.c,$(BUILD)/sitl/common/%.o,$(RT_C_SRCS)) \
 RT_GEN := $(RT_LCMGEN)/.c.stamp
 
 .PHONY: sitl-runtime sitl-runtime-tests bench-bus
-sitl-runtime: $(RT_NODE) $(RT_PLANT) $(RT_BATCH) $(RT_LOGGER)
+sitl-runtime: $(RT_NODE) $(RT_PLANT) $(RT_BATCH) $(RT_LOGGER) $(RT_BUS_LAYOUT)
 all: sitl-runtime
 
 $(BUILD)/sitl/common/%.o: sitl/common/%.c $(RT_HDRS) $(FW_HDRS) $(RT_GEN)
@@ -109,3 +112,11 @@ bench-bus: $(RT_NODE) $(RT_PLANT) $(RT_LOGGER) $(RT_BUSCOUNT)
 	@$(PY) tests/sitl/runtime/bench/bench_bus.py --bin $(RT_BIN_DIR) --buscount $(RT_BUSCOUNT) \
 	  --logger $(RT_LOGGER) --scenario sitl/scenarios/cubic.toml --duration 5
 BENCH_TARGETS += bench-bus
+
+$(RT_BUS_LAYOUT): sitl/common/fc_bus.h
+	@mkdir -p $(dir $@)
+	@printf '#include "fc_bus.h"\nFC_BUS_LAYOUT_JSON {"span": FC_BUS_SPAN, "nbr_offset": FC_BUS_NBR_OFFSET, "max_id": FC_BUS_MAX_ID}\n' \
+	  | $(CC) -E -P -Isitl/common -x c - | sed -n 's/^FC_BUS_LAYOUT_JSON //p' > $@.tmp
+	@grep -qE '^\{"span": [0-9]+, "nbr_offset": [0-9]+, "max_id": [0-9]+\}$$' $@.tmp || \
+	  { echo "$@: fc_bus.h did not expand to numbers: $$(cat $@.tmp)"; rm -f $@.tmp; exit 1; }
+	@mv $@.tmp $@

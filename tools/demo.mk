@@ -11,7 +11,8 @@ DEMO_SCENARIO ?= sitl/scenarios/cubic.toml
 DEMO_OUT ?= out/demo
 
 # The SITL programs the launcher runs (built by sitl/sitl.mk and sitl/runtime.mk).
-LAUNCH_BINS := $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch fcswarm-logger)
+LAUNCH_BINS := $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch fcswarm-logger \
+                                      fc_bus_layout.json)
 # The fcswarm command from the source tree, with the generated LCM types.
 FCSWARM = FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) \
   PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} MPLBACKEND=Agg $(PY) -m fcswarm

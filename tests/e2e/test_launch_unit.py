@@ -76,7 +76,8 @@ def test_private_buses_are_disjoint():
     ids = list(range(1, 13))
     got = [launch.private_bus(ids, random.Random(7)) for _ in range(6)]  # same seed: collisions
     try:
-        ranges = sorted((b.port, b.port + launch.SPAN_MIN - 1) for b, _ in got)
+        span = launch.bus_layout()["span"]  # FC_BUS_SPAN: fc_bus_overlap keeps runs that far apart
+        ranges = sorted((b.port, b.port + span - 1) for b, _ in got)
         for (a0, a1), (b0, b1) in zip(ranges, ranges[1:]):
             assert a1 < b0, ranges
         lo, hi = launch._ephemeral_range()

@@ -4,8 +4,8 @@ run (multi-process SITL):
     1. `fcswarm-scenario check FILE` (a refused file: its message, exit 2, nothing started),
        `fcswarm-scenario dump FILE` (UAV ids, dt, duration);
     2. an LCM bus private to the run (`udpm://239.255.X.Y:PORT?ttl=0`, random group, random
-       base port whose derived ports PORT..PORT+1100 are free and reserved for this run),
-       or the user's --bus;
+       base port whose derived ports PORT..PORT+FC_BUS_SPAN-1 are free and reserved for
+       this run), or the user's --bus;
     3. lcm-logger on the base URL (the control group) -> DIR/run.lcmlog, then one
        fcswarm-node per UAV, then fcswarm-plant;
     4. progress from the plant's `progress step=K t=T rtf=R` lines; the end when the
@@ -43,7 +43,6 @@ REPO = Path(__file__).resolve().parents[2]
 DEFAULT_BIN_DIR = REPO / "build" / "host" / "sitl"
 
 EXIT_OK, EXIT_ERROR, EXIT_SCENARIO, EXIT_TIMEOUT, EXIT_INTERRUPTED = 0, 1, 2, 124, 130
-SPAN_MIN = 1101          # the derived ports PORT .. PORT + 1100
 PORT_LOW = 10000         # private base ports: above the registered range LCM's 7667 is in,
 PORT_BLOCK = 100         # ... reserved in blocks of 100 ports
 LOGGER_RCVBUF = 8 << 20
@@ -151,9 +150,29 @@ def dump_scenario(path):
 
 # ------------------------------------------------------------------ the bus
 
+_BUS_LAYOUT = {}
+
+
+def bus_layout():
+    """The bus layout of sitl/common/fc_bus.h: {"span": FC_BUS_SPAN (a run holds the ports
+    PORT .. PORT + span - 1), "nbr_offset": FC_BUS_NBR_OFFSET (UAV i's neighbour group is
+    PORT + nbr_offset + i), "max_id": FC_BUS_MAX_ID}, as the build wrote it next to the
+    binaries (sitl/runtime.mk: fc_bus_layout.json)."""
+    path = bin_dir() / "fc_bus_layout.json"
+    if str(path) not in _BUS_LAYOUT:
+        try:
+            layout = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            raise LaunchError(f"{path}: {e} (build it: `make sitl-runtime`)") from None
+        if not all(isinstance(layout.get(k), int) for k in ("span", "nbr_offset", "max_id")):
+            raise LaunchError(f"{path}: expected integers span, nbr_offset, max_id, got {layout}")
+        _BUS_LAYOUT[str(path)] = layout
+    return _BUS_LAYOUT[str(path)]
+
+
 class Bus:
     """An udpm URL `udpm://GROUP:PORT?opts`: the control group is the URL itself; the
-    per-UAV groups use ports PORT + id and PORT + 512 + id."""
+    per-UAV groups use ports PORT + id and PORT + nbr_offset + id (bus_layout())."""
 
     def __init__(self, url):
         if not url.startswith("udpm://"):
@@ -175,7 +194,12 @@ class Bus:
         self.options = dict(parse_qsl(query))
 
     def last_port(self, ids):
-        return self.port + max(SPAN_MIN - 1, 512 + max(ids, default=0))
+        """The last port a run on this bus holds (ids are checked by the plant)."""
+        return self.port + bus_layout()["span"] - 1
+
+    def uav_ports(self, i):
+        """The inbound and the neighbour port of UAV i."""
+        return [self.port + i, self.port + bus_layout()["nbr_offset"] + i]
 
     def with_options(self, **opts):
         o = dict(self.options)
@@ -260,10 +284,11 @@ def reserve_ports(span, rng=random, attempts=300):
 
 
 def private_bus(ids, rng=None):
-    """(Bus, PortReservation): a random group 239.255.X.Y, ttl=0 (this host only)."""
+    """(Bus, PortReservation): a random group 239.255.X.Y, ttl=0 (this host only), the
+    FC_BUS_SPAN ports from a random base reserved (ids: the run's UAVs, each of which
+    the layout holds: the plant refuses ids above FC_BUS_MAX_ID)."""
     rng = rng or random.SystemRandom()
-    span = max(SPAN_MIN, 513 + max(ids, default=0))
-    res = reserve_ports(span, rng)
+    res = reserve_ports(bus_layout()["span"], rng)
     while True:
         x, y = rng.randrange(0, 256), rng.randrange(1, 255)
         if (x, y) not in ((76, 67), (255, 250)):  # LCM's default group, SSDP
@@ -747,7 +772,7 @@ class Launch:
         for n, i in zip(nodes, local):
             if self.sig.count:
                 break
-            ok = wait_bound(n, [bus.port, bus.port + i, bus.port + 512 + i],
+            ok = wait_bound(n, [bus.port] + bus.uav_ports(i),
                             max(0.0, wait_until - time.monotonic()))
             if ok is False:
                 if not n.running():
