@@ -157,11 +157,34 @@ START_TEST(config_round_trip_keeps_every_byte_of_every_field)
 }
 END_TEST
 
+/* A flat struct of the topology fields and one member per table row, in order and in
+ * the rows' types: laid out like fc_controller_params exactly when nothing else is in it
+ * (every block struct is 4-byte aligned, so its own padding is where the flat one's is). */
+#define MIRROR_ROW(A, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
+                   choices)                                                                \
+    MIRROR_##kind name;
+#define MIRROR_F float
+#define MIRROR_I int
+#define MIRROR_U uint32_t
+#define MIRROR_E int /* every fc_* enum is int-sized (checked below for the ones in use) */
+#define MIRROR_B bool
+struct params_mirror {
+    uint16_t id;
+    fc_role role;
+    bool hears_target;
+    float target_weight;
+    int n_neighbours;
+    uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
+    float neighbour_weights[FC_MAX_NEIGHBOURS];
+    FC_PARAM_TABLE(MIRROR_ROW, 0)
+};
+
 START_TEST(params_struct_has_not_grown)
 {
-    /* Guard: fc_controller_params gained or lost a field. Update fc_params_to_msg /
-     * a new parameter needs a row in firmware/include/fc_param_table.h (a topology field:
-     * fc_msgmap.c, node_config_t.lcm and TOPOLOGY_FIELDS above), then this size. */
+    /* Guard: fc_controller_params gained a field that neither fc_param_table.h nor
+     * TOPOLOGY_FIELDS lists (so fc_msgmap.c would not carry it). A parameter needs a row
+     * in firmware/include/fc_param_table.h; a topology field: fc_msgmap.c,
+     * node_config_t.lcm and TOPOLOGY_FIELDS above. */
     size_t listed = 0;
     const fc_controller_params *pa = 0, *pb = 0;
 #define ADD_TOPOLOGY(m) listed += MEMBER_SIZE(m);
@@ -172,11 +195,10 @@ START_TEST(params_struct_has_not_grown)
 #undef ADD_ROW
     (void)pa;
     (void)pb;
-#if FC_MAX_NEIGHBOURS == 8
-    ck_assert_uint_eq(sizeof(fc_controller_params), 284u);
-#endif
+    ck_assert_uint_eq(sizeof(fc_role), sizeof(int));
+    ck_assert_uint_eq(sizeof(fc_switching_law), sizeof(int));
+    ck_assert_uint_eq(sizeof(struct params_mirror), sizeof(fc_controller_params));
     ck_assert_uint_le(listed, sizeof(fc_controller_params));
-    ck_assert_uint_ge(listed + 16u, sizeof(fc_controller_params)); /* only padding is not listed */
 }
 END_TEST
 
