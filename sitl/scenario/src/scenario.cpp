@@ -606,11 +606,11 @@ float f32(double v) { return static_cast<float>(v); }
 // The rows of fc_param_table.h as data: what the loader, status_key and the README's
 // schema need of each.
 struct ParamRow {
-    const char* name;     // switching_leak_rate
-    const char* path;     // "switching.leak_rate" (fc_status_field)
+    const char* name;     // switching_l1_init
+    const char* path;     // "switching.l1_init" (fc_status_field)
     char kind;            // 'F', 'I', 'U', 'E', 'B'
     bool from_file;       // load FILE: read at key by read_controller
-    std::string key;      // "controller.switching.leak_rate"
+    std::string key;      // "controller.switching.l1_init"
     std::vector<std::string> choices;  // E rows: the file's strings of 0, 1, ...
     Range range;          // FLT_MAX ends are unbounded
     fc_status status;     // FC_OK for B rows (never invalid)
@@ -618,7 +618,7 @@ struct ParamRow {
     std::string value(const fc_controller_params& p) const;  // the field, in the file's terms
 
     std::string table() const { return key.substr(0, key.rfind('.')); }  // "controller.switching"
-    std::string leaf() const { return key.substr(key.rfind('.') + 1); }   // "leak_rate"
+    std::string leaf() const { return key.substr(key.rfind('.') + 1); }   // "l1_init"
 };
 
 std::vector<std::string> split_words(const char* s)
