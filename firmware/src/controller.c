@@ -4,13 +4,17 @@
 
 static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
-/* A row's preset value: FC_PARAM_REF(p) = def (or lit), cast to the field's type. */
+/* A row's preset value: FC_PARAM_REF(p) = def. */
 #define SET_DEFAULT(p, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
                     choices)                                                                  \
     FC_PARAM_REF(p, block, field) = def;
+/* The literal preset differs from the default in a few rows (SPEC E20): the comparison of
+ * two constants folds, so only those rows cost code. */
 #define SET_LITERAL(p, block, field, name, kind, def, lit, lo, hi, range, status, load, key, \
                     choices)                                                                  \
-    FC_PARAM_REF(p, block, field) = lit;
+    if ((def) != (lit)) {                                                                     \
+        FC_PARAM_REF(p, block, field) = lit;                                                  \
+    }
 
 /* The identity and topology fields (not in fc_param_table.h): a leader alone, to be set
  * by the caller. */
@@ -36,7 +40,7 @@ void fc_controller_default_params(fc_controller_params *p)
 
 void fc_controller_literal_params(fc_controller_params *p)
 {
-    default_topology(p);
+    fc_controller_default_params(p);
     FC_PARAM_TABLE(SET_LITERAL, p)
 }
 
