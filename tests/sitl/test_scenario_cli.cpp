@@ -59,6 +59,33 @@ START_TEST(test_check_refused)
 }
 END_TEST
 
+START_TEST(test_parameter_table_commands)
+{
+    // l1-bound is the firmware's fc_switching_l1_bound, printed exactly (9 digits)
+    char want[32];
+    std::snprintf(want, sizeof want, "%.9g\n", static_cast<double>(fc_switching_l1_bound(0.05f, 0.6f, 0.01f)));
+    const Run b = run(cli() + " l1-bound 0.05 0.6 0.01 2>&1");
+    ck_assert_int_eq(b.status, 0);
+    ck_assert_str_eq(b.out.c_str(), want);
+    const Run bad = run(cli() + " l1-bound 0.05 x 0.01 2>&1");
+    ck_assert_int_eq(bad.status, 2);
+    ck_assert_msg(bad.out.find("'x' is not a finite number") != std::string::npos, "%s", bad.out.c_str());
+    ck_assert_int_eq(run(cli() + " l1-bound 0.05 nan 0.01 2>/dev/null").status, 2);
+    ck_assert_int_eq(run(cli() + " l1-bound 0.05 0.6 2>/dev/null").status, 2);
+    // preset: one JSON object naming every [controller.*] key; an unknown preset is a usage error
+    const Run d = run(cli() + " preset default 2>&1");
+    ck_assert_int_eq(d.status, 0);
+    ck_assert_msg(d.out.rfind("{\"controller.", 0) == 0 && d.out.find("\"controller.switching.l1_max\": ") != std::string::npos,
+                  "%s", d.out.c_str());
+    ck_assert_int_eq(run(cli() + " preset paper 2>/dev/null").status, 2);
+    // schema: the README's generated tables (their staleness is sitl-scenario-readme's test)
+    const Run m = run(cli() + " schema 2>&1");
+    ck_assert_int_eq(m.status, 0);
+    ck_assert_msg(m.out.find("| `[controller.switching]` `l1_max` | float | > 0 |") != std::string::npos, "%s",
+                  m.out.c_str());
+}
+END_TEST
+
 START_TEST(test_dump_is_json_with_the_topology)
 {
     // Parsed by Python's json module, as the tools will.
@@ -90,6 +117,7 @@ Suite* scenario_cli_suite()
     tcase_add_test(tc, test_check_ok);
     tcase_add_test(tc, test_check_refused);
     tcase_add_test(tc, test_dump_is_json_with_the_topology);
+    tcase_add_test(tc, test_parameter_table_commands);
     suite_add_tcase(s, tc);
     return s;
 }
