@@ -121,8 +121,8 @@
       SW_DELTA_S, FILE, "controller.switching.delta_s", "")                                   \
     X(A, switching, leak_rate, switching_leak_rate, F, 0.5f, 0.5f, 0.0f, FLT_MAX, CC, SW_LEAK, \
       FILE, "controller.switching.leak_rate", "")                                             \
-    X(A, switching, l1_max, switching_l1_max, F, 48.0f, 48.0f, 0.0f, FLT_MAX, OC, SW_L1_MAX, FILE, \
-      "controller.switching.l1_max", "")                                                      \
+    X(A, switching, l1_max, switching_l1_max, F, 48.0f, 48.0f, 0.0f, FLT_MAX, OC, SW_L1_MAX,   \
+      FILE, "controller.switching.l1_max", "")                                                \
     X(A, switching, sta_k[0], switching_sta_k1, F, 10.0f, 10.0f, 0.0f, FLT_MAX, OC, SW_STA_K1, \
       SET, "controller.switching.sta_gains", "")                                              \
     X(A, switching, sta_k[1], switching_sta_k2, F, 15.0f, 15.0f, 0.0f, FLT_MAX, OC, SW_STA_K2, \
