@@ -49,8 +49,9 @@ $(LCMTYPES_LIB): $(LCMGEN_C_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-# fcswarm-batch: the tests that run it fail (never skip) without it
-tools-tests: lcmtypes $(BUILD)/sitl/fcswarm-batch
+# fcswarm-batch: the tests that run it fail (never skip) without it; fcswarm-scenario: the
+# campaign asks it for presets and the E21 bound
+tools-tests: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
 	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
 TEST_TARGETS += tools-tests
