@@ -23,7 +23,7 @@ demo: deps
 demo-build: all lcmtypes $(LAUNCH_BINS)
 
 demo-run: demo-build
-	$(FCSWARM) run $(DEMO_SCENARIO) --out $(DEMO_OUT)
+	$(FCSWARM) run $(DEMO_SCENARIO) --out $(DEMO_OUT) --force
 	$(FCSWARM) analyze $(DEMO_OUT)/run.lcmlog --out $(DEMO_OUT)
 	@$(FCSWARM) summary $(DEMO_OUT)/metrics.json
 	@echo "make demo: log, logs, metrics.json and plots in $(DEMO_OUT)/"

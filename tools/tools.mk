@@ -49,7 +49,7 @@ $(LCMTYPES_LIB): $(LCMGEN_C_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-tools-tests: lcmtypes
+tools-tests: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
 	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
 TEST_TARGETS += tools-tests

@@ -38,7 +38,7 @@ def main():
         out = Path(a.out) / mode
         t0 = time.monotonic()
         r = subprocess.run([sys.executable, "-m", "fcswarm", mode, a.scenario, "--out", str(out),
-                            "--quiet"], stdin=subprocess.DEVNULL)
+                            "--force", "--quiet"], stdin=subprocess.DEVNULL)
         total = time.monotonic() - t0
         if r.returncode != 0:
             print(f"bench-rtf: fcswarm {mode} failed with exit code {r.returncode}", file=sys.stderr)

@@ -126,3 +126,46 @@ def test_three_run_montecarlo_end_to_end_and_resumable(tmp_path):
     r2 = _fcswarm(*args)
     assert r2.returncode == 0, r2.stderr
     assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("summary.json")} == stamps  # not redone
+
+
+def _need_bins():
+    if not os.path.exists(os.path.join(BIN, "fcswarm-batch")):
+        pytest.fail(f"SITL binaries missing in {BIN} (`make tools-tests` builds them)")
+
+
+def test_a_resume_of_another_montecarlo_campaign_is_refused(tmp_path):
+    # before: the 1 s runs were kept under a campaign.json saying 2 s, exit 0
+    _need_bins()
+    out = tmp_path / "mc"
+    base = ("montecarlo", "--runs", "1", "--jobs", "1", "--seed", "3", "--out", str(out))
+    r = _fcswarm(*base, "--scenario", CUBIC, "--duration", "1")
+    assert r.returncode == 0, r.stderr
+    summary = (out / "runs" / "0000" / "summary.json").read_text()
+    r = _fcswarm(*base, "--scenario", CUBIC, "--duration", "2")
+    assert r.returncode == 2
+    assert "another campaign" in r.stderr and "duration_s 1.0 -> 2.0" in r.stderr, r.stderr
+    planar = os.path.join(ROOT, "sitl", "scenarios", "planar.toml")
+    r = _fcswarm(*base, "--scenario", planar, "--duration", "1")
+    assert r.returncode == 2 and "scenario_sha256" in r.stderr and "duration_s" not in r.stderr, r.stderr
+    r = _fcswarm(*base[:-4], "--seed", "4", "--out", str(out), "--scenario", CUBIC, "--duration", "1")
+    assert r.returncode == 2 and "base_seed 3 -> 4" in r.stderr, r.stderr
+    assert (out / "runs" / "0000" / "summary.json").read_text() == summary  # nothing redone
+    # the same campaign resumes, with more runs too (run i's seed depends on i only)
+    r = _fcswarm(*base[:2], "2", *base[3:], "--scenario", CUBIC, "--duration", "1")
+    assert r.returncode == 0, r.stderr
+    assert (out / "runs" / "0000" / "summary.json").read_text() == summary
+
+
+def test_a_sweep_into_another_campaign_or_a_foreign_directory_is_refused(tmp_path):
+    _need_bins()
+    out = tmp_path / "sw"
+    r = _fcswarm("sweep", "sigma0", "0.5", "--scenario", CUBIC, "--out", str(out), "--duration", "1")
+    assert r.returncode == 0, r.stderr
+    r = _fcswarm("sweep", "sigma1", "0.8", "--scenario", CUBIC, "--out", str(out), "--duration", "1")
+    assert r.returncode == 2 and "param 'sigma0' -> 'sigma1'" in r.stderr, r.stderr
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    r = _fcswarm("sweep", "sigma0", "0.5", "--scenario", CUBIC, "--out", str(foreign), "--duration", "1")
+    assert r.returncode == 2 and "not a campaign directory" in r.stderr, r.stderr
+    assert os.listdir(foreign) == ["notes.txt"]

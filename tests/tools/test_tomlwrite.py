@@ -1,4 +1,4 @@
-"""The scenario TOML writer round-trips through tomllib."""
+"""Campaigns write scenario variants that tomllib reads back as they were written."""
 
 import glob
 import math
@@ -7,12 +7,19 @@ import tomllib
 
 import pytest
 
-from fcswarm.tomlwrite import dumps
+from fcswarm import campaign as C
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def test_round_trip_of_nested_tables_arrays_and_scalars():
+def _round_trip(tmp_path, doc, header=None):
+    path = str(tmp_path / "variant.toml")
+    C.write_scenario(doc, path, header=header)
+    with open(path, "rb") as f:
+        return f.read().decode("utf-8"), tomllib.loads(open(path, encoding="utf-8").read())
+
+
+def test_round_trip_of_nested_tables_arrays_and_scalars(tmp_path):
     doc = {
         "run": {"name": "x y", "duration_s": 200.0, "seed": 7, "flag": True},
         "limits": {"alpha_max_deg": 12.0, "tiny": 1e-300, "neg": -0.1, "big": 1.5e300},
@@ -28,27 +35,36 @@ def test_round_trip_of_nested_tables_arrays_and_scalars():
         "empty": {},
         "empty_list": [],
     }
-    text = dumps(doc, header=["made by a test"])
+    text, back = _round_trip(tmp_path, doc, header=["made by a test"])
     assert text.startswith("# made by a test\n")
-    assert tomllib.loads(text) == doc
+    assert back == doc
 
 
-def test_floats_keep_every_bit():
+def test_a_key_outside_the_bmp_and_a_del_round_trip(tmp_path):
+    # The old writer wrote the key as JSON surrogate escapes (\ud83d\ude80) and the DEL
+    # (U+007F) raw: tomllib refuses both.
+    doc = {"run": {"name": "del\x7fhere", "\U0001F680 rocket": 1, "ctl\x01": "\U0001F680"}}
+    _, back = _round_trip(tmp_path, doc)
+    assert back == doc
+
+
+def test_floats_keep_every_bit(tmp_path):
     vals = [0.1, 1 / 3, 2.0 ** -1074, 123456789.123456789, -0.0, 5e-324, 1e22]
-    back = tomllib.loads(dumps({"v": vals}))["v"]
+    _, back = _round_trip(tmp_path, {"v": vals})
+    back = back["v"]
     assert [math.copysign(1, a) == math.copysign(1, b) and a == b for a, b in zip(vals, back)] == [True] * len(vals)
     assert all(isinstance(b, float) for b in back)
 
 
-def test_unsupported_values_are_refused():
+def test_unsupported_values_are_refused(tmp_path):
     with pytest.raises(TypeError):
-        dumps({"x": object()})
+        C.write_scenario({"x": object()}, str(tmp_path / "a.toml"))
     with pytest.raises(TypeError):
-        dumps({1: 2})
+        C.write_scenario({1: 2}, str(tmp_path / "b.toml"))
 
 
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "sitl", "scenarios", "*.toml"))))
-def test_canonical_scenarios_round_trip(path):
+def test_canonical_scenarios_round_trip(path, tmp_path):
     with open(path, "rb") as f:
         doc = tomllib.load(f)
-    assert tomllib.loads(dumps(doc)) == doc
+    assert _round_trip(tmp_path, doc)[1] == doc

@@ -193,21 +193,48 @@ def write_json(path, obj):
         f.write("\n")
 
 
-def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True, pdf=False):
+def problems_message(path, problems, hint=""):
+    """One line: how many records of which kinds a log lost, the first few with their byte
+    offsets."""
+    kinds = {}
+    for p in problems:
+        kinds[p.kind] = kinds.get(p.kind, 0) + 1
+    shown = "; ".join(str(p) for p in problems[:3])
+    extra = f"; and {len(problems) - 3} more" if len(problems) > 3 else ""
+    what = ", ".join(f"{n} {k}" for k, n in kinds.items())
+    return f"{path}: {what} record(s): {shown}{extra}{hint}"
+
+
+def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True, pdf=False,
+            progress=None, partial=False):
     """Reads log_path, writes out_dir/metrics.json and the figures of plots.FIGURES
     (PNG; and PDF with pdf).
+
+    A log with problems (a truncated last event, damaged bytes, malformed or inconsistent
+    records: lcmlog) is refused with LogError naming the first ones and their byte
+    offsets, unless partial: then it is analysed without them and metrics.json lists them
+    under "log_problems". progress(fraction, what) is called as the work goes.
 
     Returns the metrics dictionary, whose "files" lists what was written (names in
     out_dir, metrics.json first). Raises LogError for a bad log.
     """
-    log = read_log(log_path)
+    log = read_log(log_path, progress=progress)
+    if log.problems and not partial:
+        raise LogError(problems_message(log_path, log.problems,
+                                        " (--partial analyses the log without them)"))
     os.makedirs(out_dir, exist_ok=True)
+    if progress:
+        progress(1.0, "computing metrics")
     series = error_series(log, fteso_input)
     result = compute_metrics(log, threshold, fteso_input, series)
+    result["log_problems"] = [{"offset": p.offset, "kind": p.kind, "text": p.text}
+                              for p in log.problems]
     path = os.path.join(out_dir, "metrics.json")
     result["files"] = ["metrics.json"]
     write_json(path, result)  # first, so that a plotting failure still leaves the metrics
     if plots:
+        if progress:
+            progress(1.0, "plotting")
         from . import plots as P
         written = P.run_figures(log, series, out_dir, threshold, pdf)
         result["files"] += [os.path.relpath(f, out_dir) for f in written]

@@ -1,13 +1,14 @@
 """Campaigns of batch runs: scenario variants (sweeps, Monte Carlo), run in parallel.
 
 A variant is the base scenario file parsed with tomllib, edited, and written back
-(tomlwrite) into the campaign directory, so every run keeps the exact file it ran.
+(tomli-w) into the campaign directory, so every run keeps the exact file it ran.
 Runs are executed by the in-process batch binary (fcswarm-batch), one process per
 run, `jobs` at a time; a run whose `summary.json` exists is not redone (resumable).
 """
 
 import concurrent.futures as cf
 import copy
+import hashlib
 import json
 import math
 import os
@@ -17,8 +18,7 @@ import time
 import tomllib
 
 import numpy as np
-
-from .tomlwrite import dumps
+import tomli_w
 
 # --- scenario documents ------------------------------------------------------------
 
@@ -188,6 +188,74 @@ def draw_montecarlo(base, seed):
     return doc, drawn
 
 
+# --- identity of a campaign ------------------------------------------------------------
+
+IDENTITY_FILE = "campaign.json"
+
+
+class CampaignMismatch(Exception):
+    """A campaign directory holds runs of another campaign; the message says what differs."""
+
+
+def _sha256_file(path):
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return "missing"
+    return h.hexdigest()
+
+
+def identity(kind, scenario, duration, **parts):
+    """What defines every run of a campaign: the base scenario's text, the duration, the
+    batch binary (its SHA-256: the firmware and plant it was built from), the tools'
+    version, and the campaign's own parts (Monte Carlo: the base seed, the draw ranges and
+    the log rate; sweep: the parameter). {"hash": ..., "parts": {...}}."""
+    from . import __version__
+    with open(scenario, "rb") as f:
+        text = f.read()
+    p = {"kind": kind, "scenario_sha256": hashlib.sha256(text).hexdigest(),
+         "duration_s": None if duration is None else float(duration),
+         "batch_binary_sha256": _sha256_file(batch_binary()), "fcswarm_version": __version__}
+    p.update(parts)
+    digest = hashlib.sha256(json.dumps(p, sort_keys=True, default=str).encode()).hexdigest()
+    return {"hash": digest, "parts": p}
+
+
+def _short(v):
+    return v[:12] if isinstance(v, str) and len(v) == 64 else v
+
+
+def claim_directory(out_dir, ident, extra=None):
+    """Makes out_dir the home of the campaign ident (writes campaign.json), or refuses:
+    CampaignMismatch when it holds another campaign (the message names each part that
+    differs) or files of something else."""
+    path = os.path.join(out_dir, IDENTITY_FILE)
+    if os.path.exists(path):
+        try:
+            old = read_json(path).get("identity")
+        except (OSError, ValueError, AttributeError):
+            old = None
+        if not isinstance(old, dict) or "parts" not in old:
+            raise CampaignMismatch(f"{out_dir}: holds a campaign without a recorded identity "
+                                   f"({path} has none): its runs cannot be trusted to match; use "
+                                   "another --out, or delete it")
+        if old.get("hash") != ident["hash"]:
+            before, now = old["parts"], ident["parts"]
+            diff = [f"{k} {_short(before.get(k))!r} -> {_short(now.get(k))!r}"
+                    for k in sorted(set(before) | set(now)) if before.get(k) != now.get(k)]
+            raise CampaignMismatch(f"{out_dir}: holds runs of another campaign; it differs in "
+                                   + "; ".join(diff or ["its hash"]) + ". Use another --out, or "
+                                   "delete it to start over")
+    elif os.path.isdir(out_dir) and os.listdir(out_dir):
+        raise CampaignMismatch(f"{out_dir}: not empty and not a campaign directory (no "
+                               f"{IDENTITY_FILE}); use another --out")
+    os.makedirs(out_dir, exist_ok=True)
+    write_json(path, dict(extra or {}, identity=ident))
+
+
 # --- running -------------------------------------------------------------------------
 
 
@@ -202,11 +270,22 @@ def batch_binary():
     return os.path.join(repo_root(), "build", "host", "sitl", "fcswarm-batch")
 
 
+def scenario_text(doc, header=None):
+    """TOML text of a scenario document; `header` lines first, as comments. TypeError for
+    what TOML cannot hold."""
+    try:
+        body = tomli_w.dumps(doc)
+    except (TypeError, AttributeError) as e:
+        raise TypeError(f"cannot write the scenario as TOML: {e}") from None
+    return "".join(f"# {line}\n" for line in (header or [])) + body
+
+
 def write_scenario(doc, path, header=None):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
+    text = scenario_text(doc, header)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(dumps(doc, header=header))
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
     os.replace(tmp, path)
 
 

@@ -1,13 +1,41 @@
 """The fcswarm command: run and batch (launch one scenario), analyze (metrics.json and plots
-of a run's log), summary (a few lines of a metrics.json), sweep (one parameter over several
-values), montecarlo (the robustness campaign of sec 4.4) and report (every experiment)."""
+of a run's log), info (what a log holds), export (a log's channels as CSV or Parquet
+tables), summary (a few lines of a metrics.json), sweep (one parameter over several
+values), montecarlo (the robustness campaign of sec 4.4) and report (every experiment).
+
+Every error is one line naming the file or option at fault, and a non-zero exit."""
 
 import argparse
+import math
 import os
 import sys
+import time
+import warnings
 
 # Subcommands not implemented yet, and the issue that tracks each one.
 PENDING = {}
+
+
+class _Progress:
+    """Progress of a long step on stderr: an updating line on a TTY, nothing otherwise
+    beyond the final line (logs stay readable)."""
+
+    def __init__(self, prog, name, quiet=False):
+        self.prog, self.name = prog, name
+        self.tty = sys.stderr.isatty() and not quiet
+        self._last = 0.0
+
+    def __call__(self, fraction, what):
+        now = time.monotonic()
+        if self.tty and (now - self._last >= 0.2 or fraction >= 1.0):
+            self._last = now
+            sys.stderr.write(f"\r\x1b[2K{self.prog}: {self.name}: {what} {100 * fraction:3.0f} %")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.tty:
+            sys.stderr.write("\r\x1b[2K")
+            sys.stderr.flush()
 
 
 def _analyze(args):
@@ -15,12 +43,24 @@ def _analyze(args):
     from .lcmlog import LogError
 
     fteso = {"auto": None, "achieved": 0, "commanded": 1}[args.fteso_input]
+    progress = _Progress("fcswarm analyze", os.path.basename(args.log), args.quiet)
     try:
-        m = analyze(args.log, args.out, threshold=args.threshold, fteso_input=fteso,
-                    plots=not args.no_plots, pdf=args.pdf)
+        with warnings.catch_warnings():  # the log's problems are reported below, once
+            warnings.simplefilter("ignore")
+            m = analyze(args.log, args.out, threshold=args.threshold, fteso_input=fteso,
+                        plots=not args.no_plots, pdf=args.pdf, progress=progress,
+                        partial=args.partial)
     except LogError as e:
+        progress.done()
         print(f"fcswarm analyze: error: {e}", file=sys.stderr)
         return 1
+    progress.done()
+    problems = m.get("log_problems") or []
+    if problems:
+        print(f"fcswarm analyze: warning: {args.log}: analysed without {len(problems)} "
+              f"refused or cut record(s) (--partial): "
+              + "; ".join(f"byte {p['offset']}: {p['text']}" for p in problems[:3]),
+              file=sys.stderr)
     w = m["windows"]
     last = list(w)[-1]
     conv = m["convergence_time_s"]
@@ -30,6 +70,38 @@ def _analyze(args):
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
           f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
     print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
+    return 0
+
+
+def _info(args):
+    from .lcmlog import LogError
+    from .logtools import info
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lines, c = info(args.log)
+    except LogError as e:
+        print(f"fcswarm info: error: {e}", file=sys.stderr)
+        return 1
+    print("\n".join(lines))
+    return 1 if c.problems else 0
+
+
+def _export(args):
+    from .lcmlog import LogError
+    from .logtools import export
+    progress = _Progress("fcswarm export", os.path.basename(args.log))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            written = export(args.log, args.out, args.format, progress=progress)
+    except (LogError, OSError, ValueError) as e:
+        progress.done()
+        print(f"fcswarm export: error: {e}", file=sys.stderr)
+        return 1
+    progress.done()
+    for file, rows in written:
+        print(f"{file}: {rows} rows")
     return 0
 
 
@@ -68,25 +140,71 @@ def summary_lines(m):
     ]
 
 
+METRICS_KEYS = ("windows", "status", "steps", "convergence_time_s")
+
+
 def _summary(args):
     import json
+    path = args.metrics
     try:
-        with open(args.metrics) as f:
-            m = json.load(f)
-    except (OSError, ValueError) as e:
-        print(f"fcswarm summary: error: {args.metrics}: {e}", file=sys.stderr)
+        with open(path, "rb") as f:
+            m = json.loads(f.read().decode("utf-8"))
+    except OSError as e:
+        print(f"fcswarm summary: error: {path}: cannot read: {e.strerror or e}", file=sys.stderr)
         return 1
-    print(f"{args.metrics}:")
+    except UnicodeDecodeError as e:
+        print(f"fcswarm summary: error: {path}: not a text file (byte {e.start} is not UTF-8)",
+              file=sys.stderr)
+        return 1
+    except ValueError as e:
+        print(f"fcswarm summary: error: {path}: not JSON ({e})", file=sys.stderr)
+        return 1
+    missing = [k for k in METRICS_KEYS if not isinstance(m, dict) or k not in m]
+    if missing or not isinstance(m.get("windows"), dict) or not m["windows"]:
+        print(f"fcswarm summary: error: {path}: not a metrics.json of fcswarm analyze (no "
+              + ", ".join(missing or ["windows"]) + ")", file=sys.stderr)
+        return 1
+    print(f"{path}:")
     for line in summary_lines(m):
         print(line)
     return 0
 
 
+# ------------------------------------------------------------------ option ranges
+
+def _number(option, lo, lo_open, kind=float, hi=None):
+    """An argparse type: a finite number of `kind` in [lo or (lo, ..hi]; the error names the
+    option and the range."""
+    bound = f"{'>' if lo_open else '>='} {lo:g}" + (f" and <= {hi:g}" if hi is not None else "")
+    what = "an integer" if kind is int else "a number"
+
+    def parse(text):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {what} {bound}") from None
+        if not math.isfinite(v) or (v <= lo if lo_open else v < lo) or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"{text}: out of range, expected {what} {bound}")
+        return v
+    parse.__name__ = option
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line (prog: error: message), exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def _launch_args(s, batch=False):
     s.add_argument("scenario", metavar="SCENARIO", help="scenario file (TOML)")
     s.add_argument("--out", required=True, metavar="DIR",
-                   help="output directory: run.lcmlog, scenario.toml, logs/")
-    s.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="output directory: run.lcmlog, scenario.toml, logs/ (refused if not "
+                        "empty, unless --force)")
+    s.add_argument("--force", action="store_true",
+                   help="replace what an existing --out DIR holds (its contents are removed first)")
+    s.add_argument("--timeout", type=_number("--timeout", 0, True), default=None, metavar="S",
                    help="wall-clock limit of the run (default 60 s + 20 x the scenario's "
                         "duration); exit 124 when reached")
     s.add_argument("--quiet", action="store_true", help="no progress, errors only")
@@ -100,7 +218,7 @@ def _launch_args(s, batch=False):
     s.add_argument("--no-plant", action="store_true",
                    help="start no plant and no logger (nodes only, for a plant on another "
                         "host; needs --bus)")
-    s.add_argument("--node-timeout", type=float, default=None, metavar="S",
+    s.add_argument("--node-timeout", type=_number("--node-timeout", 0, True), default=None, metavar="S",
                    help="passed to each fcswarm-node as --timeout")
 
 
@@ -132,10 +250,11 @@ def _sweep(args):
     if not _check_scenario("sweep", args.scenario):
         return 2
     out = args.out or os.path.join("out", "sweep_" + args.param.replace(".", "_"))
+    from .campaign import CampaignMismatch
     try:
         results = sweep.run_sweep(args.param, args.values, args.scenario, out, jobs=args.jobs,
                                   duration=args.duration)
-    except (KeyError, ValueError, TypeError) as e:
+    except (KeyError, ValueError, TypeError, CampaignMismatch) as e:
         return _campaign_error("sweep", e)
     print("\n".join(sweep.table_lines(results, args.param)))
     print(f"-> {out}/sweep_{args.param.replace('.', '_')}.png, {out}/sweep.json")
@@ -146,11 +265,14 @@ def _montecarlo(args):
     from . import montecarlo as MC
     if not _check_scenario("montecarlo", args.scenario):
         return 2
-    if args.runs < 1:
-        return _campaign_error("montecarlo", "--runs must be >= 1")
     out = args.out or os.path.join("out", "montecarlo")
-    results = MC.run_campaign(args.scenario, out, runs=args.runs, jobs=args.jobs,
-                              base_seed=args.seed, duration=args.duration, keep_logs=args.keep_logs)
+    from .campaign import CampaignMismatch
+    try:
+        results = MC.run_campaign(args.scenario, out, runs=args.runs, jobs=args.jobs,
+                                  base_seed=args.seed, duration=args.duration,
+                                  keep_logs=args.keep_logs)
+    except CampaignMismatch as e:
+        return _campaign_error("montecarlo", e)
     MC.figure(out, results, os.path.join(out, "montecarlo.png"))
     st = MC.stats(results)
     fmt = lambda x: "n/a" if x is None else f"{x:.4g} m"
@@ -167,25 +289,96 @@ def _montecarlo(args):
 def _report(args):
     from . import report
     only = set(args.only.split(",")) if args.only else None
+    if only is not None:
+        known = report_ids()
+        unknown = sorted(only - set(known))
+        if unknown:
+            print(f"fcswarm report: error: --only {args.only}: no experiment {', '.join(unknown)} "
+                  f"(expected a comma-separated list of: {', '.join(known)})", file=sys.stderr)
+            return 2
     report.generate(args.out, args.work, duration=args.duration, mc_runs=args.mc_runs, jobs=args.jobs,
                     only=only)
     print(f"-> {args.out}/README.md")
     return 0
 
 
+def report_ids():
+    """The experiment ids `report --only` takes."""
+    from . import report
+    ids = getattr(report, "EXPERIMENT_IDS", None)
+    if ids is None:
+        ids = [e.__name__ for e in report.EXPERIMENTS] + ["fig15"]
+    return list(ids)
+
+
+def versions():
+    """(package, firmware, LCM) versions: the firmware's FC_VERSION macro if its headers
+    define one, else the git tree id of firmware/ in this checkout."""
+    import re
+    import subprocess
+    from importlib import metadata
+    from pathlib import Path
+
+    from . import __version__
+    repo = Path(__file__).resolve().parents[2]
+    fw = None
+    for h in sorted((repo / "firmware" / "include").glob("*.h")):
+        m = re.search(r'#define\s+FC_VERSION(?:_STRING)?\s+"([^"]+)"', h.read_text(errors="replace"))
+        if m:
+            fw = m.group(1)
+            break
+    if fw is None:
+        try:
+            r = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short=12", "HEAD:firmware"],
+                               capture_output=True, text=True, timeout=10, stdin=subprocess.DEVNULL)
+            fw = f"tree {r.stdout.strip()}" if r.returncode == 0 and r.stdout.strip() else "unknown"
+        except (OSError, subprocess.TimeoutExpired):
+            fw = "unknown"
+    try:
+        lcm_v = metadata.version("lcm")
+    except metadata.PackageNotFoundError:
+        lcm_v = "not installed"
+    return __version__, fw, lcm_v
+
+
+class _Version(argparse.Action):
+    def __init__(self, option_strings, dest, **kw):
+        super().__init__(option_strings, dest, nargs=0, help="print the versions and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        pkg, fw, lcm_v = versions()
+        print(f"fcswarm {pkg} (firmware {fw}, LCM {lcm_v})")
+        parser.exit(0)
+
+
 def parser():
-    p = argparse.ArgumentParser(prog="fcswarm", description=__doc__)
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    p = _Parser(prog="fcswarm", description=__doc__)
+    p.add_argument("--version", action=_Version)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                           parser_class=_Parser)
     a = sub.add_parser("analyze", help="metrics.json and plots of one run's LCM log")
     a.add_argument("log", metavar="LOG", help="LCM event log of a run")
     a.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    a.add_argument("--threshold", type=float, default=5.0, metavar="M",
+    a.add_argument("--threshold", type=_number("--threshold", 0, True), default=5.0, metavar="M",
                    help="formation error threshold of the convergence time (default 5 m)")
     a.add_argument("--fteso-input", choices=("auto", "achieved", "commanded"), default="auto",
                    help="u in d = q' - u of the FTESO error (auto: from run_info)")
     a.add_argument("--no-plots", action="store_true", help="write metrics.json only")
     a.add_argument("--pdf", action="store_true", help="a PDF of every figure too")
+    a.add_argument("--partial", action="store_true",
+                   help="analyse a log with truncated, malformed or inconsistent records without "
+                        "them (listed in metrics.json log_problems) instead of refusing it")
+    a.add_argument("--quiet", action="store_true", help="no progress line")
     a.set_defaults(func=_analyze)
+    i = sub.add_parser("info", help="what a log holds: scenario, steps, status, channels and "
+                                    "rates, gaps, problems")
+    i.add_argument("log", metavar="LOG", help="LCM event log")
+    i.set_defaults(func=_info)
+    e = sub.add_parser("export", help="a log's channels as tables (CSV or Parquet), one per channel")
+    e.add_argument("log", metavar="LOG", help="LCM event log")
+    e.add_argument("--format", choices=("csv", "parquet"), default="csv")
+    e.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    e.set_defaults(func=_export)
     r = sub.add_parser("run", help="run one scenario in the multi-process SITL (plant, one "
                                    "node per UAV, a logger)")
     _launch_args(r)
@@ -202,24 +395,30 @@ def parser():
     w.add_argument("values", nargs="+", metavar="VALUE")
     w.add_argument("--scenario", required=True, metavar="S", help="base scenario file")
     w.add_argument("--out", metavar="DIR", help="output directory (default out/sweep_PARAM)")
-    w.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel runs (default: all cores)")
-    w.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
+    w.add_argument("--jobs", type=_number("--jobs", 1, False, int), default=None, metavar="N",
+                   help="parallel runs (default: all cores)")
+    w.add_argument("--duration", type=_number("--duration", 0, True), default=None, metavar="S",
+                   help="override the scenario's duration")
     w.set_defaults(func=_sweep)
     mc = sub.add_parser("montecarlo", help="Monte Carlo campaign of sec 4.4 (resumable)")
     mc.add_argument("--scenario", required=True, metavar="S", help="base scenario file")
-    mc.add_argument("--runs", type=int, default=500, metavar="N")
-    mc.add_argument("--jobs", type=int, default=None, metavar="N", help="parallel runs (default: all cores)")
-    mc.add_argument("--seed", type=int, default=2024, metavar="SEED", help="campaign seed (each run's seed is derived and recorded)")
+    mc.add_argument("--runs", type=_number("--runs", 1, False, int), default=500, metavar="N")
+    mc.add_argument("--jobs", type=_number("--jobs", 1, False, int), default=None, metavar="N",
+                    help="parallel runs (default: all cores)")
+    mc.add_argument("--seed", type=_number("--seed", 0, False, int), default=2024, metavar="SEED", help="campaign seed (each run's seed is derived and recorded)")
     mc.add_argument("--out", metavar="DIR", help="campaign directory (default out/montecarlo); finished runs are kept")
-    mc.add_argument("--duration", type=float, default=None, metavar="S", help="override the scenario's duration")
+    mc.add_argument("--duration", type=_number("--duration", 0, True), default=None, metavar="S",
+                    help="override the scenario's duration")
     mc.add_argument("--keep-logs", action="store_true", help="keep every run's (10 Hz) LCM log")
     mc.set_defaults(func=_montecarlo)
     rp = sub.add_parser("report", help="regenerate every experiment of SPEC sec 7 and the results README")
     rp.add_argument("--out", default=os.path.join("docs", "results"), metavar="DIR")
     rp.add_argument("--work", default=os.path.join("out", "report"), metavar="DIR", help="runs and logs")
-    rp.add_argument("--mc-runs", type=int, default=500, metavar="N", help="Monte Carlo runs (0: skip)")
-    rp.add_argument("--jobs", type=int, default=None, metavar="N")
-    rp.add_argument("--duration", type=float, default=None, metavar="S", help="shorter runs (for tests)")
+    rp.add_argument("--mc-runs", type=_number("--mc-runs", 0, False, int), default=500, metavar="N",
+                    help="Monte Carlo runs (0: skip)")
+    rp.add_argument("--jobs", type=_number("--jobs", 1, False, int), default=None, metavar="N")
+    rp.add_argument("--duration", type=_number("--duration", 0, True), default=None, metavar="S",
+                    help="shorter runs (for tests)")
     rp.add_argument("--only", default=None, metavar="IDS", help="comma-separated experiment ids, e.g. fig5,fig6")
     rp.set_defaults(func=_report)
     for name, (help_, _) in PENDING.items():

@@ -292,32 +292,26 @@ def wait_bound(child, ports, timeout):
 
 def log_census(path):
     """(truth steps, telemetry (id, step) pairs, warnings) recorded in an LCM log, from the
-    raw events (no decoding); None when the generated LCM types are not available."""
-    import struct
+    first pass of the log reader (no bulk decoding): truncated, malformed and inconsistent
+    records are not counted, and each is a warning naming its byte offset. None when the
+    generated LCM types are not available."""
     import warnings
 
     from . import lcmgen
-    from .lcmlog import LogError, iter_events
+    from .lcmlog import LogError, census
     try:
-        types = lcmgen.load()
+        lcmgen.load()
     except lcmgen.TypesNotGenerated:
         return None
-    fp_truth = types["truth_t"]._get_packed_fingerprint()
-    fp_tel = types["telemetry_t"]._get_packed_fingerprint()
-    truth, tel = set(), set()
-    unpack_i, unpack_ii = struct.Struct(">i").unpack_from, struct.Struct(">ii").unpack_from
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            for _, _, _, data in iter_events(path):
-                head = data[:8]
-                if head == fp_truth:
-                    truth.add(unpack_i(data, 16)[0])      # after fingerprint and utime
-                elif head == fp_tel:
-                    tel.add(unpack_ii(data, 16))          # id, step
-        except LogError as e:
-            return truth, tel, [str(e)]
-    return truth, tel, [str(w.message) for w in caught]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the census' problems are returned instead
+            c = census(path)
+    except LogError as e:
+        return set(), set(), [str(e)]
+    keys = list(c.telemetry_keys)
+    tel = set(zip(keys[0::2], keys[1::2]))
+    return set(c.truth_steps), tel, [f"{path}: {p.kind} record: {p}" for p in c.problems]
 
 
 # ------------------------------------------------------------------ progress
@@ -462,6 +456,34 @@ def parse_ids(spec, ids):
     return [i for i in ids if i in chosen]
 
 
+def prepare_out_dir(out, force):
+    """--out DIR: created if missing; an existing non-empty DIR is refused (nothing in it
+    is replaced, as lcm-logger does) unless force, which removes its contents first, so
+    that no file of an older run (a metrics.json, figures) is left beside the new log.
+    Never clears / , the home directory, or the working directory and its parents."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise LaunchError(f"--out {out}: exists and is not a directory")
+    entries = sorted(p.name for p in out.iterdir()) if out.is_dir() else []
+    if entries and not force:
+        shown = ", ".join(entries[:5]) + (f", ... ({len(entries)} entries)" if len(entries) > 5 else "")
+        raise LaunchError(f"--out {out}: not empty ({shown}); give --force to replace its contents, "
+                          "or another directory")
+    if entries:
+        real = out.resolve()
+        protected = {Path("/").resolve(), Path.home().resolve(), *Path.cwd().resolve().parents,
+                     Path.cwd().resolve()}
+        if real in protected:
+            raise LaunchError(f"--out {out}: --force will not clear {real}")
+        for name in entries:
+            p = out / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p)
+            else:
+                p.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+
+
 class Launch:
     """One `fcswarm run` or `fcswarm batch`."""
 
@@ -528,17 +550,13 @@ class Launch:
         self.summary = summary[3:] if summary.startswith("ok ") else summary
         self.info_ = info
         self.out = Path(a.out)
+        scenario_bytes = self.scenario.read_bytes()  # before --force clears a DIR holding it
+        prepare_out_dir(self.out, getattr(a, "force", False))
         self.logs = self.out / "logs"
         self.logs.mkdir(parents=True, exist_ok=True)
         self.log_path = self.out / "run.lcmlog"
-        for stale in [self.log_path, self.logs / "launch.json", *self.logs.glob("*.log")]:
-            try:
-                stale.unlink()
-            except FileNotFoundError:
-                pass
         self.copy = self.out / "scenario.toml"
-        if not (self.copy.exists() and os.path.samefile(self.copy, self.scenario)):
-            shutil.copyfile(self.scenario, self.copy)
+        self.copy.write_bytes(scenario_bytes)
         return info
 
     def timeout_s(self, info):

@@ -56,10 +56,12 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
     if duration:
         C.set_duration(base, duration)
     seeds = C.run_seeds(base_seed, runs)
-    os.makedirs(out_dir, exist_ok=True)
-    C.write_json(os.path.join(out_dir, "campaign.json"),
-                 {"scenario": os.path.abspath(scenario), "runs": runs, "base_seed": base_seed,
-                  "seeds": seeds, "duration_s": base["run"]["duration_s"], "log_every": LOG_EVERY})
+    # run i's seed depends on (base_seed, i) only, so a campaign may be resumed with more runs
+    ident = C.identity("montecarlo", scenario, base["run"]["duration_s"], base_seed=int(base_seed),
+                       log_every=LOG_EVERY, draws=_draw_ranges())
+    C.claim_directory(out_dir, ident,
+                      {"scenario": os.path.abspath(scenario), "runs": runs, "base_seed": base_seed,
+                       "seeds": seeds, "duration_s": base["run"]["duration_s"], "log_every": LOG_EVERY})
     jobs = jobs or os.cpu_count() or 1
 
     def work(i):
@@ -88,6 +90,11 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
     results = C.run_many(list(range(runs)), work, jobs, f"montecarlo {os.path.basename(scenario)}")
     _write_table(results, os.path.join(out_dir, "runs.csv"))
     return results
+
+
+def _draw_ranges():
+    """The ranges campaign.draw_montecarlo draws from (part of a campaign's identity)."""
+    return {k: getattr(C, k) for k in sorted(dir(C)) if k.startswith("MC_")}
 
 
 def _finite(d):

@@ -4,42 +4,59 @@ always reaped.
 - Every child is the leader of its own process group (so a terminal's Ctrl-C reaches the
   launcher only, which then stops the children in its own order) and is signalled through
   its group (so whatever it starts goes too).
-- On Linux every child also gets PR_SET_PDEATHSIG = SIGTERM: if the launcher itself is
-  killed (SIGKILL, crash) its children do not outlive it.
+- On Linux every child also gets PR_SET_PDEATHSIG = SIGTERM (through util-linux's setpriv,
+  which execs the child in place): if the launcher itself is killed (SIGKILL, crash) its
+  children do not outlive it. No preexec_fn: Python code between fork and exec is unsafe
+  once the launcher has threads (reader threads, campaigns); the nice value and the
+  scheduling policy are set by the launcher on the child's pid right after the start.
+- A child's group is signalled only while the child's pid is held: an ended child is seen
+  with waitid(WNOWAIT), what it left in its group is killed, and only then is it reaped.
+  (A group id is free for reuse once its leader is reaped and the group is empty.)
 - `stop()` sends SIGINT, then SIGTERM, then SIGKILL, each after a grace period, waits for
   each child and says what it is waiting for.
 - A child's stdout and stderr go to one log file; with `on_line` they go through a pipe
   and a reader thread that copies every line to the log and hands it to `on_line`.
 """
 
-import ctypes
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import threading
 import time
 
-_PR_SET_PDEATHSIG = 1
-_libc = None
-if sys.platform.startswith("linux"):
-    try:
-        _libc = ctypes.CDLL(None, use_errno=True)
-    except OSError:  # pragma: no cover
-        _libc = None
+
+def _pdeathsig_prefix():
+    """argv prefix that gives the child PR_SET_PDEATHSIG = SIGTERM, or [] off Linux."""
+    if not sys.platform.startswith("linux"):
+        return []
+    setpriv = shutil.which("setpriv")
+    return [setpriv, "--pdeathsig", "TERM", "--"] if setpriv else []
 
 
-def _raise_priority():
-    """The best scheduling this process may have: SCHED_RR 1, else nice -10, else as is."""
+def _raise_priority(pid):
+    """The best scheduling pid may have: SCHED_RR 1, else nice -10, else as is."""
     try:
-        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(1))
+        os.sched_setscheduler(pid, os.SCHED_RR, os.sched_param(1))
         return
     except (OSError, AttributeError):
         pass
     try:
-        os.setpriority(os.PRIO_PROCESS, 0, -10)
+        os.setpriority(os.PRIO_PROCESS, pid, -10)
     except OSError:
         pass
+
+
+def _apply_nice(pid, nice):
+    """nice: 0 (as the launcher), "high" (_raise_priority) or an increment."""
+    if nice == "high":
+        _raise_priority(pid)
+    elif nice:
+        try:
+            os.setpriority(os.PRIO_PROCESS, pid, os.getpriority(os.PRIO_PROCESS, 0) + int(nice))
+        except OSError:
+            pass
 
 
 def is_prioritised(pid):
@@ -50,19 +67,6 @@ def is_prioritised(pid):
         return os.getpriority(os.PRIO_PROCESS, pid) < 0
     except (OSError, AttributeError):
         return False
-
-
-def _preexec(parent_pid, nice=0):
-    def setup():
-        if nice == "high":
-            _raise_priority()
-        elif nice:
-            os.nice(nice)
-        if _libc is not None:
-            _libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-            if os.getppid() != parent_pid:  # the launcher died before prctl
-                os._exit(1)
-    return setup
 
 
 def describe_exit(code):
@@ -123,13 +127,13 @@ class Child:
         out = subprocess.PIPE if self.on_line else self._log
         try:
             self.proc = subprocess.Popen(
-                self.argv, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT,
-                env=self.env, close_fds=True, process_group=0,
-                preexec_fn=_preexec(os.getpid(), self.nice))
+                _pdeathsig_prefix() + self.argv, stdin=subprocess.DEVNULL, stdout=out,
+                stderr=subprocess.STDOUT, env=self.env, close_fds=True, process_group=0)
         except OSError as e:
             self._log.write(f"cannot start {self.argv[0]}: {e}\n".encode())
             self._log.close()
             raise
+        _apply_nice(self.proc.pid, self.nice)
         self.started_at = time.monotonic()
         if self.on_line:
             self._reader = threading.Thread(target=self._read, name=f"read {self.name}",
@@ -156,14 +160,22 @@ class Child:
     def pid(self):
         return self.proc.pid if self.proc else None
 
+    def _exited(self):
+        """True once the child has ended; it is then a zombie, not reaped (its pid, and so
+        its group id, still held)."""
+        try:
+            return os.waitid(os.P_PID, self.proc.pid,
+                             os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+        except ChildProcessError:  # reaped elsewhere
+            return True
+
     def poll(self):
         """The return code once the child has ended (it is then reaped), else None."""
         if self.proc is None:
             return self.returncode
-        if self.returncode is None:
-            rc = self.proc.poll()
-            if rc is not None:
-                self._ended(rc)
+        if self.returncode is None and self._exited():
+            self._kill_group_rest()
+            self._ended(self.proc.wait())
         return self.returncode
 
     def running(self):
@@ -172,17 +184,17 @@ class Child:
     def _ended(self, rc):
         self.returncode = rc
         self.ended_at = time.monotonic()
-        self._kill_group_rest()
 
     def _kill_group_rest(self):
-        """After the leader has gone, anything it left in its group goes too."""
+        """After the leader has ended (unreaped), anything it left in its group goes too."""
         try:
             os.killpg(self.proc.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
 
     def signal(self, sig):
-        """Sends sig to the child's process group (if the child still runs)."""
+        """Sends sig to the child's process group (if the child still runs: until poll()
+        reaps it, its pid is not reusable, so the group is its own)."""
         if not self.running():
             return
         try:
@@ -196,12 +208,11 @@ class Child:
         """Waits up to timeout s; returns the return code or None."""
         if self.proc is None:
             return self.returncode
-        try:
-            rc = self.proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return None
-        if self.returncode is None:
-            self._ended(rc)
+        deadline = time.monotonic() + timeout
+        while self.poll() is None:
+            if time.monotonic() >= deadline:
+                return None
+            time.sleep(0.005)
         return self.returncode
 
     def close(self, reader_timeout=2.0):

@@ -20,6 +20,9 @@ def run_sweep(param, values, scenario, out_dir, jobs=None, duration=None, log=pr
     if duration:
         C.set_duration(base, duration)
     stem = os.path.splitext(os.path.basename(scenario))[0]
+    C.claim_directory(out_dir, C.identity("sweep", scenario, base["run"]["duration_s"], param=param),
+                      {"scenario": os.path.abspath(scenario), "param": param,
+                       "values": [str(v) for v in values]})
     jobs_list = []
     for v in values:
         value = C.parse_value(v) if isinstance(v, str) else v

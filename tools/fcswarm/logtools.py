@@ -1,0 +1,257 @@
+"""`fcswarm info LOG` (what a log holds, from one pass over its headers) and
+`fcswarm export LOG --format csv|parquet --out DIR` (one table per channel).
+
+Export: one file per channel, named after it; one row per message, one column per field,
+arrays flattened (`s_0`, `s_1`, `s_2`; nested records as `uav_3_p_0`: UAV record 3 of
+the message, field p, component 0), and first a column `t_s`, the message's simulated time
+in seconds (its utime, which every fcswarm message starts with, / 1e6). Messages of
+unknown type are not exported (info counts them). Tables are written in blocks, so a
+long log never sits in memory whole.
+"""
+
+import csv
+import os
+import re
+
+import numpy as np
+
+from . import lcmgen
+from .lcmlog import _gather, _message_dtype, _variable_dims, census
+
+FORMATS = ("csv", "parquet")
+
+
+# --------------------------------------------------------------------------- info
+
+def _ranges(values):
+    """'0-4, 7, 9-12' of sorted unique ints."""
+    out = []
+    v = np.asarray(values, np.int64)
+    if not len(v):
+        return ""
+    breaks = np.nonzero(np.diff(v) != 1)[0]
+    starts = np.concatenate([[0], breaks + 1])
+    ends = np.concatenate([breaks, [len(v) - 1]])
+    for a, b in zip(starts, ends):
+        out.append(f"{v[a]}" if a == b else f"{v[a]}-{v[b]}")
+    return ", ".join(out)
+
+
+def _gaps(steps, first, last):
+    """Steps in [first, last] that are missing from steps (sorted unique)."""
+    full = np.arange(first, last + 1, dtype=np.int64)
+    return np.setdiff1d(full, steps, assume_unique=True)
+
+
+def _clip(text, n=120):
+    return text if len(text) <= n else text[:n - 3] + "..."
+
+
+def info(path):
+    """The lines of `fcswarm info` (one pass over the log, no bulk decoding) and the
+    census they were made from."""
+    c = census(path)
+    ri, end = c.run_info or {}, c.run_info_end
+    dt = float(ri.get("dt") or 0.0)
+    duration = float(ri.get("duration") or 0.0)
+    steps = np.unique(np.frombuffer(c.truth_steps, np.int64))
+    lines = [f"{path}: {c.size / 1e6:.1f} MB, {c.events} events"
+             + (f", event timestamps {c.first_ts / 1e6:.3f} .. {c.last_ts / 1e6:.3f} s"
+                if c.first_ts is not None else "")]
+    if ri:
+        lines.append(f"scenario {ri.get('scenario') or '?'}: duration {duration:g} s at dt {dt:g} s, "
+                     f"seed {ri.get('seed')}, {int(ri.get('n_uavs', 0))} UAVs "
+                     f"({_ranges(sorted(np.asarray(ri.get('ids', []), np.int64).tolist()))})")
+    else:
+        lines.append("scenario: no run_info_t record (not a run log, or its start was lost)")
+    status = end["status"] if end else "incomplete (no END run_info_t)"
+    reached = f"t = {steps[-1] * dt + dt:g} s" if len(steps) and dt else ""
+    lines.append(f"status {status}" + (f"; {len(steps)} steps recorded, last step {steps[-1]} "
+                                       f"({reached})" if len(steps) else "; no truth records"))
+    expected = int(round(duration / dt)) if dt and duration else None
+    if len(steps):
+        gaps = _gaps(steps, 0, int(steps[-1]))
+        lines.append("truth gaps: " + (f"{len(gaps)} missing steps ({_clip(_ranges(gaps))})" if len(gaps)
+                                      else "none") + (f"; the run has {expected} steps" if expected else ""))
+    keys = np.frombuffer(c.telemetry_keys, np.int64).reshape(-1, 2)
+    if len(keys) and len(steps):
+        per = []
+        for uid in np.unique(keys[:, 0]):
+            got = np.unique(keys[keys[:, 0] == uid, 1])
+            missing = len(np.setdiff1d(steps, got, assume_unique=True))
+            if missing:
+                per.append(f"UAV {uid}: {missing}")
+        lines.append(f"telemetry: {len(keys)} records of {len(np.unique(keys[:, 0]))} UAVs; missing "
+                     "against the truth steps: " + (_clip(", ".join(per)) if per else "none"))
+    span = len(steps) * dt if len(steps) and dt else (duration or None)
+    lines.append(f"channels ({len(c.channels)}):")
+    width = max([len(ch) for ch in c.channels] + [7])
+    for ch, (typ, n, first, last, _) in c.channels.items():
+        rate = f"{n / span:10.2f} /s" if span else ""
+        lines.append(f"  {ch:<{width}}  {typ or 'unknown type':<14} {n:>9}  {rate}")
+    if c.unknown_events:
+        lines.append(f"unknown types: {c.unknown_events} events (not fcswarm messages, or stale lcmtypes)")
+    lines.append(f"problems: {len(c.problems)}" + ("" if c.problems else " (none)"))
+    for p in c.problems[:20]:
+        lines.append(f"  {p.kind}: {p}")
+    if len(c.problems) > 20:
+        lines.append(f"  ... and {len(c.problems) - 20} more")
+    return lines, c
+
+
+# --------------------------------------------------------------------------- export
+
+def _native(a):
+    return a.astype(a.dtype.newbyteorder("=")) if a.dtype.byteorder not in ("=", "|") else a
+
+
+def flat_columns(arr, prefix=""):
+    """[(name, 1-D array)] of a structured array (one row per message): arrays and
+    nested records flattened, field by field."""
+    out = []
+    for name in arr.dtype.names:
+        if name == "_fingerprint":
+            continue
+        sub = arr[name]
+        col = f"{prefix}{name}"
+        if sub.ndim == 1 and sub.dtype.names is None:
+            out.append((col, _native(sub)))
+            continue
+        for index in np.ndindex(*sub.shape[1:]):
+            part = sub[(slice(None),) + index]
+            label = col + "".join(f"_{i}" for i in index)
+            if part.dtype.names is not None:
+                out += flat_columns(part, label + "_")
+            else:
+                out.append((label, _native(part)))
+    return out
+
+
+def _flat_message(msg, prefix=""):
+    """{column: value} of a decoded message of a variable layout (strings, variable arrays)."""
+    out = {}
+    for name in msg.__slots__:
+        out.update(_flat_value(getattr(msg, name), f"{prefix}{name}"))
+    return out
+
+
+def _flat_value(v, col):
+    if isinstance(v, (list, tuple)):
+        out = {}
+        for i, x in enumerate(v):
+            out.update(_flat_value(x, f"{col}_{i}"))
+        return out
+    if hasattr(v, "__slots__"):
+        return _flat_message(v, col + "_")
+    if isinstance(v, bytes):
+        return {col: v.hex()}
+    return {col: v}
+
+
+def _safe_name(channel):
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", channel) or "_"
+
+
+class _Writer:
+    """One table, written block by block."""
+
+    def __init__(self, path, fmt):
+        self.path, self.fmt = path, fmt
+        self.rows = 0
+        self._f = self._csv = self._pq = None
+        self.names = None
+
+    def write(self, columns):
+        names = [n for n, _ in columns]
+        if self.names is None:
+            self.names = names
+        elif names != self.names:
+            raise ValueError(f"{self.path}: messages of several layouts on one channel")
+        n = len(columns[0][1]) if columns else 0
+        if self.fmt == "csv":
+            if self._f is None:
+                self._f = open(self.path, "w", newline="")
+                self._csv = csv.writer(self._f)
+                self._csv.writerow(names)
+            cols = [c.tolist() if isinstance(c, np.ndarray) else list(c) for _, c in columns]
+            self._csv.writerows(zip(*cols))
+        else:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+            table = pa.table({name: col for name, col in columns})
+            if self._pq is None:
+                self._pq = pq.ParquetWriter(self.path, table.schema)
+            self._pq.write_table(table)
+        self.rows += n
+
+    def close(self):
+        if self._f is not None:
+            self._f.close()
+        if self._pq is not None:
+            self._pq.close()
+
+
+def export(path, out_dir, fmt="csv", progress=None):
+    """Writes one table per channel of the log into out_dir; returns [(file, rows)].
+    Raises ValueError for an unknown format."""
+    if fmt not in FORMATS:
+        raise ValueError(f"--format {fmt}: expected one of {', '.join(FORMATS)}")
+    c = census(path)
+    types = lcmgen.load()
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    total = sum(len(ix) for ix in c.index.values()) or 1
+    done = 0
+    with open(path, "rb") as f:
+        for number, channel in enumerate(c.channel_names):
+            typ = c.channels[channel][0]
+            ix = c.index.get(typ)
+            if typ is None or ix is None:
+                continue
+            sel = np.nonzero(np.frombuffer(ix.channel, np.int32) == number)[0]
+            if not len(sel):
+                continue
+            file = os.path.join(out_dir, f"{_safe_name(channel)}.{fmt}")
+            w = _Writer(file, fmt)
+            cls = types[typ]
+            offsets = np.frombuffer(ix.data, np.int64)[sel]
+            lengths = np.frombuffer(ix.length, np.int64)[sel]
+            try:
+                if not _variable_dims(cls) and all(tn != "string" for tn in cls.__typenames__):
+                    dtype = _message_dtype(cls)
+                    for _, _, raw in _gather(f, offsets, dtype.itemsize):
+                        arr = np.frombuffer(raw, dtype)
+                        cols = flat_columns(arr)
+                        w.write([("t_s", _native(arr["utime"]) * 1e-6)] + cols)
+                else:
+                    _export_variable(f, cls, offsets, lengths, w)
+            finally:
+                w.close()
+            written.append((file, w.rows))
+            done += len(sel)
+            if progress:
+                progress(done / total, channel)
+    return written
+
+
+def _export_variable(f, cls, offsets, lengths, w, block=4096):
+    """Messages decoded one by one (strings, variable arrays): each block's columns are
+    the union of its messages' (a message without one: empty)."""
+    rows = []
+    names = {}
+    for off, n in zip(offsets.tolist(), lengths.tolist()):
+        f.seek(off)
+        msg = cls.decode(f.read(n))
+        row = {"t_s": msg.utime * 1e-6}
+        row.update(_flat_message(msg))
+        rows.append(row)
+        for k in row:
+            names.setdefault(k, None)
+    if not rows:
+        return
+    for i in range(0, len(rows), block):
+        part = rows[i:i + block]
+        w.write([(k, [r.get(k) for r in part]) for k in names])
+
+
+__all__ = ["FORMATS", "export", "flat_columns", "info"]
