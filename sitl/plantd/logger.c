@@ -1,5 +1,5 @@
 /*
- * fcswarm-logger [-l URL | --lcm-url=URL] [-f] [-q] [-c REGEX] FILE
+ * fcswarm-logger [-l URL | --lcm-url=URL] [-f] [-q] [-c REGEX] [--receive-time] FILE
  *
  * An LCM event logger for the control group of a run, a drop-in for the options of
  * lcm-logger that a launcher uses. The difference: its subscription queue is
@@ -10,11 +10,19 @@
  * commands, telemetry and truth records. This one never drops a message it received.
  *
  * Without a recv_buf_size option in URL it asks for a 4 MiB kernel receive buffer.
- * Events are written as received (timestamp = receive time, like lcm-logger), through
- * stdio, flushed every 100 ms and at exit (SIGINT, SIGTERM). Exit code 0, 1 on errors.
+ * Events are written as received, through stdio, flushed every 100 ms and at exit
+ * (SIGINT, SIGTERM). Exit code 0, 1 on errors.
+ *
+ * Event timestamps are simulated time, as in a batch log: every fcswarm message starts
+ * with its int64 utime (big-endian, after the 8-byte fingerprint), which is the event's
+ * timestamp; so lcm-logplayer replays a multi-process log at the simulation's speed, and
+ * the batch and multi-process logs of a run carry the same timestamps. A message too
+ * short to hold one, or whose utime is negative, gets the previous event's timestamp.
+ * --receive-time writes receive times instead (lcm-logger's behaviour).
  */
 #include <errno.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,7 +44,20 @@ typedef struct {
     lcm_eventlog_t *log;
     long long events;
     int failed;
+    int receive_time;        /* --receive-time: lcm-logger's timestamps */
+    int64_t last_timestamp;  /* of the previous event */
 } logger;
+
+/* The simulated utime of an fcswarm message: the big-endian int64 after its fingerprint. */
+static int64_t message_utime(const uint8_t *data, size_t size, int64_t fallback)
+{
+    uint64_t v = 0;
+    size_t i;
+    if (size < 16u) return fallback;
+    for (i = 8u; i < 16u; ++i) v = (v << 8) | (uint64_t)data[i];
+    if (v > (uint64_t)INT64_MAX) return fallback; /* negative: not a time */
+    return (int64_t)v;
+}
 
 static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
@@ -44,7 +65,10 @@ static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.eventnum = lg->events;
-    ev.timestamp = rbuf->recv_utime;
+    ev.timestamp = lg->receive_time ? rbuf->recv_utime
+                                    : message_utime((const uint8_t *)rbuf->data, rbuf->data_size,
+                                                    lg->last_timestamp);
+    lg->last_timestamp = ev.timestamp;
     ev.channellen = (int32_t)strlen(channel);
     ev.datalen = (int32_t)rbuf->data_size;
     ev.channel = (char *)channel;
@@ -64,14 +88,16 @@ static double now_s(void)
 }
 
 static const char *usage =
-    "usage: fcswarm-logger [-l URL | --lcm-url=URL] [-f|--force] [-q|--quiet] [-c REGEX] FILE\n"
+    "usage: fcswarm-logger [-l URL | --lcm-url=URL] [-f|--force] [-q|--quiet] [-c REGEX]\n"
+    "                      [--receive-time] FILE\n"
     "  Records every message on URL to FILE (an LCM event log), with an unbounded\n"
-    "  subscription queue. Stops on SIGINT or SIGTERM.\n";
+    "  subscription queue; event timestamps are the messages' simulated utime (receive\n"
+    "  times with --receive-time). Stops on SIGINT or SIGTERM.\n";
 
 int main(int argc, char **argv)
 {
     const char *url = NULL, *path = NULL, *regex = ".*";
-    int force = 0, quiet = 0, i;
+    int force = 0, quiet = 0, receive_time = 0, i;
     logger lg;
     lcm_t *lcm;
     lcm_subscription_t *sub;
@@ -90,6 +116,8 @@ int main(int argc, char **argv)
             force = 1;
         } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
             quiet = 1;
+        } else if (strcmp(a, "--receive-time") == 0) {
+            receive_time = 1;
         } else if (strncmp(a, "--lcm-url=", 10) == 0) {
             url = a + 10;
         } else if ((strcmp(a, "-l") == 0 || strcmp(a, "--lcm-url") == 0 || strcmp(a, "-c") == 0 ||
@@ -134,6 +162,7 @@ int main(int argc, char **argv)
     sigdelset(&wait_mask, SIGTERM);
 
     memset(&lg, 0, sizeof lg);
+    lg.receive_time = receive_time;
     lg.log = lcm_eventlog_create(path, "w");
     if (lg.log == NULL) {
         fprintf(stderr, "fcswarm-logger: cannot create %s: %s\n", path, strerror(errno));

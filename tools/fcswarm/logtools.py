@@ -83,7 +83,7 @@ def info(path):
                 per.append(f"UAV {uid}: {missing}")
         lines.append(f"telemetry: {len(keys)} records of {len(np.unique(keys[:, 0]))} UAVs; missing "
                      "against the truth steps: " + (_clip(", ".join(per)) if per else "none"))
-    span = len(steps) * dt if len(steps) and dt else (duration or None)
+    span = (int(steps[-1]) + 1) * dt if len(steps) and dt else (duration or None)  # time covered
     lines.append(f"channels ({len(c.channels)}):")
     width = max([len(ch) for ch in c.channels] + [7])
     for ch, (typ, n, first, last, _) in c.channels.items():
@@ -222,7 +222,7 @@ def export(path, out_dir, fmt="csv", progress=None):
                     for _, _, raw in _gather(f, offsets, dtype.itemsize):
                         arr = np.frombuffer(raw, dtype)
                         cols = flat_columns(arr)
-                        w.write([("t_s", _native(arr["utime"]) * 1e-6)] + cols)
+                        w.write([("t_s", _native(arr["utime"]) / 1e6)] + cols)
                 else:
                     _export_variable(f, cls, offsets, lengths, w)
             finally:
@@ -242,7 +242,7 @@ def _export_variable(f, cls, offsets, lengths, w, block=4096):
     for off, n in zip(offsets.tolist(), lengths.tolist()):
         f.seek(off)
         msg = cls.decode(f.read(n))
-        row = {"t_s": msg.utime * 1e-6}
+        row = {"t_s": msg.utime / 1e6}
         row.update(_flat_message(msg))
         rows.append(row)
         for k in row:
