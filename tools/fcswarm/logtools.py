@@ -1,7 +1,7 @@
 """`fcswarm info LOG` (what a log holds, from one pass over its headers) and
 `fcswarm export LOG --format csv|parquet --out DIR` (one table per channel).
 
-Export: one file per channel, named after it; one row per message, one column per field,
+Export: one file per channel, named after it (written by Arrow: pyarrow); one row per message, one column per field,
 arrays flattened (`s_0`, `s_1`, `s_2`; nested records as `uav_3_p_0`: UAV record 3 of
 the message, field p, component 0), and first a column `t_s`, the message's simulated time
 in seconds (its utime, which every fcswarm message starts with, / 1e6). Messages of
@@ -9,7 +9,6 @@ unknown type are not exported (info counts them). Tables are written in blocks, 
 long log never sits in memory whole.
 """
 
-import csv
 import os
 import re
 
@@ -158,7 +157,7 @@ class _Writer:
     def __init__(self, path, fmt):
         self.path, self.fmt = path, fmt
         self.rows = 0
-        self._f = self._csv = self._pq = None
+        self._pq = None  # the Arrow writer (CSV or Parquet)
         self.names = None
 
     def write(self, columns):
@@ -168,25 +167,19 @@ class _Writer:
         elif names != self.names:
             raise ValueError(f"{self.path}: messages of several layouts on one channel")
         n = len(columns[0][1]) if columns else 0
-        if self.fmt == "csv":
-            if self._f is None:
-                self._f = open(self.path, "w", newline="")
-                self._csv = csv.writer(self._f)
-                self._csv.writerow(names)
-            cols = [c.tolist() if isinstance(c, np.ndarray) else list(c) for _, c in columns]
-            self._csv.writerows(zip(*cols))
-        else:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-            table = pa.table({name: col for name, col in columns})
-            if self._pq is None:
+        import pyarrow as pa
+        table = pa.table({name: col for name, col in columns})
+        if self._pq is None:
+            if self.fmt == "csv":  # Arrow's writer: floats in their shortest exact form
+                import pyarrow.csv as pc
+                self._pq = pc.CSVWriter(self.path, table.schema)
+            else:
+                import pyarrow.parquet as pq
                 self._pq = pq.ParquetWriter(self.path, table.schema)
-            self._pq.write_table(table)
+        self._pq.write_table(table)
         self.rows += n
 
     def close(self):
-        if self._f is not None:
-            self._f.close()
         if self._pq is not None:
             self._pq.close()
 
@@ -217,12 +210,8 @@ def export(path, out_dir, fmt="csv", progress=None):
             offsets = np.frombuffer(ix.data, np.int64)[sel]
             lengths = np.frombuffer(ix.length, np.int64)[sel]
             try:
-                if not _variable_dims(cls) and all(tn != "string" for tn in cls.__typenames__):
-                    dtype = _message_dtype(cls)
-                    for _, _, raw in _gather(f, offsets, dtype.itemsize):
-                        arr = np.frombuffer(raw, dtype)
-                        cols = flat_columns(arr)
-                        w.write([("t_s", _native(arr["utime"]) / 1e6)] + cols)
+                if all(tn != "string" for tn in cls.__typenames__):
+                    _export_bulk(f, cls, offsets, lengths, w)
                 else:
                     _export_variable(f, cls, offsets, lengths, w)
             finally:
@@ -232,6 +221,25 @@ def export(path, out_dir, fmt="csv", progress=None):
             if progress:
                 progress(done / total, channel)
     return written
+
+
+def _export_bulk(f, cls, offsets, lengths, w):
+    """Messages without strings, decoded in blocks: per message length one layout (its
+    variable dimensions, e.g. truth_t's n, read from the first message of that length)."""
+    var = _variable_dims(cls)
+    for length in np.unique(lengths):
+        sel = offsets[lengths == length]
+        dims = None
+        if var:
+            f.seek(int(sel[0]))
+            first = cls.decode(f.read(int(length)))
+            dims = {d: int(getattr(first, d)) for d in var}
+        dtype = _message_dtype(cls, dims)
+        for _, _, raw in _gather(f, sel, int(length)):
+            arr = np.frombuffer(raw, dtype)
+            if var:  # same length, other dimensions: not this layout
+                arr = arr[np.logical_and.reduce([arr[d] == dims[d] for d in var])]
+            w.write([("t_s", _native(arr["utime"]) / 1e6)] + flat_columns(arr))
 
 
 def _export_variable(f, cls, offsets, lengths, w, block=4096):
