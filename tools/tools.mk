@@ -49,7 +49,7 @@ $(LCMTYPES_LIB): $(LCMGEN_C_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-tools-tests: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
+tools-tests: lcmtypes lcm-java $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} \
 	  MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider tests/tools
 TEST_TARGETS += tools-tests
@@ -69,3 +69,26 @@ bench-montecarlo: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-sce
 	  printf "bench montecarlo: 500 runs of cubic (200 s each) on %d cores: %.0f s wall, %.2f runs/s\n", c, w, 500 / w }'; \
 	grep '^montecarlo:' $(BENCH_MC_DIR).log
 BENCH_TARGETS += bench-montecarlo
+
+# Wall time and peak RSS of `fcswarm analyze` on the 200 s cubic log (the log is made once).
+.PHONY: bench-analyze
+bench-analyze: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
+	@FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) PYTHONPATH=tools \
+	  MPLBACKEND=Agg $(PY) bench/bench_analyze.py --scenario sitl/scenarios/cubic.toml \
+	  --work $(BUILD)/bench/analyze
+BENCH_TARGETS += bench-analyze
+
+# The Java classes of lcmtypes/*.lcm (the wheel's lcm-gen, against the wheel's lcm.jar), in
+# one jar: put it on lcm-spy's CLASSPATH to see fcswarm messages decoded (README).
+LCM_JAR = $(LCM_PREFIX)/share/java/lcm.jar
+LCMTYPES_JAR := $(LCMGEN_DIR)/fcswarm_lcmtypes.jar
+.PHONY: lcm-java
+lcm-java: $(LCMTYPES_JAR)
+$(LCMTYPES_JAR): $(LCM_DEFS) tools/tools.mk
+	@test -f $(LCM_JAR) || { echo "lcm-java: $(LCM_JAR) not found (make deps)"; exit 1; }
+	@command -v javac >/dev/null || { echo "lcm-java: javac not found (a JDK, e.g. openjdk-17-jdk-headless)"; exit 1; }
+	@rm -rf $(LCMGEN_DIR)/java && mkdir -p $(LCMGEN_DIR)/java/classes
+	$(LCM_GEN) -j --jpath $(LCMGEN_DIR)/java/src $(LCM_DEFS)
+	javac -nowarn -encoding UTF-8 -cp $(LCM_JAR) -d $(LCMGEN_DIR)/java/classes \
+	  $$(find $(LCMGEN_DIR)/java/src -name '*.java')
+	jar cf $@ -C $(LCMGEN_DIR)/java/classes .
