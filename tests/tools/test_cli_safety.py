@@ -215,3 +215,22 @@ def test_a_truncated_log_is_one_line_and_non_zero(run, tmp_path):
     one_line_error(r, str(path), "truncated", f"byte {len(data) - run.event_sizes[-1]}", "--partial")
     r = fcswarm("analyze", path, "--out", tmp_path / "b", "--no-plots", "--partial")
     assert r.returncode == 0 and "truncated" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_batch_into_a_non_empty_out_dir_is_refused_then_forced(tmp_path):
+    import re
+    cubic = open(os.path.join(ROOT, "sitl", "scenarios", "cubic.toml")).read()
+    short = tmp_path / "short.toml"
+    short.write_text(re.sub(r"(?m)^duration_s\s*=\s*[^#\n]*", "duration_s = 0.5", cubic, count=1))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "metrics.json").write_text('{"old": true}')
+    env_bin = os.path.join(ROOT, "build", "host", "sitl")
+    if not os.path.exists(os.path.join(env_bin, "fcswarm-batch")):
+        pytest.fail(f"SITL binaries missing in {env_bin} (`make tools-tests` builds them)")
+    line = one_line_error(fcswarm("batch", short, "--out", out, "--quiet"), f"--out {out}",
+                          "not empty (metrics.json)", "--force")
+    assert os.listdir(out) == ["metrics.json"], line  # nothing replaced
+    r = fcswarm("batch", short, "--out", out, "--quiet", "--force")
+    assert r.returncode == 0, r.stderr
+    assert sorted(os.listdir(out)) == ["logs", "run.lcmlog", "scenario.toml"]  # no stale metrics
