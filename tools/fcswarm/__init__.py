@@ -2,7 +2,8 @@
 
 Sub-modules: ``lcmlog`` (the one LCM log reader), ``metrics`` (SPEC sec 6, pure
 functions on arrays; ``hull`` and ``topology`` are re-exported there), ``analysis``
-(log -> metrics.json and plots), ``cli`` (the ``fcswarm`` command).
+(log -> metrics.json and plots), ``logtools`` (``fcswarm info`` and ``export``), ``cli``
+(the ``fcswarm`` command).
 
 The LCM types of ``lcmtypes/*.lcm`` are generated (``make lcmtypes``) into
 ``build/host/lcmgen/python/fcswarm``; that directory is joined to this package,

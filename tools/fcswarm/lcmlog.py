@@ -155,6 +155,11 @@ def scan_events(path, problems=None, progress=None):
                 pos = nxt
                 continue
             end = pos + HEADER.size + clen + dlen
+            if base + end > size:  # says it is longer than the file: not read into memory
+                _note(path, problems, base + pos, "truncated",
+                      f"the event at byte {base + pos} is cut short ({size - base - pos} bytes "
+                      f"left of {HEADER.size + clen + dlen}); read the {count} whole events before it")
+                break
             while end > len(buf) and not eof:
                 more()
                 end = pos + HEADER.size + clen + dlen
