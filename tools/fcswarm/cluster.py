@@ -34,11 +34,7 @@ from . import campaign as C
 
 @functools.lru_cache(maxsize=8)
 def _binary_sha256(path, mtime_ns):  # mtime in the key: a rebuilt binary is hashed again
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+    return C._sha256_file(path)
 
 
 def batch_sha256():
