@@ -30,6 +30,9 @@ def _analyze(args):
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
           f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
     print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
+    if args.html:
+        from .html import run_html
+        print(f"  wrote {run_html(args.log, os.path.join(args.out, 'report.html'))}")
     return 0
 
 
@@ -166,11 +169,7 @@ def _montecarlo(args):
 
 def _report(args):
     from . import report
-    only = set(args.only.split(",")) if args.only else None
-    report.generate(args.out, args.work, duration=args.duration, mc_runs=args.mc_runs, jobs=args.jobs,
-                    only=only)
-    print(f"-> {args.out}/README.md")
-    return 0
+    return report.main(args)
 
 
 def parser():
@@ -185,6 +184,8 @@ def parser():
                    help="u in d = q' - u of the FTESO error (auto: from run_info)")
     a.add_argument("--no-plots", action="store_true", help="write metrics.json only")
     a.add_argument("--pdf", action="store_true", help="a PDF of every figure too")
+    a.add_argument("--html", action="store_true",
+                   help="report.html too: interactive plots (zoom linked across panels, per-UAV toggles, 3-D), offline")
     a.set_defaults(func=_analyze)
     r = sub.add_parser("run", help="run one scenario in the multi-process SITL (plant, one "
                                    "node per UAV, a logger)")
@@ -221,6 +222,9 @@ def parser():
     rp.add_argument("--jobs", type=int, default=None, metavar="N")
     rp.add_argument("--duration", type=float, default=None, metavar="S", help="shorter runs (for tests)")
     rp.add_argument("--only", default=None, metavar="IDS", help="comma-separated experiment ids, e.g. fig5,fig6")
+    rp.add_argument("--html", action="store_true", help="report.html too: the claims and interactive plots, offline")
+    rp.add_argument("--check", action="store_true",
+                    help="exit 1 if a claim held in OUT/verdicts.json (the committed one) no longer holds")
     rp.set_defaults(func=_report)
     for name, (help_, _) in PENDING.items():
         s = sub.add_parser(name, help=f"{help_} (not implemented yet)")

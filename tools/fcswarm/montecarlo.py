@@ -127,32 +127,11 @@ def envelope(out_dir, results):
 
 
 def figure(out_dir, results, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    t, E = envelope(out_dir, results)
-    fig, axs = plt.subplots(1, 2, figsize=(13, 4.5))
-    if t is not None:
-        for row in E[: min(len(E), 60)]:
-            axs[0].semilogy(t, row, color="grey", lw=0.3, alpha=0.5)
-        axs[0].semilogy(t, np.nanmax(E, axis=0), color="tab:red", lw=1.2, label="max over runs")
-        axs[0].semilogy(t, np.nanpercentile(E, 95, axis=0), color="tab:orange", lw=1.0, label="95th percentile")
-        axs[0].semilogy(t, np.nanmedian(E, axis=0), color="black", lw=1.2, label="median")
-        axs[0].semilogy(t, np.nanmin(E, axis=0), color="tab:blue", lw=1.0, label="min")
-        axs[0].set_xlabel("t [s]")
-        axs[0].set_ylabel("UAV 1 ||p - p0 - h|| [m]")
-        axs[0].set_title(f"UAV 1's formation error over {len(E)} Monte Carlo runs")
-        axs[0].legend(fontsize=8)
-    fin = np.array([r.get("last_quarter_leader_formation_err_max_m") or np.nan for r in results], float)
-    ok = np.isfinite(fin)
-    if ok.any():
-        axs[1].hist(fin[ok], bins=40, color="tab:gray")
-    axs[1].set_xlabel("leaders' formation error, max over the last quarter [m]")
-    axs[1].set_ylabel("runs")
-    axs[1].set_title("per-run final error")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    """UAV 1's error envelope and the histogram of the last-quarter errors (the report's Fig. 15)."""
+    from .report.plotting import montecarlo
+    st = stats(results)
+    montecarlo({}, {"envelope": envelope(out_dir, results), "under5": st["under5"], "runs": st["runs"],
+                    "last_quarter_m": [r.get("last_quarter_leader_formation_err_max_m") for r in results]}, path)
 
 
 def stats(results):
@@ -220,44 +199,3 @@ def diagnose(work_dir, results, n=5, jobs=None):
                 "err": s["last_quarter_leader_formation_err_max_m"]}
 
     return C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, "montecarlo diagnosis")
-
-
-def report_section(out_dir, work_dir, runs=500, jobs=None, duration=None, log=print):
-    scn = os.path.join(C.repo_root(), "sitl", "scenarios", "cubic.toml")
-    import time
-    t0 = time.monotonic()
-    results = run_campaign(scn, work_dir, runs=runs, jobs=jobs, duration=duration, log=log)
-    wall = time.monotonic() - t0
-    figure(work_dir, results, os.path.join(out_dir, "fig15_montecarlo.png"))
-    st = stats(results)
-    fmt = (lambda x, u="m": "n/a" if x is None else f"{x:.3g} {u}")
-    rows = [("runs completed / diverged", f"{st['completed']} / {st['diverged']} of {st['runs']}", "500, consistent"),
-            ("leaders' formation error, max over the last quarter: median / 95th pct / max",
-             f"{fmt(st['median_m'])} / {fmt(st['p95_m'])} / {fmt(st['max_m'])}", ""),
-            ("runs with the leaders' error under 5 m over the last quarter", f"{st['under5']} of {st['runs']}", ""),
-            ("leaders' formation error at the end of the run: median / 95th pct; runs under 5 m",
-             f"{fmt(st['final_median_m'])} / {fmt(st['final_p95_m'])}; {st['final_under5']} of {st['runs']}", ""),
-            ("UAV 1 (the paper's Fig. 15) formation error at the end: median / 95th pct / max",
-             f"{fmt(st['uav1_median_m'])} / {fmt(st['uav1_p95_m'])} / {fmt(st['uav1_max_m'])}", "consistent"),
-            ("followers' hull distance, max over all runs' last quarters", fmt(st["hull_max_m"]), ""),
-            ("campaign wall time (this machine, resumed runs excluded)", f"{wall:.0f} s", "")]
-    rows += [(f"worst run {w['run']} (seed {w['seed']})",
-              f"{w['status']}, {fmt(w.get('last_quarter_leader_formation_err_max_m'))}"
-              + (f": {w['message']}" if w.get("message") else ""), "") for w in st["worst"]]
-    diag = diagnose(work_dir, results, jobs=jobs)
-    for what, label in DIAGNOSIS:
-        ds = [x for x in diag if x["what"] == what]
-        rows.append((f"the {len(ds)} worst runs re-run {label}: leaders' formation error over the last quarter",
-                     ", ".join(f"run {x['run']}: {fmt(x['full'])} -> {fmt(x['err'])}" for x in ds), ""))
-    notes = ["The runs that do not settle are those with a large angle-of-attack bias (the "
-             "diagnosis rows above re-run the worst ones with one fault class removed). A bias b "
-             "adds C_L^alpha b q S of lift: 2 deg at 40 m/s (leaders fly 30 m/s of target speed "
-             "plus 10 m/s of ring) is about 3 g, along a lift vector the controller itself "
-             "rotates with the bank angle; the FTESO must carry it as disturbance, and the bank "
-             "command ends up alternating between its limits. Table 3's canonical bias is 0.5 deg."]
-    verdicts = [("good consistency over 500 runs: the response is robust",
-                 st["completed"] == st["runs"] and st["under5"] >= 0.95 * st["runs"],
-                 f"{st['completed']} of {st['runs']} completed; {st['under5']} under 5 m at the end")]
-    return {"id": "fig15", "title": f"Fig. 15 — Monte Carlo, {runs} runs (cubic)", "figure": "fig15_montecarlo.png",
-            "commands": [f"fcswarm montecarlo --scenario sitl/scenarios/cubic.toml --runs {runs}"],
-            "rows": rows, "verdicts": verdicts, "notes": notes}

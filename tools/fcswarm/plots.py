@@ -1,6 +1,9 @@
 """Figures of one run (matplotlib, Agg backend): 3-D trajectories, errors, states and
 commands with their limits, FTESO error, adaptive gains, sliding variables and the
-neighbour links (message age, dropped messages) vs time.
+neighbour links (message age, dropped messages), one number per UAV.
+
+Every time plot marks the fault onsets the run's scenario defines (run_info's verbatim
+scenario text, fault_onsets) and every error plot draws the threshold its claim uses.
 
 Every figure is a PNG, and a PDF next to it when pdf=True. Lines are decimated to at most
 _MAX_POINTS points: the trajectory and the error plots take every k-th sample, the time
@@ -10,6 +13,7 @@ missing neighbour message, stays visible).
 
 import math
 import os
+import tomllib
 import warnings
 
 import matplotlib
@@ -17,10 +21,52 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 _MAX_POINTS = 4000  # per line: plots of 20,000-step runs stay light
 HULL_FLOOR_M = 1e-3  # a follower inside the hull (distance 0) is drawn at this floor
+
+
+FAULT_STYLE = {"actuator": ("tab:orange", "actuator faults"), "sensor": ("tab:green", "sensor faults")}
+RELATIVE_ERROR_CLAIM = 0.01  # Fig. 6: "extremely small" read as 1 % of the offset (Err_p, Err_q)
+
+
+def fault_onsets_of_scenario(doc):
+    """{"actuator": [s], "sensor": [s]}: the distinct onsets of the faults a scenario
+    (parsed TOML) enables, resolved per UAV as the scenario loader does ([faults] defaults,
+    overridden key by key by a UAV's own `faults` table; disabled faults have no onset)."""
+    base = doc.get("faults", {})
+    out = {"actuator": set(), "sensor": set()}
+    for uav in doc.get("uav", [{}]) or [{}]:
+        own = uav.get("faults", {})
+        if not own.get("enabled", base.get("enabled", False)):
+            continue
+        for kind in out:
+            chans = [dict(c) for c in base.get(kind, [])]
+            for j, c in enumerate(own.get(kind, [])):
+                if j < len(chans):
+                    chans[j].update(c)
+                else:
+                    chans.append(dict(c))
+            out[kind].update(float(c["onset_s"]) for c in chans if "onset_s" in c)
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def fault_onsets(log):
+    """fault_onsets_of_scenario of the scenario text a run logged in run_info ({} without)."""
+    text = (log.run_info or {}).get("scenario_toml") or ""
+    try:
+        return fault_onsets_of_scenario(tomllib.loads(text))
+    except tomllib.TOMLDecodeError:
+        return {}
+
+
+def mark_faults(ax, onsets, t_end=None, label=True):
+    """Vertical lines at the fault onsets (within [0, t_end]); labelled once per kind."""
+    for kind, ts in (onsets or {}).items():
+        color, name = FAULT_STYLE[kind]
+        for i, t0 in enumerate(x for x in ts if t_end is None or x <= t_end):
+            ax.axvline(t0, color=color, ls="-.", lw=1.0, alpha=0.9,
+                       label=f"{name} ({t0:g} s)" if label and i == 0 else None, gid=f"fault_{kind}")
 
 
 def _every(n):
@@ -69,8 +115,9 @@ def trajectory_png(log, path, pdf=False):
     return _save(fig, path, pdf)
 
 
-def errors_png(series, path, threshold=None, pdf=False):
-    """Leaders' formation error and followers' hull distance vs time, log y."""
+def errors_png(series, path, threshold=None, pdf=False, onsets=None):
+    """Leaders' formation error (with the convergence threshold) and followers' hull
+    distance vs time, log y."""
     t = series["t"]
     R = series["roles"]
     k = _every(len(t))
@@ -79,7 +126,9 @@ def errors_png(series, path, threshold=None, pdf=False):
         e = series["leader_formation"][::k, j]
         a1.semilogy(t[::k], np.where(e > 0, e, np.nan), lw=0.8, label=f"UAV {R.ids[c]}")
     if threshold:
-        a1.axhline(threshold, color="gray", ls=":", lw=1, label=f"{threshold:g} m")
+        a1.axhline(threshold, color="black", ls="--", lw=1.2, label=f"threshold {threshold:g} m", gid="threshold")
+    for a in (a1, a2):
+        mark_faults(a, onsets, t[-1] if len(t) else None, label=a is a1)
     a1.set_ylabel("formation error ||p - p0 - h|| [m]")
     a1.set_title("leaders: formation error")
     a1.legend(fontsize=7, ncol=3)
@@ -172,23 +221,21 @@ def _per_uav_lines(ax, t, log, y, cols=None, logy=False, floor=None, legend=True
         ax.legend(fontsize=6, ncol=4 if len(cols) > 6 else 2)
 
 
-def _grid(n, width=4):
-    cols = min(width, max(1, n))
-    rows = max(1, int(math.ceil(n / cols)))
-    return rows, cols
-
-
 # --------------------------------------------------------------------------- figures
 
 def relative_errors_png(log, series, path, pdf=False):
-    """Err_p and Err_q of the leaders vs time (log y)."""
+    """Err_p and Err_q of the leaders vs time (log y), with the 1 % line of the claim."""
     t = series["t"]
     R = series["roles"]
     fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     for ax, key, name in ((axes[0], "err_p", "Err_p = ||p - p0 - h|| / ||h||"),
                           (axes[1], "err_q", "Err_q = ||q - q0 - h'|| / ||h'||")):
-        _per_uav_lines(ax, t, log, series[key], R.leaders, logy=True)
+        _per_uav_lines(ax, t, log, series[key], R.leaders, logy=True, legend=False)
+        ax.axhline(RELATIVE_ERROR_CLAIM, color="black", ls="--", lw=1.2, gid="threshold",
+                   label=f"{100 * RELATIVE_ERROR_CLAIM:g} %")
+        mark_faults(ax, fault_onsets(log), t[-1] if len(t) else None)
         ax.set_ylabel(name)
+        ax.legend(fontsize=6, ncol=4)
     axes[0].set_title("leaders: relative formation errors (sec 4.2)")
     axes[1].set_xlabel("t [s]")
     return _save(fig, path, pdf)
@@ -201,30 +248,48 @@ def states_png(log, path, pdf=False):
     for ax, name, scale, label in ((axes[0], "V", 1.0, "V [m/s]"),
                                    (axes[1], "theta", 180 / math.pi, "theta [deg]"),
                                    (axes[2], "psi", 180 / math.pi, "psi [deg]")):
-        _per_uav_lines(ax, tr.t, log, tr[name] * scale, legend=ax is axes[0])
+        _per_uav_lines(ax, tr.t, log, tr[name] * scale, legend=False)
+        mark_faults(ax, fault_onsets(log), tr.t[-1] if len(tr.t) else None)
         ax.set_ylabel(label)
+    axes[0].legend(fontsize=6, ncol=4)
     axes[0].set_title("states of every UAV (plant truth)")
     axes[2].set_xlabel("t [s]")
     return _save(fig, path, pdf)
 
 
 def commands_png(log, path, pdf=False):
-    """Commanded (saturated) T, alpha, phi of every UAV, with run_info's limits."""
-    te = log.telemetry
+    """Per UAV, the commanded T, alpha, phi (what the plant received, truth mu_cmd) and
+    the applied ones (after the actuator faults and the plant's clamp, truth mu_applied),
+    overlaid; outside run_info's limits shaded."""
+    tr = log.truth
     lim = _limits(log)
-    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
-    for j, (ax, name, scale, label) in enumerate(((axes[0], "thrust", 1.0, "T [N]"),
-                                                  (axes[1], "alpha", 180 / math.pi, "alpha [deg]"),
-                                                  (axes[2], "phi", 180 / math.pi, "phi [deg]"))):
-        _per_uav_lines(ax, te.t, log, te[name] * scale, legend=ax is axes[0])
+    onsets = fault_onsets(log)
+    colors = _colors(len(log.ids))
+    fig, axes = plt.subplots(3, 1, figsize=(10, 10), sharex=True)
+    for j, (ax, scale, label) in enumerate(((axes[0], 1.0, "T [N]"), (axes[1], 180 / math.pi, "alpha [deg]"),
+                                            (axes[2], 180 / math.pi, "phi [deg]"))):
+        for n in range(len(log.ids)):
+            for field, ls, lw, word in (("mu_cmd", "-", 0.8, "commanded"), ("mu_applied", "--", 0.6, "applied")):
+                tt, vv = _envelope(tr.t, tr[field][:, n, j] * scale)
+                ax.plot(tt, vv, ls=ls, lw=lw, color=colors[n], gid=f"{field}_{int(log.ids[n])}",
+                        label=f"{word}" if n == 0 else None)
         if lim is not None:
-            for v, word in ((lim[0][j], "min"), (lim[1][j], "max")):
-                ax.axhline(v * scale, color="black", ls="--", lw=1)
-                ax.annotate(f"{word} {v * scale:.3g}", (1.0, v * scale), xycoords=("axes fraction", "data"),
-                            ha="right", va="bottom" if word == "min" else "top", fontsize=7)
+            lo, hi = lim[0][j] * scale, lim[1][j] * scale
+            span = hi - lo
+            ax.axhspan(lo - 10 * span, lo, color="tab:red", alpha=0.12, gid="limit_shade")
+            ax.axhspan(hi, hi + 10 * span, color="tab:red", alpha=0.12, gid="limit_shade")
+            ax.axhline(lo, color="tab:red", lw=0.8)
+            ax.axhline(hi, color="tab:red", lw=0.8)
+            data = np.concatenate([tr.mu_cmd[..., j].ravel(), tr.mu_applied[..., j].ravel()]) * scale
+            data = data[np.isfinite(data)]
+            top, bot = max(hi, data.max()) if data.size else hi, min(lo, data.min()) if data.size else lo
+            ax.set_ylim(bot - 0.05 * (top - bot), top + 0.05 * (top - bot))
+        mark_faults(ax, onsets, tr.t[-1] if len(tr.t) else None)
+        ax.grid(True, alpha=0.3)
         ax.set_ylabel(label)
-    axes[0].set_title("commands of every UAV (telemetry)"
-                      + ("; dashed: limits mu_min / mu_max" if lim is not None else "; no limits in the log"))
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_title("inputs of every UAV: solid commanded, dashed applied (one colour per UAV)"
+                      + ("; shaded: outside the limits mu_min / mu_max" if lim is not None else "; no limits in the log"))
     axes[2].set_xlabel("t [s]")
     return _save(fig, path, pdf)
 
@@ -232,7 +297,9 @@ def commands_png(log, path, pdf=False):
 def fteso_png(log, series, path, pdf=False):
     """FTESO error ||d - d^|| of every UAV (log y)."""
     fig, ax = plt.subplots(figsize=(9, 5))
-    _per_uav_lines(ax, series["t"], log, series["fteso"], logy=True)
+    _per_uav_lines(ax, series["t"], log, series["fteso"], logy=True, legend=False)
+    mark_faults(ax, fault_onsets(log), series["t"][-1] if len(series["t"]) else None)
+    ax.legend(fontsize=6, ncol=4)
     ax.set_ylabel("||d - d^|| [m/s^2]")
     ax.set_xlabel("t [s]")
     ax.set_title(f"FTESO estimate error (d = q' - u, u {series['fteso_input']})")
@@ -240,15 +307,20 @@ def fteso_png(log, series, path, pdf=False):
 
 
 def _channels_png(log, rows, path, title, pdf=False):
-    """rows: [(name, (K, N, 3) array, log y)], one row of three channel subplots each."""
+    """rows: [(name, y-label, (K, N, 3) array, log y)], one row of three channel subplots each."""
     te = log.telemetry
+    onsets = fault_onsets(log)
     fig, axes = plt.subplots(len(rows), 3, figsize=(13, 3.2 * len(rows) + 0.6), sharex=True,
                              squeeze=False)
-    for r, (name, a, logy) in enumerate(rows):
+    for r, (name, ylabel, a, logy) in enumerate(rows):
         for c in range(3):
             ax = axes[r, c]
-            _per_uav_lines(ax, te.t, log, a[:, :, c], logy=logy, legend=r == 0 and c == 0)
+            _per_uav_lines(ax, te.t, log, a[:, :, c], logy=logy, legend=False)
+            mark_faults(ax, onsets, te.t[-1] if len(te.t) else None)
             ax.set_title(f"{name}, channel {'xyz'[c]}", fontsize=9)
+            ax.set_ylabel(f"{ylabel}, {'xyz'[c]}")
+            if r == 0 and c == 0:
+                ax.legend(fontsize=6, ncol=4)
             if r == len(rows) - 1:
                 ax.set_xlabel("t [s]")
     fig.suptitle(title)
@@ -258,83 +330,89 @@ def _channels_png(log, rows, path, title, pdf=False):
 def gains_png(log, path, pdf=False):
     """Adaptive gains l1 and l2 of every UAV, per channel."""
     te = log.telemetry
-    return _channels_png(log, [("l1", te.l1, False), ("l2", te.l2, False)], path,
+    return _channels_png(log, [("l1", "l1 (gain)", te.l1, False), ("l2", "l2 (gain)", te.l2, False)], path,
                          "adaptive gains of the switching law", pdf)
 
 
 def sliding_png(log, path, pdf=False):
     """NITSM sliding variables s of every UAV, per channel."""
-    return _channels_png(log, [("s", log.telemetry.s, False)], path, "sliding variables s", pdf)
+    return _channels_png(log, [("s", "s [m/s]", log.telemetry.s, False)], path, "sliding variables s (NITSM)", pdf)
+
+
+def _per_uav_bars(log, ax, values, labels, colors, ylabel):
+    """Stacked bars, one per UAV: values {label: (N,) array}; the total written above each."""
+    x = np.arange(len(log.ids))
+    bottom = np.zeros(len(x))
+    for lab in labels:
+        v = np.nan_to_num(np.asarray(values[lab], float))
+        ax.bar(x, v, bottom=bottom, color=colors[lab], label=lab, gid=f"bar_{lab}")
+        bottom += v
+    for xi, total in zip(x, bottom):
+        ax.annotate(f"{total:g}", (xi, total), ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(x, [_uav_label(log, n) for n in range(len(x))], rotation=45, ha="right", fontsize=7)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.set_ylim(0, max(1.0, float(bottom.max()) * 1.15) if len(bottom) else 1.0)
+
+
+def neighbour_ages(log):
+    """Per UAV: the largest age in steps of a neighbour message it used (NaN: none in the
+    log) and the fraction of (step, configured neighbour) pairs with no usable message."""
+    te = log.telemetry
+    N = len(log.ids)
+    oldest, none = np.full(N, np.nan), np.full(N, np.nan)
+    if "neighbour_age" not in te:
+        return oldest, none
+    for n in range(N):
+        m = _float(te.n_neighbours[:, n])
+        if not np.isfinite(m).any() or np.nanmax(m) < 1:
+            continue
+        slots = np.arange(te.neighbour_age.shape[2])[None, :] < np.nan_to_num(m)[:, None]
+        age = _float(te.neighbour_age[:, n])[slots]
+        age = age[np.isfinite(age)]
+        if age.size:
+            oldest[n] = age.max()
+            none[n] = float(np.mean(age == 0))
+    return oldest, none
 
 
 def neighbour_age_png(log, path, pdf=False):
-    """Per UAV, the age in steps of the message used from each configured neighbour
-    (0: none usable this step)."""
-    te = log.telemetry
-    N = len(log.ids)
-    rows, cols = _grid(N)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.4 * rows + 0.6), sharex=True,
-                             squeeze=False)
-    have = "neighbour_age" in te
-    for n in range(rows * cols):
-        ax = axes.flat[n]
-        if n >= N:
-            ax.set_visible(False)
-            continue
-        ax.set_title(_uav_label(log, n), fontsize=8)
-        ax.grid(True, alpha=0.3)
-        if not have:
-            continue
-        nn = _float(te.n_neighbours[:, n])
-        m = int(np.nanmax(nn)) if np.isfinite(nn).any() else 0
-        ids = te.neighbour_ids[:, n]
-        for j in range(min(m, ids.shape[1])):
-            known = ids[ids[:, j] >= 0, j]
-            who = f"from {int(known[-1])}" if len(known) else f"slot {j}"
-            tt, vv = _envelope(te.t, _float(te.neighbour_age[:, n, j]))
-            ax.plot(tt, vv, lw=0.8, drawstyle="steps-post", label=who)
-        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-        if m:
-            ax.legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("age [steps]")
-    fig.suptitle("age of the neighbour message used (0: none usable)"
-                 + ("" if have else " - not in this log"))
+    """Per UAV, one number each: the oldest neighbour message it used (steps) and the share
+    of (step, neighbour) pairs with none usable (age 0)."""
+    oldest, none = neighbour_ages(log)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    _per_uav_bars(log, a1, {"oldest": oldest}, ["oldest"], {"oldest": "tab:blue"},
+                  "oldest message used [steps]")
+    _per_uav_bars(log, a2, {"none usable": 100 * none}, ["none usable"], {"none usable": "tab:red"},
+                  "steps x neighbours with none usable [%]")
+    have = np.isfinite(oldest).any()
+    fig.suptitle("neighbour messages used, per UAV over the run" + ("" if have else " - not in this log"))
     return _save(fig, path, pdf)
 
 
 DROP_KINDS = ("missing", "stale", "unknown", "nonfinite")
 
 
-def neighbour_drops_png(log, path, pdf=False):
-    """Per UAV, the cumulative counts of neighbour messages not used: missing, stale,
-    unknown, non-finite (the firmware's total_* counters, i.e. the sum of step_*)."""
+def neighbour_drops(log):
+    """{kind: (N,) count at the end of the run} of the firmware's total_* counters."""
     te = log.telemetry
-    N = len(log.ids)
-    rows, cols = _grid(N)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.4 * rows + 0.6), sharex=True,
-                             squeeze=False)
+    out = {}
+    for kind in DROP_KINDS:
+        a = _float(te[f"total_{kind}"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a UAV without telemetry
+            out[kind] = np.nanmax(a, axis=0)
+    return out
+
+
+def neighbour_drops_png(log, path, pdf=False):
+    """Per UAV, the neighbour messages not used over the run (missing, stale, unknown,
+    non-finite: the firmware's total_* counters at the end), stacked."""
     colors = dict(zip(DROP_KINDS, ("tab:red", "tab:orange", "tab:purple", "tab:brown")))
-    for n in range(rows * cols):
-        ax = axes.flat[n]
-        if n >= N:
-            ax.set_visible(False)
-            continue
-        for kind in DROP_KINDS:
-            tt, vv = _envelope(te.t, _float(te[f"total_{kind}"][:, n]))
-            ax.plot(tt, vv, lw=0.9, color=colors[kind], drawstyle="steps-post", label=kind)
-        ax.set_title(_uav_label(log, n), fontsize=8)
-        ax.grid(True, alpha=0.3)
-        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-        if n == 0:
-            ax.legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("messages")
-    fig.suptitle("neighbour messages not used, cumulative (step_missing / stale / unknown / nonfinite)")
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _per_uav_bars(log, ax, neighbour_drops(log), DROP_KINDS, colors, "messages not used")
+    ax.legend(fontsize=7)
+    ax.set_title("neighbour messages not used over the run, per UAV (total_missing / stale / unknown / nonfinite)")
     return _save(fig, path, pdf)
 
 
@@ -348,8 +426,8 @@ FIGURES = {
     "fteso": "FTESO error ||d - d^|| per UAV",
     "gains": "adaptive gains l1, l2 per UAV and channel",
     "sliding": "sliding variables s per UAV and channel",
-    "neighbour_age": "age of the message used from each neighbour, per UAV",
-    "neighbour_drops": "cumulative dropped neighbour messages per UAV",
+    "neighbour_age": "oldest neighbour message used, and the share of none usable, per UAV",
+    "neighbour_drops": "neighbour messages not used over the run, per UAV",
 }
 
 
@@ -360,7 +438,7 @@ def run_figures(log, series, out_dir, threshold=None, pdf=False):
 
     out = []
     out += trajectory_png(log, p("trajectory"), pdf)
-    out += errors_png(series, p("errors"), threshold, pdf)
+    out += errors_png(series, p("errors"), threshold, pdf, onsets=fault_onsets(log))
     out += relative_errors_png(log, series, p("relative_errors"), pdf)
     out += states_png(log, p("states"), pdf)
     out += commands_png(log, p("commands"), pdf)

@@ -1,0 +1,64 @@
+"""The interactive HTML report in a real headless browser (Debian's chromium): the page
+loads offline without script errors and draws every plot."""
+
+import re
+import shutil
+import subprocess
+import tempfile
+
+import pytest
+from test_figures import FaultyRun
+
+from fcswarm import cli
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--virtual-time-budget=15000", "--dump-dom"]
+BROWSER_TIMEOUT_S = 180
+
+
+def _chromium():
+    exe = shutil.which("chromium")
+    if exe is None:
+        pytest.fail("chromium not found: `make deps` installs it (scripts/deps.sh APT_PACKAGES)")
+    return exe
+
+
+def _dom(page):
+    with tempfile.TemporaryDirectory() as profile:
+        p = subprocess.run([_chromium(), *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"file://{page}"],
+                           capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return p.stdout, p.stderr
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    d = tmp_path_factory.mktemp("html")
+    r = FaultyRun()
+    r.write(d / "run.lcmlog")
+    assert cli.main(["analyze", str(d / "run.lcmlog"), "--out", str(d / "out"), "--no-plots", "--html"]) == 0
+    return d / "out" / "report.html"
+
+
+def test_the_page_is_one_file_that_needs_no_network(page):
+    text = page.read_text()
+    assert not re.search(r"<script[^>]+src=", text), "a script loaded from elsewhere"
+    assert not re.search(r"<link[^>]+href=", text), "a style sheet loaded from elsewhere"
+    assert text.count("plotly-graph-div") >= 2
+
+
+def test_the_page_loads_without_errors_and_draws_every_plot(page):
+    dom, stderr = _dom(page)
+    errors = re.search(r'<html[^>]*data-js-errors="([^"]*)"', dom)
+    assert errors is None, errors.group(1)
+    assert "Uncaught" not in stderr
+    dom = re.sub(r"<script.*?</script>", "", dom, flags=re.S)  # what was drawn, not the code
+    plots = re.split(r'<div id="[^"]+" class="plotly-graph-div', dom)[1:]
+    assert len(plots) == 2  # the linked time series and the 3-D trajectories
+    series, trajectories = plots
+    assert series.count('class="main-svg"') >= 2 and series.count('class="ytick') > 0
+    assert series.count('class="legendtext"') >= 12 and "UAV 12 (F)" in series
+    assert "t [s]" in series and "actuator faults 1.5 s" in series and "sensor faults 2.5 s" in series
+    assert "gl-container" in trajectories and "<canvas" in trajectories
+    assert "no-webgl" not in dom  # plotly's message where WebGL is missing

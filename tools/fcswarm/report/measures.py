@@ -1,0 +1,251 @@
+"""The numbers of each experiment, measured on its runs (no plotting, no verdicts).
+
+Each function takes the experiment's runs {key: result of runs.Runner.run} (and the
+Runner, for the options) and returns a flat dict of named numbers: what the rows,
+the claims' evidence and the claims' tests of claims.Experiment use.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from .. import campaign as C
+from .. import metrics as M
+from .runs import (chatter, column, dfte_errors, end_time, finite_or_none, last_quarter,
+                   last_window, leaders, saturation, scenario_path, second_half, window)
+
+DEG = 180.0 / math.pi
+SIGMA0 = (0.0, 0.25, 0.5, 0.75)
+SIGMA1 = (0.6, 0.7, 0.8, 0.9, 0.95)
+LAWS = ("aestw", "sta", "fsta")
+# "inside the hull": the distance is exact (0 inside); the planar leaders are almost
+# coplanar, so a follower can sit millimetres off their flat hull: 5 cm counts as inside
+HULL_TOL_M = 0.05
+FORMATION_CLAIM_M = 5.0     # "converged": the leaders' formation error under 5 m
+RELATIVE_CLAIM = 0.01       # "extremely small": Err_p within 1 % of the offset
+ESTIMATE_CLAIM_M = 1.0      # the DFTE's position estimate "converged": under 1 m
+L1_CLAMP_DEFAULT = 48.0     # the scenario loader's switching.l1_max when a scenario gives none (E21)
+
+
+def _lastw(res, key):
+    return None if res["metrics"] is None else finite_or_none(last_window(res["metrics"])[key])
+
+
+def trajectories(runs, R):
+    n = {}
+    for name in ("cubic", "planar"):
+        n[f"{name}_form"] = _lastw(runs[name], "leader_formation_err_max_m")
+        n[f"{name}_hull"] = _lastw(runs[name], "follower_hull_dist_max_m")
+    return n
+
+
+def relative_errors(runs, R):
+    res = runs["cubic"]
+    s, t = res["series"], res["log"].truth.t
+    w = last_window(res["metrics"])
+    return {"conv": res["metrics"]["convergence_time_s"],
+            "err_p_60": float(np.nanmax(s["err_p"][window(t, 0.6 * t[-1], t[-1])])),
+            "err_p_late": finite_or_none(w["err_p_max"]), "err_q_late": finite_or_none(w["err_q_max"]),
+            "rel_claim_pct": 100 * RELATIVE_CLAIM}
+
+
+def states_inputs(runs, R):
+    res = runs["cubic"]
+    tr = res["log"].truth
+    frac = res["metrics"]["saturation"]["fraction"]
+    n = {"v_min": float(np.nanmin(tr.V)), "v_max": float(np.nanmax(tr.V)),
+         "theta_late_deg": float(np.nanmax(np.abs(tr.theta[last_quarter(tr.t)]))) * DEG,
+         "rc": res["rc"], "status": res["status"], "nonfinite": res["metrics"]["nonfinite_samples"]}
+    for c in M.CHANNELS:
+        n[f"sat_{c}"] = frac[c]
+    return n
+
+
+def fteso(runs, R):
+    res = runs["cubic"]
+    s, t = res["series"], res["log"].truth.t
+    w = res["metrics"]["windows"]
+    n = {"rms_pre": M.nanrms(s["fteso"][window(t, 10, 60)]),
+         "rms_late": _lastw(res, "fteso_err_rms_mps2"), "max_late": _lastw(res, "fteso_err_max_mps2"),
+         "windows": " / ".join(w)}
+    n["rms_windows"] = " / ".join(f"{w[k]['fteso_err_rms_mps2']:.3g}" for k in w)
+    return n
+
+
+def gains(runs, R):
+    res = runs["cubic"]
+    te = res["log"].telemetry
+    sw = C.load_doc(scenario_path("cubic")).get("controller", {}).get("switching", {})
+    return {"l1_max": float(np.nanmax(te.l1)), "l1_end": res["metrics"]["final_l1_max"],
+            "l1_clamp": float(sw.get("l1_max", L1_CLAMP_DEFAULT))}
+
+
+def dfte_sigma0(runs, R):
+    n = {}
+    for s0 in SIGMA0:
+        res = runs[f"cubic_sigma0_{s0:g}"]
+        t = res["log"].truth.t
+        ep, eq = dfte_errors(res)
+        late = last_quarter(t)
+        qe = res["log"].telemetry.q_est[:, leaders(res["log"])]
+        n[f"ep_{s0:g}"] = float(np.nanmax(ep[late]))
+        n[f"eq_{s0:g}"] = float(np.nanmax(eq[late]))
+        n[f"conv_{s0:g}"] = M.convergence_time(t, np.nanmax(ep, axis=1), ESTIMATE_CLAIM_M)
+        n[f"chat_{s0:g}"] = chatter(np.diff(qe[late], axis=0))
+        n[f"form_{s0:g}"] = _lastw(res, "leader_formation_err_max_m")
+    return n
+
+
+def sigma1(runs, R):
+    n = {}
+    for s1 in SIGMA1:
+        res = runs[f"cubic_sigma1_{s1:g}"]
+        n[f"status_{s1:g}"] = res["status"]
+        if res["log"] is None:
+            continue
+        log = res["log"]
+        t = log.truth.t
+        s1x = log.telemetry.s[:, column(log, 1), 0]
+        late = last_quarter(t)
+        n[f"amp_{s1:g}"] = float(np.nanmax(np.abs(s1x[late])))
+        n[f"chat_{s1:g}"] = chatter(s1x[late])
+        n[f"form_{s1:g}"] = _lastw(res, "leader_formation_err_max_m")
+    return n
+
+
+def saturation80(runs, R):
+    res = runs["cubic_sat80"]
+    log = res["log"]
+    mask, longest, last = saturation(log)
+    t = log.truth.t
+    c6 = column(log, 6)
+    u6 = M.longest_runs(mask[t <= 10.0, c6:c6 + 1, 0:1])[0, 0] * float(log.run_info["dt"])
+    n = {"longest": float(longest.max()), "u6": float(u6), "late_pct": 100 * float(mask[t > 5.0].mean()),
+         "last": float(np.nanmax(last)) if np.isfinite(last).any() else None,
+         "rc": res["rc"], "status": res["status"], "form": _lastw(res, "leader_formation_err_max_m"),
+         "t_end": float(t[-1])}
+    for j, c in enumerate(M.CHANNELS):
+        n[f"late_{c}"] = float(mask[t > 5.0][..., j].mean())
+    return n
+
+
+def dfte_vs_smc(runs, R):
+    n = {}
+    for key, res in (("dfte", runs["cubic_sigma0_0.5"]), ("smc", runs["cubic_sigma0_0"])):
+        t = res["log"].truth.t
+        ep, eq = dfte_errors(res)
+        late = second_half(t)
+        qe = res["log"].telemetry.q_est[:, leaders(res["log"])]
+        n[f"conv_{key}"] = M.convergence_time(t, np.nanmax(ep, axis=1), ESTIMATE_CLAIM_M)
+        n[f"chat_{key}"] = chatter(np.diff(qe[late], axis=0))
+        n[f"ep_{key}"] = float(np.nanmax(ep[late]))
+        n[f"eq_{key}"] = float(np.nanmax(eq[late]))
+    return n
+
+
+def switching_laws(runs, R):
+    n = {}
+    for law in LAWS:
+        res = runs[f"cubic_{law}"]
+        log = res["log"]
+        t = log.truth.t
+        late = second_half(t)
+        n[f"s_chat_{law}"] = chatter(log.telemetry.s[late, column(log, 1), 0])
+        n[f"usw_chat_{law}"] = chatter(log.telemetry.u_sw[late])
+        n[f"mu_chat_{law}"] = res["metrics"]["chattering"]["mu_mean_abs_step"]
+        n[f"form_{law}"] = _lastw(res, "leader_formation_err_max_m")
+    return n
+
+
+E4 = [("controller.alloc.mode", "arctan")]
+E17 = [("controller.fteso.input", "achieved"), ("controller.nitsm.integral", "back_calculation")]
+E21 = [("controller.switching.adaptation", "deadzone_leak"), ("controller.switching.delta_s", 0.05)]
+D1 = [("controller.comms.predict_neighbours", True)]
+REPAIRS = [("e4", "E4 arctan allocation", E4), ("e17", "E17 anti-windup", E17),
+           ("e21", "E21 adaptive law", E21), ("e4_e17", "E4 + E17", E4 + E17),
+           ("e4_e17_e21", "E4 + E17 + E21 (no D1)", E4 + E17 + E21),
+           ("e4_e17_e21_d1", "E4 + E17 + E21 + D1 (= the default)", E4 + E17 + E21 + D1)]
+
+
+def literal(runs, R):
+    n = {}
+    for d in ("cubic", "planar"):
+        rd, rl = runs[d], runs[d + "_literal"]
+        n[f"{d}_status"] = rd["status"]
+        n[f"{d}_form"] = _lastw(rd, "leader_formation_err_max_m")
+        n[f"{d}_literal_rc"] = rl["rc"]
+        n[f"{d}_literal_status"] = rl["status"]
+        n[f"{d}_literal_end"] = end_time(rl)
+        n[f"{d}_literal_message"] = rl["message"] or "-"
+        n[f"{d}_literal_form"] = _lastw(rl, "leader_formation_err_max_m") if rl["rc"] == 0 else None
+    for key, _, _ in REPAIRS:
+        r = runs["cubic_literal_" + key]
+        n[f"{key}_status"] = r["status"] + (f" at t = {end_time(r):.3g} s" if r["rc"] and r["log"] else "")
+        n[f"{key}_form"] = _lastw(r, "leader_formation_err_max_m") if r["rc"] == 0 else None
+        n[f"{key}_l1"] = r["metrics"]["final_l1_max"] if r["metrics"] else None
+    return n
+
+
+def planar_causes(run):
+    """The planar residual's three causes, per step: {lag, acc, at_min, air_des, v_stall,
+    alpha_max_deg} (SPEC sec 8)."""
+    log = run["log"]
+    tr, te = log.truth, log.telemetry
+    L = leaders(log)
+    info = log.run_info
+    doc = C.load_doc(scenario_path("planar"))
+    af = doc["airframe"]
+    lag = np.nanmax(M.formation_error(te.q_est[:, L], tr.q0, tr.h_dot[:, L]), axis=1)
+    thr = te.thrust[:, L]
+    lo, hi = float(info["mu_min"][0]), float(info["mu_max"][0])
+    at_min = thr <= lo + 1e-5 * (hi - lo)
+    alpha_max = doc["limits"]["alpha_max_deg"]
+    cl_max = af["cl0"] + af["cl_alpha_per_deg"] * alpha_max
+    v_stall = math.sqrt(2 * af["mass_kg"] * af["gravity_mps2"] / (af["rho_kgpm3"] * af["wing_area_m2"] * cl_max))
+    v_des = M.norm(tr.q0[:, None, :] + tr.h_dot[:, L])  # earth speed of p0 + h
+    air_des = v_des - (tr.wind_norm[:, L] + tr.wind_gust[:, L])
+    return {"lag": lag, "acc": M.norm(tr.a0), "at_min": at_min, "air_des": air_des, "v_stall": v_stall,
+            "alpha_max_deg": alpha_max}
+
+
+def planar_residual(runs, R):
+    res, res25 = runs["planar"], runs["planar_sigma0_0.25"]
+    t = res["log"].truth.t
+    dt = float(res["log"].run_info["dt"])
+    c, c25 = planar_causes(res), planar_causes(res25)
+    late = second_half(t)
+    period = 2 * math.pi / 0.05  # the planar target's cycloid
+    per_period = period / (late.sum() * dt)
+    return {"form": _lastw(res, "leader_formation_err_max_m"), "form25": _lastw(res25, "leader_formation_err_max_m"),
+            "acc_max": float(np.nanmax(c["acc"])), "lag": float(np.nanmax(c["lag"][late])),
+            "lag25": float(np.nanmax(c25["lag"][second_half(res25["log"].truth.t)])),
+            "period": period, "tmin_per_period": float(c["at_min"][late].any(axis=1).sum() * dt * per_period),
+            "tmin_longest": float(M.longest_runs(c["at_min"]).max() * dt), "v_stall": c["v_stall"],
+            "alpha_max_deg": c["alpha_max_deg"],
+            "stall_per_period": float((c["air_des"][late] < c["v_stall"]).any(axis=1).sum() * dt * per_period),
+            "air_min": float(np.nanmin(c["air_des"])), "rc": res["rc"],
+            "hull": _lastw(res, "follower_hull_dist_max_m"), "l1_end": res["metrics"]["final_l1_max"],
+            "bound_m": 30.0}
+
+
+def montecarlo(runs, R):
+    """Runs (or resumes) the campaign of sec 4.4 and its diagnosis; every number of Fig. 15."""
+    from .. import montecarlo as MC
+    import time
+    work = os.path.join(R.work, "montecarlo")
+    t0 = time.monotonic()
+    results = MC.run_campaign(scenario_path("cubic"), work, runs=R.mc_runs, jobs=R.jobs,
+                              duration=R.duration, log=R.say)
+    wall = time.monotonic() - t0
+    st = MC.stats(results)
+    n = {k: v for k, v in st.items() if k != "worst"}
+    n["wall_s"] = wall
+    n["worst"] = [(w["run"], w["seed"], w["status"], w.get("last_quarter_leader_formation_err_max_m"),
+                   w.get("message") or "") for w in st["worst"]]
+    diag = MC.diagnose(work, results, jobs=R.jobs)
+    n["diagnosis"] = [(x["what"], x["label"], x["run"], x["full"], x["err"]) for x in diag]
+    n["last_quarter_m"] = [r.get("last_quarter_leader_formation_err_max_m") for r in results]
+    t, E = MC.envelope(work, results)
+    n["envelope"] = (t, E)
+    return n
