@@ -288,8 +288,8 @@ def commands_png(log, path, pdf=False):
         ax.grid(True, alpha=0.3)
         ax.set_ylabel(label)
         ax.legend(fontsize=7, loc="upper right")
-    axes[0].set_title("inputs of every UAV: solid commanded, dashed applied (one colour per UAV)"
-                      + ("; shaded: outside the limits mu_min / mu_max" if lim is not None else "; no limits in the log"))
+    axes[0].set_title("inputs: solid commanded, dashed applied (colour: UAV)"
+                      + ("; shaded: outside the limits" if lim is not None else "; no limits in the log"))
     axes[2].set_xlabel("t [s]")
     return _save(fig, path, pdf)
 

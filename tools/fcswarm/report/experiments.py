@@ -198,7 +198,7 @@ PLANAR = Experiment(
             Row("(2) time with some leader's thrust at 0 N, per cycloid period ({period|s}), second half",
                 "{tmin_per_period|s}", "~40 s"),
             Row("(2) longest stretch of one leader's thrust at 0 N", "{tmin_longest|s}"),
-            Row("(3) stall speed at the alpha limit (level flight)", "{v_stall|m/s}"),
+            Row("(3) stall speed at the alpha limit ({alpha_max_deg|deg}, level flight)", "{v_stall|m/s}"),
             Row("(3) time with some leader's desired airspeed below it, per cycloid period, second half",
                 "{stall_per_period|s}", "a few s"),
             Row("(3) lowest desired airspeed of a leader", "{air_min|m/s}")]),
