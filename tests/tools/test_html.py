@@ -10,6 +10,8 @@ import pytest
 from test_figures import FaultyRun
 
 from fcswarm import cli
+from fcswarm.html import report_html
+from fcswarm.report.runs import loaded
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -32,13 +34,25 @@ def _dom(page):
     return p.stdout, p.stderr
 
 
-@pytest.fixture(scope="module")
-def page(tmp_path_factory):
+VERDICT = {"id": "fake.small", "section": "fake", "claim": "x stays under 5 m", "verdict": "not held",
+           "evidence": "x = 7 m <b>", "numbers": {"x": 7.0}}
+
+
+@pytest.fixture(scope="module", params=["analyze", "report"])
+def page(request, tmp_path_factory):
+    """report.html of `fcswarm analyze --html`, and that of `fcswarm report --html`
+    (report_html of a section and the run)."""
     d = tmp_path_factory.mktemp("html")
     r = FaultyRun()
     r.write(d / "run.lcmlog")
-    assert cli.main(["analyze", str(d / "run.lcmlog"), "--out", str(d / "out"), "--no-plots", "--html"]) == 0
-    return d / "out" / "report.html"
+    if request.param == "analyze":
+        assert cli.main(["analyze", str(d / "run.lcmlog"), "--out", str(d / "out"), "--no-plots", "--html"]) == 0
+        return d / "out" / "report.html"
+    sections = [{"id": "fake", "title": "Fake — one number", "verdicts": [VERDICT]}]
+    path = report_html(sections, {"cubic": loaded(r.path)}, str(d / "report.html"), "fcswarm report --only fake")
+    text = open(path).read()
+    assert "<td>x stays under 5 m</td>" in text and "x = 7 m &lt;b&gt;" in text and "not held" in text
+    return d / "report.html"
 
 
 def test_the_page_is_one_file_that_needs_no_network(page):
