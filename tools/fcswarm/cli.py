@@ -70,6 +70,9 @@ def _analyze(args):
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
           f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
     print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
+    if args.html:
+        from .html import run_html
+        print(f"  wrote {run_html(args.log, os.path.join(args.out, 'report.html'))}")
     return 0
 
 
@@ -304,33 +307,13 @@ def _montecarlo(args):
 
 def _report(args):
     from . import report
-    only = set(args.only.split(",")) if args.only else None
-    if only is not None:
-        known = report_ids()
-        unknown = sorted(only - set(known))
-        if unknown:
-            print(f"fcswarm report: error: --only {args.only}: no experiment {', '.join(unknown)} "
-                  f"(expected a comma-separated list of: {', '.join(known)})", file=sys.stderr)
-            return 2
-    report.generate(args.out, args.work, duration=args.duration, mc_runs=args.mc_runs, jobs=args.jobs,
-                    only=only)
-    print(f"-> {args.out}/README.md")
-    return 0
+    return report.main(args)
 
 
 def _scheduler_arg(p):
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on the Dask distributed cluster of this scheduler, one task per run "
                         "(docs/campaigns.md); default: this machine's cores")
-
-
-def report_ids():
-    """The experiment ids `report --only` takes."""
-    from . import report
-    ids = getattr(report, "EXPERIMENT_IDS", None)
-    if ids is None:
-        ids = [e.__name__ for e in report.EXPERIMENTS] + ["fig15"]
-    return list(ids)
 
 
 def versions():
@@ -391,6 +374,8 @@ def parser():
                    help="analyse a log with truncated, malformed or inconsistent records without "
                         "them (listed in metrics.json log_problems) instead of refusing it")
     a.add_argument("--quiet", action="store_true", help="no progress line")
+    a.add_argument("--html", action="store_true",
+                   help="report.html too: interactive plots (zoom linked across panels, per-UAV toggles, 3-D), offline")
     a.set_defaults(func=_analyze)
     i = sub.add_parser("info", help="what a log holds: scenario, steps, status, channels and "
                                     "rates, gaps, problems")
@@ -458,6 +443,9 @@ def parser():
     rp.add_argument("--duration", type=_number("--duration", 0, True), default=None, metavar="S",
                     help="shorter runs (for tests)")
     rp.add_argument("--only", default=None, metavar="IDS", help="comma-separated experiment ids, e.g. fig5,fig6")
+    rp.add_argument("--html", action="store_true", help="report.html too: the claims and interactive plots, offline")
+    rp.add_argument("--check", action="store_true",
+                    help="exit 1 if a claim held in OUT/verdicts.json (the committed one) no longer holds")
     rp.set_defaults(func=_report)
     for name, (help_, _) in PENDING.items():
         s = sub.add_parser(name, help=f"{help_} (not implemented yet)")
