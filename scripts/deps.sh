@@ -9,7 +9,7 @@ cd "$top"
 APT_PACKAGES=(
   build-essential pkg-config check libeigen3-dev libtomlplusplus-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm valgrind
-  libglib2.0-0 chromium
+  libglib2.0-0 chromium openjdk-17-jdk-headless
 )
 
 missing=()
