@@ -30,6 +30,7 @@
 #include "fc_bus.h"
 #include "fc_msgmap.h"
 #include "fc_node.h"
+#include "fc_rx.h"
 
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -90,17 +91,20 @@ typedef struct {
     fc_bus_policy policy;
     int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
     sigset_t wait_mask;            /* signal mask while waiting: SIGINT, SIGTERM open */
+
+    int32_t step;    /* the step being computed: messages of other steps are judged by it */
+    fc_rx_counts rx; /* every datagram handed to a handler (fc_rx.h) */
 } node_ctx;
 
 /* ---------------------------------------------------------------- handlers */
 
-static void on_config(const lcm_recv_buf_t *rbuf, const char *channel,
-                      const fcswarm_node_config_t *msg, void *user)
+/* Every handler gets a message that passed fc_rx_decode; what cannot be right for this
+ * node (another UAV's id on its own channel, a step it cannot be at) is rejected and
+ * counted, never stored. */
+static void on_config(node_ctx *c, const fcswarm_node_config_t *msg)
 {
-    node_ctx *c = (node_ctx *)user;
-    (void)rbuf;
-    (void)channel;
     if (msg->id != c->id) {
+        fc_rx_reject(&c->rx, FC_RX_ID);
         return;
     }
     if (c->have_config) {
@@ -111,13 +115,23 @@ static void on_config(const lcm_recv_buf_t *rbuf, const char *channel,
     c->have_config = c->config != NULL;
 }
 
-static void on_sensors(const lcm_recv_buf_t *rbuf, const char *channel,
-                       const fcswarm_sensors_t *msg, void *user)
+/* The plant publishes sensors(k) and target(k) only after every command(k - 1): while
+ * this node computes step k nothing but k (and, for a node that fell behind and reads
+ * its queue, k + 1) can be the plant's. A message of another step would take the place
+ * of the real one (the newest step is kept). */
+static int plausible_plant_step(const node_ctx *c, int32_t step)
 {
-    node_ctx *c = (node_ctx *)user;
-    (void)rbuf;
-    (void)channel;
+    return step >= c->step && step - c->step <= 1;
+}
+
+static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
+{
     if (msg->id != c->id) {
+        fc_rx_reject(&c->rx, FC_RX_ID);
+        return;
+    }
+    if (!plausible_plant_step(c, msg->step)) {
+        fc_rx_reject(&c->rx, FC_RX_STEP);
         return;
     }
     if (!c->have_sensors || msg->step > c->sensors.step) {
@@ -126,26 +140,35 @@ static void on_sensors(const lcm_recv_buf_t *rbuf, const char *channel,
     }
 }
 
-static void on_target(const lcm_recv_buf_t *rbuf, const char *channel,
-                      const fcswarm_target_t *msg, void *user)
+static void on_target(node_ctx *c, const fcswarm_target_t *msg)
 {
-    node_ctx *c = (node_ctx *)user;
-    (void)rbuf;
-    (void)channel;
+    if (!plausible_plant_step(c, msg->step)) {
+        fc_rx_reject(&c->rx, FC_RX_STEP);
+        return;
+    }
     if (!c->have_target || msg->step > c->target.step) {
         c->target = *msg;
         c->have_target = 1;
     }
 }
 
-static void on_neighbour(const lcm_recv_buf_t *rbuf, const char *channel,
-                         const fcswarm_neighbour_t *msg, void *user)
+/* channel: FCS_NBR_<sender>. A neighbour computes step j only after sensors(j), which
+ * needs this node's command(j - 1): while this node is at step k no neighbour can be
+ * past k (k + 1 for a node that fell behind). A message of a later step would hold its
+ * history slot against the real one (fc_node_put_neighbour keeps the newer), one of
+ * another sender than its group's is not that neighbour's. */
+static void on_neighbour(node_ctx *c, const char *channel, const fcswarm_neighbour_t *msg)
 {
-    node_ctx *c = (node_ctx *)user;
     int slot;
-    (void)rbuf;
-    (void)channel;
     if (!c->have_config) {
+        return;
+    }
+    if (atoi(channel + strlen(FC_CH_NBR)) != msg->id || fc_node_slot(&c->node, msg->id) < 0) {
+        fc_rx_reject(&c->rx, FC_RX_ID);
+        return;
+    }
+    if (msg->step < 0 || msg->step > c->step + 1) {
+        fc_rx_reject(&c->rx, FC_RX_STEP);
         return;
     }
     slot = fc_node_put_neighbour(&c->node, msg);
@@ -156,15 +179,43 @@ static void on_neighbour(const lcm_recv_buf_t *rbuf, const char *channel,
     }
 }
 
-static void on_shutdown(const lcm_recv_buf_t *rbuf, const char *channel,
-                        const fcswarm_shutdown_t *msg, void *user)
+static void on_shutdown(node_ctx *c, const fcswarm_shutdown_t *msg)
 {
-    node_ctx *c = (node_ctx *)user;
-    (void)rbuf;
-    (void)channel;
     c->shutdown = 1;
     (void)snprintf(c->shutdown_status, sizeof c->shutdown_status, "%s",
                    msg->status != NULL ? msg->status : "");
+}
+
+/* LCM hands the raw datagram here; only a message fc_rx_decode accepts reaches the
+ * handlers above (and the generated decoders). */
+#define RX_HANDLER(name, TYPE, msg_t, handle, release)                                     \
+    static void name(const lcm_recv_buf_t *rbuf, const char *channel, void *user)           \
+    {                                                                                        \
+        node_ctx *c = (node_ctx *)user;                                                      \
+        msg_t m;                                                                             \
+        (void)channel;                                                                       \
+        if (fc_rx_decode(TYPE, rbuf->data, rbuf->data_size, &m, &c->rx) == FC_RX_OK) {       \
+            handle;                                                                          \
+            if (release) {                                                                   \
+                fc_rx_release(TYPE, &m);                                                     \
+            }                                                                                \
+        }                                                                                    \
+    }
+RX_HANDLER(rx_config, FC_MSG_CONFIG, fcswarm_node_config_t, on_config(c, &m), 1)
+RX_HANDLER(rx_sensors, FC_MSG_SENSORS, fcswarm_sensors_t, on_sensors(c, &m), 0)
+RX_HANDLER(rx_target, FC_MSG_TARGET, fcswarm_target_t, on_target(c, &m), 0)
+RX_HANDLER(rx_neighbour, FC_MSG_NEIGHBOUR, fcswarm_neighbour_t, on_neighbour(c, channel, &m), 0)
+RX_HANDLER(rx_shutdown, FC_MSG_SHUTDOWN, fcswarm_shutdown_t, on_shutdown(c, &m), 1)
+
+/* Subscribes a raw receiver with the deep queue of fc_rx.h; 0 or -1. */
+static int subscribe(lcm_t *l, const char *channel, lcm_msg_handler_t h, node_ctx *c)
+{
+    lcm_subscription_t *sub = lcm_subscribe(l, channel, h, c);
+    if (sub == NULL) {
+        return -1;
+    }
+    (void)lcm_subscription_set_queue_capacity(sub, FC_RX_QUEUE);
+    return 0;
 }
 
 /* ---------------------------------------------------------------- waiting */
@@ -286,7 +337,7 @@ static int configure(node_ctx *c)
             return EXIT_ERR;
         }
         fc_bus_channel(ch, sizeof ch, FC_CH_NBR, nid);
-        if (fcswarm_neighbour_t_subscribe(l, ch, on_neighbour, c) == NULL) {
+        if (subscribe(l, ch, rx_neighbour, c) != 0) {
             fprintf(stderr, "uav %d: cannot subscribe to %s\n", c->id, ch);
             return EXIT_ERR;
         }
@@ -441,10 +492,10 @@ static int run(node_ctx *c)
         return EXIT_ERR;
     }
     /* subscribe first, then say hello */
-    if (fcswarm_node_config_t_subscribe(c->inbound, c->ch_config, on_config, c) == NULL ||
-        fcswarm_sensors_t_subscribe(c->inbound, c->ch_sensors, on_sensors, c) == NULL ||
-        fcswarm_target_t_subscribe(c->inbound, c->ch_target, on_target, c) == NULL ||
-        fcswarm_shutdown_t_subscribe(c->inbound, FC_CH_SHUTDOWN, on_shutdown, c) == NULL) {
+    if (subscribe(c->inbound, c->ch_config, rx_config, c) != 0 ||
+        subscribe(c->inbound, c->ch_sensors, rx_sensors, c) != 0 ||
+        subscribe(c->inbound, c->ch_target, rx_target, c) != 0 ||
+        subscribe(c->inbound, FC_CH_SHUTDOWN, rx_shutdown, c) != 0) {
         fprintf(stderr, "uav %d: cannot subscribe on the inbound group\n", c->id);
         return EXIT_ERR;
     }
@@ -462,6 +513,7 @@ static int run(node_ctx *c)
         fcswarm_neighbour_t nb;
         fcswarm_telemetry_t tel;
         fcswarm_command_t cmd;
+        c->step = k;
         rc = wait_sensors(c, k);
         if (rc != EXIT_OK || c->shutdown) {
             return rc;
@@ -576,5 +628,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
         rc = EXIT_SIGNAL;
     }
+    fc_rx_format(&c->rx, err, sizeof err);
+    fprintf(stderr, "uav %d: %s\n", c->id, err);
     return rc;
 }

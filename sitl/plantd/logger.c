@@ -9,6 +9,12 @@
  * descheduled for a few milliseconds (a busy host, N + 2 processes) it silently drops
  * commands, telemetry and truth records. This one never drops a message it received.
  *
+ * It records only what the run publishes on the control group (fc_rx.h): a datagram on
+ * a channel of the run whose payload passes fc_rx_check for that channel's type, and
+ * LCM's own self-test message; everything else is counted by reason and left out (the
+ * line `rx accepted=N rejected=M ...` on stderr at exit), so a stranger on the group
+ * cannot put a malformed record into the log.
+ *
  * Without a recv_buf_size option in URL it asks for a 4 MiB kernel receive buffer.
  * Events are written as received (timestamp = receive time, like lcm-logger), through
  * stdio, flushed every 100 ms and at exit (SIGINT, SIGTERM). Exit code 0, 1 on errors.
@@ -25,6 +31,8 @@
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
+#include "fc_rx.h"
+
 static volatile sig_atomic_t g_signal = 0;
 
 static void on_signal(int sig)
@@ -36,12 +44,35 @@ typedef struct {
     lcm_eventlog_t *log;
     long long events;
     int failed;
+    fc_rx_counts rx;
 } logger;
+
+/* What lcm_create publishes on its own group to test the loopback. */
+#define SELF_TEST_CHANNEL "LCM_SELF_TEST"
+#define SELF_TEST_PAYLOAD "lcm self test"
+
+static fc_rx_reason judge(const lcm_recv_buf_t *rbuf, const char *channel)
+{
+    const int type = fc_rx_type_of_channel(channel);
+    if (strcmp(channel, SELF_TEST_CHANNEL) == 0) {
+        return rbuf->data_size == strlen(SELF_TEST_PAYLOAD) &&
+                       memcmp(rbuf->data, SELF_TEST_PAYLOAD, rbuf->data_size) == 0
+                   ? FC_RX_OK
+                   : FC_RX_FINGERPRINT;
+    }
+    return type < 0 ? FC_RX_CHANNEL : fc_rx_check((fc_msg_type)type, rbuf->data, rbuf->data_size);
+}
 
 static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     logger *lg = (logger *)user;
     lcm_eventlog_event_t ev;
+    const fc_rx_reason r = judge(rbuf, channel);
+    if (r != FC_RX_OK) {
+        fc_rx_count(&lg->rx, r);
+        return;
+    }
+    ++lg->rx.accepted;
     memset(&ev, 0, sizeof ev);
     ev.eventnum = lg->events;
     ev.timestamp = rbuf->recv_utime;
@@ -194,6 +225,11 @@ int main(int argc, char **argv)
     }
     if (!quiet) {
         fprintf(stderr, "fcswarm-logger: %lld events\n", lg.events);
+    }
+    {
+        char line[512];
+        fc_rx_format(&lg.rx, line, sizeof line);
+        fprintf(stderr, "fcswarm-logger: %s\n", line);
     }
     return 0;
 }

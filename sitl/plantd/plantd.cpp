@@ -33,6 +33,7 @@
 
 #include "fc_bus.h"
 #include "fc_msgmap.h"
+#include "fc_rx.h"
 #include "fcswarm/scenario.hpp"
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -155,7 +156,8 @@ struct Inbox {
     std::int64_t step = -1;  // the step whose commands are awaited
     std::vector<fcswarm_command_t> cmd;
     std::vector<bool> got;
-    long ignored = 0;  // commands of unknown ids or other steps
+    long ignored = 0;  // commands of earlier steps (a UAV that fell behind, hold mode)
+    fc_rx_counts rx{};  // every datagram handed to a handler (fc_rx.h)
 
     long find(int id) const
     {
@@ -164,32 +166,64 @@ struct Inbox {
     }
 };
 
-extern "C" void on_hello(const lcm_recv_buf_t*, const char*, const fcswarm_hello_t* m, void* u)
+// The handlers get messages that passed fc_rx_decode (rx_* below); an id that is not in
+// the run, or a command of a step the plant has not reached (a node computes step k only
+// after sensors(k)), is rejected and counted.
+void on_hello(Inbox& in, const fcswarm_hello_t* m)
 {
-    Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
-    if (i >= 0) in.hello[static_cast<std::size_t>(i)] = true;
+    if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
+    in.hello[static_cast<std::size_t>(i)] = true;
 }
 
-extern "C" void on_ready(const lcm_recv_buf_t*, const char*, const fcswarm_ready_t* m, void* u)
+void on_ready(Inbox& in, const fcswarm_ready_t* m)
 {
-    Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
-    if (i < 0) return;
+    if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
     in.ready[static_cast<std::size_t>(i)] = true;
     in.ready_status[static_cast<std::size_t>(i)] = m->status;
 }
 
-extern "C" void on_command(const lcm_recv_buf_t*, const char*, const fcswarm_command_t* m, void* u)
+void on_command(Inbox& in, const fcswarm_command_t* m)
 {
-    Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
-    if (i < 0 || m->step != in.step) {
+    if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
+    if (m->step > in.step) return fc_rx_reject(&in.rx, FC_RX_STEP);
+    if (m->step != in.step) {
         ++in.ignored;
         return;
     }
     in.cmd[static_cast<std::size_t>(i)] = *m;
     in.got[static_cast<std::size_t>(i)] = true;
+}
+
+// LCM hands the raw datagram here: only what fc_rx_decode accepts reaches a handler.
+template <typename Msg, fc_msg_type Type, void (*Handle)(Inbox&, const Msg*)>
+void rx(const lcm_recv_buf_t* rbuf, const char*, void* u)
+{
+    Inbox& in = *static_cast<Inbox*>(u);
+    Msg m;
+    if (fc_rx_decode(Type, rbuf->data, rbuf->data_size, &m, &in.rx) == FC_RX_OK) Handle(in, &m);
+}
+
+extern "C" void rx_hello(const lcm_recv_buf_t* b, const char* c, void* u)
+{
+    rx<fcswarm_hello_t, FC_MSG_HELLO, on_hello>(b, c, u);
+}
+extern "C" void rx_ready(const lcm_recv_buf_t* b, const char* c, void* u)
+{
+    rx<fcswarm_ready_t, FC_MSG_READY, on_ready>(b, c, u);
+}
+extern "C" void rx_command(const lcm_recv_buf_t* b, const char* c, void* u)
+{
+    rx<fcswarm_command_t, FC_MSG_COMMAND, on_command>(b, c, u);
+}
+
+std::string rx_summary(const fc_rx_counts& c)
+{
+    char line[512];
+    fc_rx_format(&c, line, sizeof line);
+    return line;
 }
 
 class PlantProcess {
@@ -285,8 +319,13 @@ void PlantProcess::ensure_start()
 }
 
 // END record, shutdown to the log and every node, the done line, the error line.
-int PlantProcess::finish(const std::string& status, const std::string& word, int code, const std::string& err)
+int PlantProcess::finish(const std::string& status_in, const std::string& word, int code, const std::string& err)
 {
+    // the END record says how many datagrams were refused (fc_rx.h), when any were
+    const std::uint64_t refused = fc_rx_total_rejected(&in_.rx);
+    const std::string status =
+        refused == 0 ? status_in : status_in + "; rejected " + std::to_string(refused) + " messages";
+    std::fprintf(stderr, "fcswarm-plant: %s\n", rx_summary(in_.rx).c_str());
     ensure_start();
     const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
     RunInfoMsg ri;
@@ -368,10 +407,12 @@ int PlantProcess::run()
     in_.ready_status.assign(n, 0);
     in_.cmd.assign(n, fcswarm_command_t{});
     in_.got.assign(n, false);
-    fcswarm_hello_t_subscribe(control_, FC_CH_HELLO, on_hello, &in_);
-    fcswarm_ready_t_subscribe(control_, FC_CH_READY, on_ready, &in_);
-    fcswarm_command_t_subscription_t* cs = fcswarm_command_t_subscribe(control_, FC_CH_CMD, on_command, &in_);
-    fcswarm_command_t_subscription_set_queue_capacity(cs, static_cast<int>(4 * n + 64));
+    for (auto [ch, h] : {std::pair<const char*, lcm_msg_handler_t>{FC_CH_HELLO, rx_hello},
+                          {FC_CH_READY, rx_ready}, {FC_CH_CMD, rx_command}})
+        if (lcm_subscription_t* sub = lcm_subscribe(control_, ch, h, &in_))
+            lcm_subscription_set_queue_capacity(sub, std::max(FC_RX_QUEUE, static_cast<int>(4 * n + 64)));
+        else
+            throw std::runtime_error(std::string("cannot subscribe to ") + ch);
     progress_.start();
 
     auto interrupted = [&]() {

@@ -11,6 +11,7 @@ int main()
     srunner_add_suite(sr, bus_suite());
     srunner_add_suite(sr, batch_suite());
     srunner_add_suite(sr, protocol_suite());
+    srunner_add_suite(sr, rx_suite());
     srunner_run_all(sr, CK_NORMAL);
     const int failed = srunner_ntests_failed(sr);
     srunner_free(sr);
