@@ -1,0 +1,567 @@
+"""A hostile peer on a live run's LCM groups (sitl/common/PROTOCOL.md "Hostile input").
+
+    python tests/e2e/hostile_peer.py --bus URL --layout LAYOUT.json [--count N] [--rate R]
+        [--classes malformed|forged|CLASS,...] [--seed S] [--report OUT.json]
+
+LAYOUT.json is what `fcswarm-plant SCENARIO --bus URL --print-layout` prints (every
+group of the run, its port and who joins it). The peer waits until the run is in its
+lockstep (a truth record on the control group), listens for a moment to capture real
+traffic, then sends N datagrams at R per second (0: as fast as it can), cycling through
+the classes, and writes a JSON report: datagrams sent per class, and per receiving
+process (plant, logger, node<i>) how many rejections the datagrams it received must
+cause (`expected_rejected`). It stops early, and says so, when the run's processes are
+gone (no socket of the host is bound to the control port any more).
+
+Malformed classes (the receivers must reject and count each of them without any
+authentication): raw (random bytes, not an LCM frame: LCM itself drops them, nobody
+counts them), random (random payload on a channel of the run), fingerprint (a valid
+message of another type), truncated, trailing, mutated (a captured real message with
+random bytes changed, the fingerprint among them), huge (array counts and string
+lengths 0x40000000, 0x7ffffff0, 0x7fffffff, -1), nonfinite (NaN/Inf in commands, sensors,
+target, neighbour messages, configurations), far_step (step 2^31-1 in sensors, target,
+commands, neighbour messages), bad_id (ids that are not in the run or not the channel's),
+channel (unknown channels on the control group: the logger's).
+
+Forged classes (well-formed, plausible: only authentication can reject them; measured,
+not asserted): forged_neighbour (a neighbour message claiming to be a UAV, captured and
+resent with p~ offset by +30 m), replay (captured neighbour messages sent again steps
+later), forged_command (the captured command of a UAV resent for the next step with
+thrust +50 %), forged_shutdown (a shutdown on every inbound group: ends the run).
+"""
+
+import argparse
+import json
+import math
+import os
+import random
+import re
+import socket
+import struct
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+
+from fcswarm import lcmgen  # noqa: E402
+
+LCM_MAGIC_SHORT = 0x4C433032  # "LC02": an unfragmented LCM message
+MAX_PAYLOAD = 65000
+MALFORMED = ("raw", "random", "fingerprint", "truncated", "trailing", "mutated", "huge",
+             "nonfinite", "far_step", "bad_id", "channel")
+FORGED = ("forged_neighbour", "replay", "forged_command")
+ALL = MALFORMED + FORGED + ("forged_shutdown",)
+CONTROL_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD", "FCS_TEL", "FCS_TRUTH", "FCS_RUN_INFO",
+                    "FCS_SHUTDOWN")
+PLANT_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD")
+CHANNEL_TYPE = {"FCS_HELLO": "hello_t", "FCS_READY": "ready_t", "FCS_CMD": "command_t",
+                "FCS_TEL": "telemetry_t", "FCS_TRUTH": "truth_t", "FCS_RUN_INFO": "run_info_t",
+                "FCS_SHUTDOWN": "shutdown_t", "FCS_CONFIG_": "node_config_t",
+                "FCS_SENSORS_": "sensors_t", "FCS_TARGET_": "target_t", "FCS_NBR_": "neighbour_t"}
+HUGE = (0x40000000, 0x7FFFFFF0, 0x7FFFFFFF, -1)
+FAR_STEP = 2**31 - 1
+
+
+def frame(seq, channel, payload):
+    return struct.pack(">II", LCM_MAGIC_SHORT, seq & 0xFFFFFFFF) + channel.encode() + b"\0" + payload
+
+
+def unframe(data):
+    """(channel, payload) of an unfragmented LCM datagram, or None."""
+    if len(data) < 9 or struct.unpack_from(">I", data)[0] != LCM_MAGIC_SHORT:
+        return None
+    end = data.find(b"\0", 8)
+    if end < 0:
+        return None
+    return data[8:end].decode(errors="replace"), bytes(data[end + 1:])
+
+
+def type_of(channel):
+    if channel in CHANNEL_TYPE:
+        return CHANNEL_TYPE[channel]
+    for prefix in ("FCS_CONFIG_", "FCS_SENSORS_", "FCS_TARGET_", "FCS_NBR_"):
+        if channel.startswith(prefix):
+            return CHANNEL_TYPE[prefix]
+    return None
+
+
+class Layout:
+    """The run's groups: (port, channel) -> the processes that count a datagram there."""
+
+    def __init__(self, layout, addr):
+        self.addr = addr
+        self.control = None
+        self.inbound, self.neighbour, self.receivers_of = {}, {}, {}
+        for g in layout["groups"]:
+            if g["class"] == "control":
+                self.control = g["port"]
+            elif g["class"] == "inbound":
+                self.inbound[g["id"]] = g["port"]
+            else:
+                self.neighbour[g["id"]] = g["port"]
+                self.receivers_of[g["id"]] = list(g["joined_by"])
+        self.ids = sorted(self.inbound)
+
+    def counted_by(self, port, channel, structural):
+        """Processes that count a datagram on (port, channel): every subscriber for a
+        malformed one (structural); for a well-formed one with a wrong value only those
+        that act on it (the logger records well-formed messages)."""
+        if port == self.control:
+            who = []
+            if channel in PLANT_CHANNELS:
+                who.append("plant")
+            if structural:
+                who.append("logger")
+            return who
+        for i, p in self.inbound.items():
+            if p == port:
+                return [f"node{i}"]
+        for i, p in self.neighbour.items():
+            if p == port and channel == f"FCS_NBR_{i}":
+                return list(self.receivers_of[i])
+        return []
+
+
+class Peer:
+    def __init__(self, layout, args):
+        self.lay = layout
+        self.rng = random.Random(args.seed)
+        self.types = lcmgen.load()
+        self.tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.tx.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
+        self.tx.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_LOOP, 1)
+        self.seq = 0
+        self.sent = {}
+        self.expected = {}
+        self.captures = {}  # channel -> [payload, ...] (the newest last)
+        self.step = 0       # newest step seen while capturing
+
+    # ------------------------------------------------------------ listening
+    def _listener(self, port):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        if hasattr(socket, "SO_REUSEPORT"):
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+        s.bind(("", port))
+        mreq = struct.pack("4s4s", socket.inet_aton(self.lay.addr), socket.inet_aton("0.0.0.0"))
+        s.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP, mreq)
+        s.setblocking(False)
+        return s
+
+    def capture(self, wait_s, listen_s):
+        """Waits for the lockstep (a truth record), then records what goes by for
+        listen_s: every group of the run. False if no truth record came within wait_s."""
+        import select
+        ports = [self.lay.control] + list(self.lay.inbound.values()) + list(self.lay.neighbour.values())
+        socks = [self._listener(p) for p in ports]
+        t0 = time.monotonic()
+        started = None
+        try:
+            while True:
+                now = time.monotonic()
+                if started is None and now - t0 > wait_s:
+                    return False
+                if started is not None and now - started > listen_s:
+                    return True
+                r, _, _ = select.select(socks, [], [], 0.05)
+                for s in r:
+                    try:
+                        while True:
+                            m = unframe(s.recv(70000))
+                            if m is None:
+                                continue
+                            ch, payload = m
+                            self.captures.setdefault(ch, []).append(payload)
+                            if ch == "FCS_TRUTH":
+                                self.step = max(self.step, struct.unpack_from(">i", payload, 16)[0])
+                                if started is None:
+                                    started = time.monotonic()
+                    except BlockingIOError:
+                        pass
+        finally:
+            for s in socks:
+                s.close()
+
+    # ------------------------------------------------------------ sending
+    def send(self, cls, port, channel, payload, counted=True, structural=True):
+        self.seq += 1
+        data = frame(self.seq, channel, payload) if channel is not None else payload
+        try:
+            self.tx.sendto(data, (self.lay.addr, port))
+        except OSError:
+            return
+        self.sent[cls] = self.sent.get(cls, 0) + 1
+        if counted:
+            for who in self.lay.counted_by(port, channel, structural):
+                self.expected[who] = self.expected.get(who, 0) + 1
+
+    def any_target(self):
+        """(port, channel) of a random subscribed channel of the run."""
+        r = self.rng.random()
+        i = self.rng.choice(self.lay.ids)
+        if r < 0.3:
+            return self.lay.control, self.rng.choice(CONTROL_CHANNELS)
+        if r < 0.7:
+            return self.lay.inbound[i], self.rng.choice(
+                [f"FCS_CONFIG_{i}", f"FCS_SENSORS_{i}", f"FCS_TARGET_{i}", "FCS_SHUTDOWN"])
+        senders = [j for j in self.lay.ids if self.lay.receivers_of.get(j)]
+        j = self.rng.choice(senders or self.lay.ids)
+        return self.lay.neighbour[j], f"FCS_NBR_{j}"
+
+    def sample(self, tname, **fields):
+        """A valid encoding of a message of type tname (fields set, the rest plausible)."""
+        m = self.types[tname]()
+        if tname == "node_config_t":
+            m.n_slots = 8
+            m.neighbour_ids = list(range(1, 9))
+            m.neighbour_weights = [1.0] * 8
+            m.timeout_s = 5.0
+            m.dt = 0.01
+        if tname == "truth_t":
+            m.n = 1
+            m.uav = [self.types["uav_truth_t"]()]
+        if tname in ("run_info_t", "shutdown_t"):
+            m.status = "ok"
+        if tname == "run_info_t":
+            m.scenario, m.scenario_toml = "x", "x"
+        for k, v in fields.items():
+            setattr(m, k, v)
+        return m.encode()
+
+    def valid_for(self, channel):
+        """A real captured payload of the channel if there is one, else a sample."""
+        caps = self.captures.get(channel)
+        if caps:
+            return self.rng.choice(caps)
+        return self.sample(type_of(channel))
+
+    def malformed(self, cls):
+        rng = self.rng
+        port, ch = self.any_target()
+        tname = type_of(ch)
+        if cls == "raw":  # not an LCM frame: LCM drops it before any subscriber sees it
+            data = rng.randbytes(rng.randrange(1, 600))
+            if data[:4] == struct.pack(">I", LCM_MAGIC_SHORT):
+                data = b"\0" + data
+            return self.send(cls, port, None, data, counted=False)
+        if cls == "random":
+            payload = rng.randbytes(rng.randrange(0, 400))
+            return self.send(cls, port, ch, payload)
+        if cls == "fingerprint":
+            other = rng.choice([t for t in CHANNEL_TYPE.values() if t != tname])
+            return self.send(cls, port, ch, self.sample(other))
+        if cls == "truncated":
+            v = self.valid_for(ch)
+            return self.send(cls, port, ch, v[:rng.randrange(0, len(v))])
+        if cls == "trailing":
+            v = self.valid_for(ch)
+            return self.send(cls, port, ch, v + bytes(rng.randrange(1, 9)))
+        if cls == "mutated":
+            v = bytearray(self.valid_for(ch))
+            for _ in range(rng.randrange(0, 6)):
+                v[rng.randrange(0, len(v))] = rng.getrandbits(8)
+            v[rng.randrange(0, 8)] ^= 1 << rng.randrange(8)  # the fingerprint, always, last
+            return self.send(cls, port, ch, bytes(v))
+        if cls == "huge":
+            return self.send_huge(rng.choice(HUGE))
+        if cls == "nonfinite":
+            return self.send_nonfinite()
+        if cls == "far_step":
+            return self.send_far_step()
+        if cls == "bad_id":
+            return self.send_bad_id()
+        if cls == "channel":
+            return self.send(cls, self.lay.control, "FCS_X%d" % rng.randrange(1000),
+                             self.sample("command_t"))
+        raise ValueError(cls)
+
+    def _patch_be32(self, payload, off, value):
+        b = bytearray(payload)
+        struct.pack_into(">i", b, off, value)
+        return bytes(b)
+
+    def send_huge(self, value):
+        i = self.rng.choice(self.lay.ids)
+        which = self.rng.randrange(4)
+        if which == 0:  # node_config_t n_slots: 8 hash, 8 utime, 4 id, 4 role, 1, 4, 4
+            p = self._patch_be32(self.sample("node_config_t", id=i), 33, value)
+            return self.send("huge", self.lay.inbound[i], f"FCS_CONFIG_{i}", p)
+        if which == 1:  # truth_t n
+            p = self._patch_be32(self.sample("truth_t"), 28, value)
+            return self.send("huge", self.lay.control, "FCS_TRUTH", p)
+        if which == 2:  # shutdown_t status length, on a node's inbound group
+            p = self._patch_be32(self.sample("shutdown_t"), 20, value)
+            return self.send("huge", self.lay.inbound[i], "FCS_SHUTDOWN", p)
+        p = self._patch_be32(self.sample("run_info_t"), 17, value)  # run_info_t status length
+        return self.send("huge", self.lay.control, "FCS_RUN_INFO", p)
+
+    def send_nonfinite(self):
+        bad = self.rng.choice([math.nan, math.inf, -math.inf])
+        i = self.rng.choice(self.lay.ids)
+        which = self.rng.randrange(5)
+        if which == 0:
+            p = self.sample("command_t", id=i, step=self.step, thrust=bad)
+            return self.send("nonfinite", self.lay.control, "FCS_CMD", p)
+        if which == 1:
+            p = self.sample("sensors_t", id=i, step=self.step, airspeed=bad)
+            return self.send("nonfinite", self.lay.inbound[i], f"FCS_SENSORS_{i}", p)
+        if which == 2:
+            p = self.sample("target_t", step=self.step, p=[0.0, bad, 0.0])
+            return self.send("nonfinite", self.lay.inbound[i], f"FCS_TARGET_{i}", p)
+        if which == 3:
+            p = self.sample("node_config_t", id=i, timeout_s=bad)
+            return self.send("nonfinite", self.lay.inbound[i], f"FCS_CONFIG_{i}", p)
+        j = self.rng.choice(self.lay.ids)
+        p = self.sample("neighbour_t", id=j, step=self.step, p_est=[bad, 0.0, 0.0])
+        return self.send("nonfinite", self.lay.neighbour[j], f"FCS_NBR_{j}", p)
+
+    def send_far_step(self):
+        i = self.rng.choice(self.lay.ids)
+        which = self.rng.randrange(4)
+        if which == 0:
+            p = self.sample("command_t", id=i, step=FAR_STEP)
+            return self.send("far_step", self.lay.control, "FCS_CMD", p, structural=False)
+        if which == 1:
+            p = self.sample("sensors_t", id=i, step=FAR_STEP)
+            return self.send("far_step", self.lay.inbound[i], f"FCS_SENSORS_{i}", p, structural=False)
+        if which == 2:
+            p = self.sample("target_t", step=self.rng.choice([FAR_STEP, -1]))
+            return self.send("far_step", self.lay.inbound[i], f"FCS_TARGET_{i}", p, structural=False)
+        j = self.rng.choice(self.lay.ids)
+        p = self.sample("neighbour_t", id=j, step=self.rng.choice([FAR_STEP, self.step + 10**6, -5]))
+        return self.send("far_step", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False)
+
+    def send_bad_id(self):
+        i = self.rng.choice(self.lay.ids)
+        stranger = max(self.lay.ids) + 1 + self.rng.randrange(1000)
+        which = self.rng.randrange(5)
+        if which == 0:
+            tname, ch = self.rng.choice([("hello_t", "FCS_HELLO"), ("ready_t", "FCS_READY"),
+                                         ("command_t", "FCS_CMD")])
+            p = self.sample(tname, id=stranger)
+            return self.send("bad_id", self.lay.control, ch, p, structural=False)
+        if which == 1:
+            p = self.sample("sensors_t", id=stranger, step=self.step)
+            return self.send("bad_id", self.lay.inbound[i], f"FCS_SENSORS_{i}", p, structural=False)
+        if which == 2:
+            p = self.sample("node_config_t", id=stranger)
+            return self.send("bad_id", self.lay.inbound[i], f"FCS_CONFIG_{i}", p, structural=False)
+        j = self.rng.choice(self.lay.ids)
+        other = self.rng.choice([x for x in self.lay.ids if x != j] or [stranger])
+        p = self.sample("neighbour_t", id=other if which == 3 else stranger, step=self.step)
+        return self.send("bad_id", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False)
+
+    # ------------------------------------------------------------ forgeries (measured)
+    def forged(self, cls):
+        rng = self.rng
+        nt = self.types["neighbour_t"]
+        if cls in ("forged_neighbour", "replay"):
+            chans = [c for c in self.captures if c.startswith("FCS_NBR_")]
+            if not chans:
+                return
+            ch = rng.choice(chans)
+            j = int(ch[len("FCS_NBR_"):])
+            caps = self.captures[ch]
+            m = nt.decode(caps[-1] if cls == "forged_neighbour" else rng.choice(caps))
+            if cls == "forged_neighbour":
+                # claims to be j at the step the run is at now (estimated), p~ + 30 m
+                m.step = self.now_step()
+                m.p_est = [m.p_est[0] + 30.0, m.p_est[1], m.p_est[2]]
+            return self.send(cls, self.lay.neighbour[j], ch, m.encode(), counted=False)
+        if cls == "forged_command":
+            caps = self.captures.get("FCS_CMD")
+            if not caps:
+                return
+            ct = self.types["command_t"]
+            m = ct.decode(rng.choice(caps))
+            m.step = self.now_step()
+            m.thrust *= 1.5
+            return self.send(cls, self.lay.control, "FCS_CMD", m.encode(), counted=False)
+        if cls == "forged_shutdown":
+            p = self.sample("shutdown_t", status="ok")
+            for i in self.lay.ids:
+                self.send(cls, self.lay.inbound[i], "FCS_SHUTDOWN", p, counted=False)
+            return
+        raise ValueError(cls)
+
+    def now_step(self):
+        """The run's step now, extrapolated from the capture at the measured step rate."""
+        if self.rate_steps is None:
+            return self.step
+        return self.step + int((time.monotonic() - self.t_capture) * self.rate_steps)
+
+
+def run_alive(port):
+    """Some socket of the host is bound to port (the run's plant or logger)."""
+    hexport = f":{port:04X}"
+    try:
+        with open("/proc/net/udp") as f:
+            next(f)
+            return any(line.split()[1].endswith(hexport) for line in f)
+    except OSError:
+        return True
+
+
+# ------------------------------------------------------------------ a whole attacked run
+
+RX_LINE = re.compile(r"rx accepted=(\d+) rejected=(\d+)((?: \w+=\d+)*)")
+
+
+def rx_counts(log_text):
+    """{'accepted': n, 'rejected': m, reason: k, ...} of a process's exit line, or None."""
+    m = None
+    for m in RX_LINE.finditer(log_text):
+        pass
+    if m is None:
+        return None
+    out = {"accepted": int(m.group(1)), "rejected": int(m.group(2))}
+    for kv in m.group(3).split():
+        k, v = kv.split("=")
+        out[k] = int(v)
+    return out
+
+
+def udp_rcvbuf_errors():
+    """The host's count of UDP datagrams dropped for a full receive buffer."""
+    with open("/proc/net/snmp") as f:
+        rows = [line.split() for line in f if line.startswith("Udp:")]
+    return int(rows[1][rows[0].index("RcvbufErrors")])
+
+
+def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.0, seed=1,
+                 max_rtf=None, timeout_s=300.0):
+    """Runs logger, one node per UAV and the plant (with --max-rtf) on a private bus,
+    attacks it with `count` datagrams of `classes` (0: no attack) once it is in its
+    lockstep, and returns {'report', 'rc' {process: exit code}, 'rx' {process: counts},
+    'log', 'kernel_drops'}."""
+    import subprocess
+    import threading
+
+    from fcswarm import launch
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ids = [u["id"] for u in launch.dump_scenario(scenario)["uavs"]]
+    bus, reservation = launch.private_bus(ids)
+    procs, files = {}, []
+
+    def start(name, argv):
+        f = open(out / f"{name}.log", "w")
+        files.append(f)
+        procs[name] = subprocess.Popen(argv, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+
+    try:
+        layout_path = out / "layout.json"
+        layout_path.write_text(subprocess.run(
+            [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--print-layout"],
+            check=True, capture_output=True, text=True, timeout=60).stdout)
+        log = out / "run.lcmlog"
+        start("logger", [str(Path(bin_dir) / "fcswarm-logger"), f"--lcm-url={bus}", "-f", str(log)])
+        t_end = time.monotonic() + 10.0
+        while not run_alive(bus.port):
+            if time.monotonic() > t_end or procs["logger"].poll() is not None:
+                raise RuntimeError(f"the logger did not listen on port {bus.port} within 10 s")
+            time.sleep(0.02)
+        for i in ids:
+            start(f"node{i}", [str(Path(bin_dir) / "fcswarm-node"), "--id", str(i), "--bus", str(bus)])
+        argv = [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--progress-every", "0"]
+        if max_rtf:
+            argv += ["--max-rtf", str(max_rtf)]
+        start("plant", argv)
+        result = {}
+        drops0 = udp_rcvbuf_errors()
+        if count > 0:
+            args = ["--bus", str(bus), "--layout", str(layout_path), "--count", str(count),
+                    "--rate", str(rate), "--classes", classes, "--seed", str(seed),
+                    "--report", str(out / "attack.json")]
+            th = threading.Thread(target=lambda: result.setdefault("rc", main(args)), daemon=True)
+            th.start()
+            th.join(timeout_s)
+        rc = {}
+        deadline = time.monotonic() + timeout_s
+        for name in ["plant"] + [f"node{i}" for i in ids]:
+            try:
+                rc[name] = procs[name].wait(max(1.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                procs[name].kill()
+                rc[name] = procs[name].wait()
+        procs["logger"].terminate()
+        rc["logger"] = procs["logger"].wait(30)
+        drops = udp_rcvbuf_errors() - drops0
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        for f in files:
+            f.close()
+        reservation.release()
+    report = json.loads((out / "attack.json").read_text()) if count > 0 else {}
+    rx = {name: rx_counts((out / f"{name}.log").read_text()) for name in procs}
+    return {"report": report, "rc": rc, "rx": rx, "log": log, "kernel_drops": drops,
+            "peer_rc": result.get("rc")}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bus", required=True)
+    ap.add_argument("--layout", required=True, help="JSON of fcswarm-plant --print-layout")
+    ap.add_argument("--count", type=int, default=100000)
+    ap.add_argument("--rate", type=float, default=0.0, help="datagrams per second (0: no limit)")
+    ap.add_argument("--classes", default="malformed",
+                    help="malformed, forged, all, or a comma list of " + ", ".join(ALL))
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--wait", type=float, default=60.0, help="s to wait for the lockstep")
+    ap.add_argument("--listen", type=float, default=1.0, help="s of capture before the attack")
+    ap.add_argument("--report", help="write the JSON report here (else stdout)")
+    a = ap.parse_args(argv)
+    classes = {"malformed": MALFORMED, "forged": FORGED, "all": ALL}.get(a.classes)
+    if classes is None:
+        classes = tuple(c.strip() for c in a.classes.split(",") if c.strip())
+        bad = [c for c in classes if c not in ALL]
+        if bad:
+            ap.error(f"--classes: unknown {', '.join(bad)} (known: {', '.join(ALL)})")
+    addr = a.bus.split("://", 1)[1].split(":", 1)[0]
+    layout = Layout(json.loads(Path(a.layout).read_text()), addr)
+    peer = Peer(layout, a)
+    if not peer.capture(a.wait, a.listen):
+        print(f"hostile_peer: no truth record within {a.wait:.0f} s", file=sys.stderr)
+        return 4
+    first = peer.step
+    peer.t_capture = time.monotonic()
+    peer.rate_steps = None
+    truth_caps = peer.captures.get("FCS_TRUTH", [])
+    if len(truth_caps) > 1:
+        steps = [struct.unpack_from(">i", p, 16)[0] for p in truth_caps]
+        peer.rate_steps = (max(steps) - min(steps)) / max(a.listen, 1e-3)
+    t0 = time.monotonic()
+    ended_early = False
+    for n in range(a.count):
+        cls = classes[n % len(classes)]
+        if cls in MALFORMED:
+            peer.malformed(cls)
+        else:
+            peer.forged(cls)
+        if a.rate > 0:
+            due = t0 + (n + 1) / a.rate
+            while time.monotonic() < due:
+                time.sleep(min(0.001, max(0.0, due - time.monotonic())))
+        if n % 2000 == 1999 and not run_alive(layout.control):
+            ended_early = True
+            break
+    wall = time.monotonic() - t0
+    report = {"sent": peer.sent, "total": sum(peer.sent.values()), "wall_s": round(wall, 3),
+              "rate": round(sum(peer.sent.values()) / max(wall, 1e-9)),
+              "expected_rejected": peer.expected, "ended_early": ended_early,
+              "first_step": first, "captured": {k: len(v) for k, v in peer.captures.items()}}
+    text = json.dumps(report, indent=1, sort_keys=True)
+    if a.report:
+        Path(a.report).write_text(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
