@@ -53,7 +53,7 @@ SCN_LINK := $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(TOMLPP_LIBS) -lm
 sitl-scenario: $(SCN_LIB) $(SCN_CLI)
 all: sitl-scenario
 
-$(BUILD)/sitl/scenario/%.o: sitl/scenario/src/%.cpp $(SCN_HDRS) $(PLANT_HDRS) $(FW_HDRS)
+$(BUILD)/sitl/scenario/%.o: sitl/scenario/src/%.cpp $(SCN_HDRS) $(wildcard sitl/scenario/src/*.hpp) $(PLANT_HDRS) $(FW_HDRS)
 	@mkdir -p $(dir $@)
 	$(CXX) $(SCN_CXXFLAGS) -c $< -o $@
 

@@ -93,7 +93,8 @@ const char *fc_msg_type_name(fc_msg_type t);   /* "command_t", ... */
 int fc_rx_type_of_channel(const char *channel);
 
 /* "rx accepted=N rejected=M fingerprint=a truncated=b ..." (every reason, in enum
- * order): the exit line of every receiver, parsed by tests and tools. */
+ * order): the exit line of every receiver that refused anything (none: no line),
+ * parsed by tests and tools. */
 void fc_rx_format(const fc_rx_counts *c, char *out, size_t outlen);
 
 /* Encoded size of a type without variable parts (hello, ready, command, telemetry,

@@ -628,7 +628,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
         rc = EXIT_SIGNAL;
     }
-    fc_rx_format(&c->rx, err, sizeof err);
-    fprintf(stderr, "uav %d: %s\n", c->id, err);
+    if (fc_rx_total_rejected(&c->rx) > 0) { /* said only when something was refused */
+        fc_rx_format(&c->rx, err, sizeof err);
+        fprintf(stderr, "uav %d: %s\n", c->id, err);
+    }
     return rc;
 }

@@ -226,7 +226,7 @@ int main(int argc, char **argv)
     if (!quiet) {
         fprintf(stderr, "fcswarm-logger: %lld events\n", lg.events);
     }
-    {
+    if (fc_rx_total_rejected(&lg.rx) > 0) { /* said only when something was refused */
         char line[512];
         fc_rx_format(&lg.rx, line, sizeof line);
         fprintf(stderr, "fcswarm-logger: %s\n", line);

@@ -325,7 +325,7 @@ int PlantProcess::finish(const std::string& status_in, const std::string& word, 
     const std::uint64_t refused = fc_rx_total_rejected(&in_.rx);
     const std::string status =
         refused == 0 ? status_in : status_in + "; rejected " + std::to_string(refused) + " messages";
-    std::fprintf(stderr, "fcswarm-plant: %s\n", rx_summary(in_.rx).c_str());
+    if (refused > 0) std::fprintf(stderr, "fcswarm-plant: %s\n", rx_summary(in_.rx).c_str());
     ensure_start();
     const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
     RunInfoMsg ri;

@@ -2,6 +2,7 @@
 // The schema is in sitl/scenario/README.md; every refusal is a ScenarioError
 // "file:key: message".
 #include "fcswarm/scenario.hpp"
+#include "limits.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -1089,8 +1090,9 @@ Scenario build(const toml::table& root_table, const std::string& file)
     return sc;
 }
 
-Scenario parse_named(const std::string& text, const std::string& file)
+Scenario parse_named(const std::string& text, const std::string& file, const LoadOptions& opt)
 {
+    limits::check_text(text, file, opt);  // before toml++ recurses into it
     toml::table root;
     try {
         root = toml::parse(text, file);
@@ -1098,26 +1100,35 @@ Scenario parse_named(const std::string& text, const std::string& file)
         const auto& b = e.source().begin;
         throw ScenarioError(file, "", "TOML syntax error: " + std::string(e.description()), b.line, b.column);
     }
+    limits::check_table(root, file, opt);
     Scenario sc = build(root, file);
+    limits::check_built(sc, file);
     sc.toml_text = text;
     return sc;
 }
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& name_for_errors)
+Scenario parse_scenario(const std::string& text, const std::string& name_for_errors, const LoadOptions& opt)
 {
-    return parse_named(text, name_for_errors);
+    return parse_named(text, name_for_errors, opt);
 }
 
-Scenario load_scenario(const std::string& path)
+Scenario load_scenario(const std::string& path, const LoadOptions& opt)
 {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ScenarioError(path, "", "cannot open the file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    // at most the size limit + 1 byte is read: a huge file (or /dev/zero) is refused by
+    // check_text without being held in memory
+    std::string text;
+    const std::uintmax_t limit = limits::read_limit(opt);
+    char buf[65536];
+    while (in && text.size() < limit) {
+        in.read(buf, static_cast<std::streamsize>(std::min<std::uintmax_t>(sizeof buf, limit - text.size())));
+        text.append(buf, static_cast<std::size_t>(in.gcount()));
+    }
     if (in.bad()) throw ScenarioError(path, "", "cannot read the file");
-    Scenario sc = parse_named(ss.str(), path);
+    Scenario sc = parse_named(text, path, opt);
     sc.path = path;
     return sc;
 }

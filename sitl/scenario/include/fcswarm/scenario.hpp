@@ -80,10 +80,20 @@ private:
     std::uint32_t line_, column_;
 };
 
+// What a file may ask of the host (sitl/scenario/README.md "Limits"): at most 1 MiB,
+// lines of at most 64 KiB, 64 levels of nesting, 10^7 steps and a log of 2 GiB; UAV ids
+// 1 .. FC_BUS_MAX_ID (the bus layout). allow_large lifts the size, line, step and log
+// limits (not the nesting, not the ids); from_environment(): FCSWARM_ALLOW_LARGE=1.
+struct LoadOptions {
+    bool allow_large = false;
+    static LoadOptions from_environment();
+};
+
 // Reads and validates a scenario file (errors are prefixed with `path` as given).
-Scenario load_scenario(const std::string& path);
+Scenario load_scenario(const std::string& path, const LoadOptions& opt = LoadOptions::from_environment());
 // The same for text held in memory; name_for_errors prefixes the errors.
-Scenario parse_scenario(const std::string& text, const std::string& name_for_errors);
+Scenario parse_scenario(const std::string& text, const std::string& name_for_errors,
+                        const LoadOptions& opt = LoadOptions::from_environment());
 
 // The initial position and earth-frame velocity (eq 1) the controller of a UAV is
 // initialised with (SPEC E8): the UAV's initial state, in single precision.
