@@ -4,11 +4,13 @@
 #   make e2e-tests    pytest suite of tests/e2e (multi-process vs batch bit for bit, two
 #                     runs at once, refused scenarios, a node killed, Ctrl-C); ~30 s
 #   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch
+#   make fuzz-bus     10^6 malformed datagrams from a hostile peer against a live 200 s cubic
+#                     run (tests/e2e/fuzz_bus.py): count, crashes (0), rejections by reason
 LAUNCH_BINS ?= $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch fcswarm-logger)
 E2E_ENV = FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) \
   PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} MPLBACKEND=Agg
 
-.PHONY: e2e-tests bench-rtf
+.PHONY: e2e-tests bench-rtf fuzz-bus
 e2e-tests: lcmtypes $(LAUNCH_BINS)
 	$(E2E_ENV) $(PY) -m pytest -q -p no:cacheprovider tests/e2e
 TEST_TARGETS += e2e-tests
@@ -17,3 +19,7 @@ BENCH_RTF_SCENARIO ?= sitl/scenarios/cubic.toml
 bench-rtf: lcmtypes $(LAUNCH_BINS)
 	@$(E2E_ENV) $(PY) tests/e2e/bench_rtf.py $(BENCH_RTF_SCENARIO) --out $(BUILD)/bench/rtf
 BENCH_TARGETS += bench-rtf
+
+FUZZ_BUS_COUNT ?= 1000000
+fuzz-bus: lcmtypes $(LAUNCH_BINS)
+	@$(E2E_ENV) $(PY) tests/e2e/fuzz_bus.py --count $(FUZZ_BUS_COUNT)

@@ -23,10 +23,11 @@ commands, neighbour messages), bad_id (ids that are not in the run or not the ch
 channel (unknown channels on the control group: the logger's).
 
 Forged classes (well-formed, plausible: only authentication can reject them; measured,
-not asserted): forged_neighbour (a neighbour message claiming to be a UAV, captured and
-resent with p~ offset by +30 m), replay (captured neighbour messages sent again steps
-later), forged_command (the captured command of a UAV resent for the next step with
-thrust +50 %), forged_shutdown (a shutdown on every inbound group: ends the run).
+not asserted), sent in answer to the run's own traffic: forged_neighbour (each real
+neighbour message answered at once by a copy claiming the same sender and step with p~
+offset by +30 m), replay (each neighbour message sent again 5 steps later), forged_command
+(each real command answered by one for the same UAV and step with thrust x 1.5);
+forged_shutdown (one shutdown on every inbound group: ends the run).
 """
 
 import argparse
@@ -353,43 +354,62 @@ class Peer:
         return self.send("bad_id", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False)
 
     # ------------------------------------------------------------ forgeries (measured)
-    def forged(self, cls):
-        rng = self.rng
-        nt = self.types["neighbour_t"]
-        if cls in ("forged_neighbour", "replay"):
-            chans = [c for c in self.captures if c.startswith("FCS_NBR_")]
-            if not chans:
-                return
-            ch = rng.choice(chans)
-            j = int(ch[len("FCS_NBR_"):])
-            caps = self.captures[ch]
-            m = nt.decode(caps[-1] if cls == "forged_neighbour" else rng.choice(caps))
-            if cls == "forged_neighbour":
-                # claims to be j at the step the run is at now (estimated), p~ + 30 m
-                m.step = self.now_step()
-                m.p_est = [m.p_est[0] + 30.0, m.p_est[1], m.p_est[2]]
-            return self.send(cls, self.lay.neighbour[j], ch, m.encode(), counted=False)
-        if cls == "forged_command":
-            caps = self.captures.get("FCS_CMD")
-            if not caps:
-                return
-            ct = self.types["command_t"]
-            m = ct.decode(rng.choice(caps))
-            m.step = self.now_step()
-            m.thrust *= 1.5
-            return self.send(cls, self.lay.control, "FCS_CMD", m.encode(), counted=False)
-        if cls == "forged_shutdown":
-            p = self.sample("shutdown_t", status="ok")
-            for i in self.lay.ids:
-                self.send(cls, self.lay.inbound[i], "FCS_SHUTDOWN", p, counted=False)
-            return
-        raise ValueError(cls)
+    def forge(self, classes, count, alive_port):
+        """Reacts to the run's own traffic until `count` datagrams are sent or the run is
+        over: every real neighbour message is answered at once by a forged copy (p~ + 30 m,
+        same sender, same step), every real command by one with thrust x 1.5 for the same
+        UAV and step (the plant keeps the last command of a step it receives before it
+        steps), and neighbour messages are replayed 5 messages (steps) later."""
+        import select
+        ports = list(self.lay.neighbour.values()) + [self.lay.control]
+        socks = [self._listener(p) for p in ports]
+        self.tx.sendto(b"", (self.lay.addr, 9))  # binds tx: its own datagrams are skipped
+        own = self.tx.getsockname()[1]
+        nt, ct = self.types["neighbour_t"], self.types["command_t"]
+        history = {}
+        sent = lambda: sum(self.sent.values())  # noqa: E731
+        last_check = time.monotonic()
+        try:
+            while sent() < count:
+                if time.monotonic() - last_check > 0.2:
+                    last_check = time.monotonic()
+                    if not run_alive(alive_port):
+                        return True
+                r, _, _ = select.select(socks, [], [], 0.05)
+                for sk in r:
+                    try:
+                        while True:
+                            data, (_, port) = sk.recvfrom(70000)
+                            m = None if port == own else unframe(data)
+                            if m is None:
+                                continue
+                            ch, payload = m
+                            if ch.startswith("FCS_NBR_"):
+                                dest = self.lay.neighbour[int(ch[len("FCS_NBR_"):])]
+                                if "forged_neighbour" in classes:
+                                    msg = nt.decode(payload)
+                                    msg.p_est = [msg.p_est[0] + 30.0, msg.p_est[1], msg.p_est[2]]
+                                    self.send("forged_neighbour", dest, ch, msg.encode(), counted=False)
+                                if "replay" in classes:
+                                    h = history.setdefault(ch, [])
+                                    h.append(payload)
+                                    if len(h) > 5:
+                                        self.send("replay", dest, ch, h.pop(0), counted=False)
+                            elif ch == "FCS_CMD" and "forged_command" in classes:
+                                msg = ct.decode(payload)
+                                msg.thrust *= 1.5
+                                self.send("forged_command", self.lay.control, ch, msg.encode(), counted=False)
+                    except BlockingIOError:
+                        pass
+            return False
+        finally:
+            for sk in socks:
+                sk.close()
 
-    def now_step(self):
-        """The run's step now, extrapolated from the capture at the measured step rate."""
-        if self.rate_steps is None:
-            return self.step
-        return self.step + int((time.monotonic() - self.t_capture) * self.rate_steps)
+    def forged_shutdown(self):
+        p = self.sample("shutdown_t", status="ok")
+        for i in self.lay.ids:
+            self.send("forged_shutdown", self.lay.inbound[i], "FCS_SHUTDOWN", p, counted=False)
 
 
 def run_alive(port):
@@ -529,27 +549,24 @@ def main(argv=None):
         print(f"hostile_peer: no truth record within {a.wait:.0f} s", file=sys.stderr)
         return 4
     first = peer.step
-    peer.t_capture = time.monotonic()
-    peer.rate_steps = None
-    truth_caps = peer.captures.get("FCS_TRUTH", [])
-    if len(truth_caps) > 1:
-        steps = [struct.unpack_from(">i", p, 16)[0] for p in truth_caps]
-        peer.rate_steps = (max(steps) - min(steps)) / max(a.listen, 1e-3)
     t0 = time.monotonic()
     ended_early = False
-    for n in range(a.count):
-        cls = classes[n % len(classes)]
-        if cls in MALFORMED:
-            peer.malformed(cls)
-        else:
-            peer.forged(cls)
-        if a.rate > 0:
-            due = t0 + (n + 1) / a.rate
-            while time.monotonic() < due:
-                time.sleep(min(0.001, max(0.0, due - time.monotonic())))
-        if n % 2000 == 1999 and not run_alive(layout.control):
-            ended_early = True
-            break
+    malformed = [c for c in classes if c in MALFORMED]
+    if malformed:
+        for n in range(a.count):
+            peer.malformed(malformed[n % len(malformed)])
+            if a.rate > 0:
+                due = t0 + (n + 1) / a.rate
+                while time.monotonic() < due:
+                    time.sleep(min(0.001, max(0.0, due - time.monotonic())))
+            if n % 2000 == 1999 and not run_alive(layout.control):
+                ended_early = True
+                break
+    if "forged_shutdown" in classes:
+        peer.forged_shutdown()
+    forged = [c for c in classes if c in FORGED]
+    if forged:
+        ended_early = peer.forge(forged, a.count, layout.control)
     wall = time.monotonic() - t0
     report = {"sent": peer.sent, "total": sum(peer.sent.values()), "wall_s": round(wall, 3),
               "rate": round(sum(peer.sent.values()) / max(wall, 1e-9)),

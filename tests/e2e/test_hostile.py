@@ -24,8 +24,8 @@ MALFORMED_DATAGRAMS = 100_000
 
 @pytest.fixture(scope="module")
 def scenario(binaries, tmp_path_factory):
-    # 40 s of the 12-UAV cubic paced at 2x real time: the run outlasts the attack (~10-17 s
-    # at the rate one Python sender reaches on this host) by a wide margin
+    # 40 s of the 12-UAV cubic paced at 2x real time (20 s): it outlasts the attack
+    # (10^5 datagrams at 8000/s, 12.5 s, after 1 s of capture)
     return write_scenario(tmp_path_factory.mktemp("hostile") / "cubic40.toml", 40.0)
 
 
@@ -41,7 +41,7 @@ def reference(scenario, tmp_path_factory):
 @pytest.fixture(scope="module")
 def attacked(scenario, tmp_path_factory):
     return attacked_run(scenario, tmp_path_factory.mktemp("hostile_run"), BIN_DIR,
-                        MALFORMED_DATAGRAMS, classes="malformed", max_rtf=2.0)
+                        MALFORMED_DATAGRAMS, classes="malformed", rate=8000.0, max_rtf=2.0)
 
 
 def test_no_process_crashes_and_the_run_completes(attacked):
@@ -97,7 +97,7 @@ def test_forgeries_are_measured(scenario, reference, tmp_path, binaries):
     """Not asserted (authentication's job, issue 10): the effect of forged neighbour
     messages, replays and forged commands on the formation error."""
     forged_scn = write_scenario(tmp_path / "cubic10.toml", 10.0)
-    r = attacked_run(forged_scn, tmp_path / "forged", BIN_DIR, 20_000, classes="forged", rate=4000.0)
+    r = attacked_run(forged_scn, tmp_path / "forged", BIN_DIR, 30_000, classes="forged")
     clean = subprocess.run([str(BIN_DIR / "fcswarm-batch"), str(forged_scn), "--log",
                             str(tmp_path / "clean.lcmlog")], capture_output=True, timeout=300)
     assert clean.returncode == 0
