@@ -31,12 +31,18 @@ def main():
     ap.add_argument("--rate", type=float, default=10000.0, help="datagrams per second (0: no limit)")
     ap.add_argument("--max-rtf", type=float, default=2.0)
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--bus-timeout", type=float, default=None, metavar="S",
+                    help="the run's [bus] timeout_s (default: the cubic's 5 s)")
     ap.add_argument("--keep", metavar="DIR", help="keep the run's logs here (default: a temporary directory)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="fuzz-bus-") as tmp:
         tmp = Path(a.keep) if a.keep else Path(tmp)
         tmp.mkdir(parents=True, exist_ok=True)
         scn = write_scenario(tmp / "cubic.toml", a.duration)
+        if a.bus_timeout is not None:
+            text = scn.read_text()
+            assert "timeout_s = 5.0" in text
+            scn.write_text(text.replace("timeout_s = 5.0", f"timeout_s = {a.bus_timeout!r}", 1))
         r = attacked_run(scn, tmp / "run", BIN_DIR, a.count, classes="malformed", seed=a.seed, rate=a.rate,
                          max_rtf=a.max_rtf, timeout_s=a.duration / a.max_rtf + 600)
         ref = tmp / "batch.lcmlog"

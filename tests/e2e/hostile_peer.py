@@ -4,7 +4,8 @@
         [--classes malformed|forged|CLASS,...] [--seed S] [--report OUT.json]
 
 LAYOUT.json is what `fcswarm-plant SCENARIO --bus URL --print-layout` prints (every
-group of the run, its port and who joins it). The peer waits until the run is in its
+group of the run, its port and who joins it). Against a `fcswarm run --out DIR`: URL is
+the "bus" of DIR/logs/launch.json (or the run's --bus) and SCENARIO is DIR/scenario.toml. The peer waits until the run is in its
 lockstep (a truth record on the control group), listens for a moment to capture real
 traffic, then sends N datagrams at R per second (0: as fast as it can), cycling through
 the classes, and writes a JSON report: datagrams sent per class, and per receiving
