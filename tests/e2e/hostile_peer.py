@@ -260,10 +260,15 @@ class Peer:
             v = self.valid_for(ch)
             return self.send(cls, port, ch, v + bytes(rng.randrange(1, 9)))
         if cls == "mutated":
-            v = bytearray(self.valid_for(ch))
+            orig = self.valid_for(ch)
+            v = bytearray(orig)
             for _ in range(rng.randrange(0, 6)):
                 v[rng.randrange(0, len(v))] = rng.getrandbits(8)
-            v[rng.randrange(0, 8)] ^= 1 << rng.randrange(8)  # the fingerprint, always, last
+            # the fingerprint differs from the original's, always: one bit flipped relative
+            # to the capture, not to what the random writes left (they may hit it too, and a
+            # flip after such a write can restore the original: a valid message)
+            j = rng.randrange(0, 8)
+            v[j] = orig[j] ^ (1 << rng.randrange(8))
             return self.send(cls, port, ch, bytes(v))
         if cls == "huge":
             return self.send_huge(rng.choice(HUGE))
