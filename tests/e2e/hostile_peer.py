@@ -360,7 +360,7 @@ class Peer:
         return self.send("bad_id", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False)
 
     # ------------------------------------------------------------ forgeries (measured)
-    def forge(self, classes, count, alive_port):
+    def forge(self, classes, count):
         """Reacts to the run's own traffic until `count` datagrams are sent or the run is
         over: every real neighbour message is answered at once by a forged copy (p~ + 30 m,
         same sender, same step), every real command by one with thrust x 1.5 for the same
@@ -374,13 +374,13 @@ class Peer:
         nt, ct = self.types["neighbour_t"], self.types["command_t"]
         history = {}
         sent = lambda: sum(self.sent.values())  # noqa: E731
-        last_check = time.monotonic()
+        last_heard = time.monotonic()
         try:
             while sent() < count:
-                if time.monotonic() - last_check > 0.2:
-                    last_check = time.monotonic()
-                    if not run_alive(alive_port):
-                        return True
+                # the listeners here keep the ports bound (run_alive cannot tell): the run
+                # is over when nothing of it has been heard for 2 s
+                if time.monotonic() - last_heard > 2.0:
+                    return True
                 r, _, _ = select.select(socks, [], [], 0.05)
                 for sk in r:
                     try:
@@ -389,6 +389,7 @@ class Peer:
                             m = None if port == own else unframe(data)
                             if m is None:
                                 continue
+                            last_heard = time.monotonic()
                             ch, payload = m
                             if ch.startswith("FCS_NBR_"):
                                 dest = self.lay.neighbour[int(ch[len("FCS_NBR_"):])]
@@ -504,6 +505,8 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
             th = threading.Thread(target=lambda: result.setdefault("rc", main(args)), daemon=True)
             th.start()
             th.join(timeout_s)
+            if th.is_alive():
+                raise RuntimeError(f"the hostile peer did not finish within {timeout_s:.0f} s")
         rc = {}
         deadline = time.monotonic() + timeout_s
         for name in ["plant"] + [f"node{i}" for i in ids]:
@@ -572,7 +575,7 @@ def main(argv=None):
         peer.forged_shutdown()
     forged = [c for c in classes if c in FORGED]
     if forged:
-        ended_early = peer.forge(forged, a.count, layout.control)
+        ended_early = peer.forge(forged, a.count)
     wall = time.monotonic() - t0
     report = {"sent": peer.sent, "total": sum(peer.sent.values()), "wall_s": round(wall, 3),
               "rate": round(sum(peer.sent.values()) / max(wall, 1e-9)),

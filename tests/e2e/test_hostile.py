@@ -78,34 +78,48 @@ def test_every_malformed_datagram_received_is_counted(attacked):
     assert all(expected.get(f"node{i}", 0) > 0 for i in range(1, 13))
 
 
-def formation_error(log):
-    """Leaders' mean ||p_i - p0 - h_i|| (m) over the run, from the truth records."""
+def truth_by_step(log):
     from fcswarm import lcmgen
 
     truth_t = lcmgen.load()["truth_t"]
-    total, n = 0.0, 0
-    for data in payloads(log)["truth"].values():
-        m = truth_t.decode(data)
-        for u in m.uav:
-            if u.is_leader:
-                total += math.dist([a - b for a, b in zip(u.p, m.p0)], u.h)
-                n += 1
-    return total / n
+    return {k: truth_t.decode(v) for k, v in payloads(log)["truth"].items()}
+
+
+def formation_error(truth):
+    """Leaders' ||p_i - p0 - h_i|| (m): (mean over the run, mean at the last step)."""
+    def at(m):
+        e = [math.dist([a - b for a, b in zip(u.p, m.p0)], u.h) for u in m.uav if u.is_leader]
+        return sum(e) / len(e)
+    per_step = [at(truth[k]) for k in sorted(truth)]
+    return sum(per_step) / len(per_step), per_step[-1]
+
+
+def max_deviation(a, b):
+    """Largest distance (m) between a UAV's positions in two runs, over steps and UAVs."""
+    return max(math.dist(u.p, v.p) for k in a if k in b for u, v in zip(a[k].uav, b[k].uav))
 
 
 def test_forgeries_are_measured(scenario, reference, tmp_path, binaries):
     """Not asserted (authentication's job, issue 10): the effect of forged neighbour
-    messages, replays and forged commands on the formation error."""
+    messages (p~ + 30 m, same sender and step), replays and forged commands (thrust x 1.5)
+    on the formation error, on a 10 s run paced at real time (so that one Python peer
+    can answer most of the run's messages)."""
     forged_scn = write_scenario(tmp_path / "cubic10.toml", 10.0)
-    r = attacked_run(forged_scn, tmp_path / "forged", BIN_DIR, 30_000, classes="forged")
+    r = attacked_run(forged_scn, tmp_path / "forged", BIN_DIR, 30_000, classes="forged", max_rtf=1.0)
     clean = subprocess.run([str(BIN_DIR / "fcswarm-batch"), str(forged_scn), "--log",
                             str(tmp_path / "clean.lcmlog")], capture_output=True, timeout=300)
     assert clean.returncode == 0
-    e_clean = formation_error(tmp_path / "clean.lcmlog")
-    e_forged = formation_error(r["log"]) if r["rc"].get("plant") == 0 else float("nan")
+    t_clean, t_forged = truth_by_step(tmp_path / "clean.lcmlog"), truth_by_step(r["log"])
+    (m_c, f_c), (m_f, f_f) = formation_error(t_clean), formation_error(t_forged)
+    differ = sum(1 for k in t_forged if k in t_clean and payloads_equal(t_forged[k], t_clean[k]) is False)
     print(f"\nforged classes {r['report'].get('sent')}: plant exit {r['rc'].get('plant')}, "
-          f"mean leader formation error {e_forged:.2f} m vs {e_clean:.2f} m without the attacker")
-    # what the receivers did reject of them (well-formed forgeries of a wrong step)
+          f"{len(t_forged)} truth records, {differ} differ from the run without the attacker; "
+          f"leaders' formation error mean {m_f:.2f} m (clean {m_c:.2f}), at 10 s {f_f:.2f} m "
+          f"(clean {f_c:.2f}); largest position deviation {max_deviation(t_forged, t_clean):.2f} m")
     for name, counts in sorted(r["rx"].items()):
         if counts and counts["rejected"]:
             print(f"  {name}: rejected {counts['rejected']} (step {counts.get('step', 0)}, id {counts.get('id', 0)})")
+
+
+def payloads_equal(a, b):
+    return a.encode() == b.encode()
