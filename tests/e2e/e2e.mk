@@ -2,10 +2,12 @@
 # SITL binaries, and the real-time-factor benchmark.
 #
 #   make e2e-tests    pytest suite of tests/e2e (multi-process vs batch bit for bit, two
-#                     runs at once, refused scenarios, a node killed, Ctrl-C); ~30 s
+#                     runs at once, refused scenarios, a node killed, Ctrl-C, a hostile
+#                     peer: 10^5 malformed datagrams against a live run, ~35 s of it)
 #   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch
-#   make fuzz-bus     10^6 malformed datagrams from a hostile peer against a live 200 s cubic
-#                     run (tests/e2e/fuzz_bus.py): count, crashes (0), rejections by reason
+#   make fuzz-bus     10^6 malformed datagrams (10^4/s) from a hostile peer against a live
+#                     300 s cubic run paced at 2x real time (tests/e2e/fuzz_bus.py): count,
+#                     crashes (0), rejections by reason and per receiver, truth identity
 LAUNCH_BINS ?= $(addprefix $(BUILD)/sitl/,fcswarm-scenario fcswarm-plant fcswarm-node fcswarm-batch fcswarm-logger)
 E2E_ENV = FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) \
   PYTHONPATH=tools$${PYTHONPATH:+:$$PYTHONPATH} MPLBACKEND=Agg
