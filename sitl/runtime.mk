@@ -61,9 +61,9 @@ $(RT_NODE): sitl/node/node.c $(RT_LIB) $(FW_LIB) $(RT_LCMTYPES) $(RT_HDRS) $(FW_
 	@mkdir -p $(dir $@)
 	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(FW_LIB) $(RT_LCM_LIBS) -lm -o $@
 
-$(RT_LOGGER): sitl/plantd/logger.c $(RT_LCMTYPES)
+$(RT_LOGGER): sitl/plantd/logger.c $(RT_LIB) $(RT_LCMTYPES) $(RT_HDRS)
 	@mkdir -p $(dir $@)
-	$(CC) $(RT_CFLAGS) $< $(RT_LCM_LIBS) -o $@
+	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(RT_LCM_LIBS) -lm -o $@
 
 $(RT_PLANT): sitl/plantd/plantd.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
              $(RT_HDRS) $(SCN_HDRS) $(PLANT_HDRS)
@@ -128,8 +128,8 @@ bench-batch: $(RT_BATCH)
 	@$(PY) bench/bench_batch.py --bin $(RT_BIN_DIR) --scenario sitl/scenarios/cubic.toml --out $(BUILD)/bench/batch
 BENCH_TARGETS += bench-batch
 
-# make bench-scale: batch cost per UAV-step at N = 12, 100, 1000 generated UAVs
+# make bench-scale: batch cost per UAV-step at N = 12, 100, 511 generated UAVs
 .PHONY: bench-scale
 bench-scale: $(RT_BATCH) $(BUILD)/sitl/fcswarm-scenario
-	@FCSWARM_BATCH=$(abspath $(RT_BATCH)) $(PY) bench/bench_scale.py --bin $(RT_BIN_DIR) --out $(BUILD)/bench/scale
+	@FCSWARM_ALLOW_LARGE=1 FCSWARM_BATCH=$(abspath $(RT_BATCH)) $(PY) bench/bench_scale.py --bin $(RT_BIN_DIR) --out $(BUILD)/bench/scale
 BENCH_TARGETS += bench-scale

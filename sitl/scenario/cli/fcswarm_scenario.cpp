@@ -1,13 +1,17 @@
 // fcswarm-scenario: check or summarise a scenario file.
-//   fcswarm-scenario check FILE   exit 0 and a one-line summary on stdout, or exit 1 and
-//                                 the error ("file:key: what is wrong") on stderr
-//   fcswarm-scenario dump FILE    the JSON summary (name, dt, duration, seed, UAVs with
-//                                 roles, hears_target and neighbours, edges) on stdout
+//   fcswarm-scenario check [--allow-large] FILE   exit 0 and a one-line summary on stdout,
+//                                 or exit 1 and the error ("file:key: what is wrong") on
+//                                 stderr: everything a run (batch or multi-process) would
+//                                 refuse, the input limits and the bus id range included
+//   fcswarm-scenario dump [--allow-large] FILE    the JSON summary (name, dt, duration,
+//                                 seed, UAVs with roles, hears_target and neighbours,
+//                                 edges) on stdout
 //   fcswarm-scenario schema       the parameter tables of sitl/scenario/README.md (markdown,
 //                                 from firmware/include/fc_param_table.h)
 //   fcswarm-scenario preset default|literal   JSON {key: value} of every [controller.*] key
 //   fcswarm-scenario l1-bound DELTA_S SIGMA1 DT  the E21 bound on l1_max (fc_switching_l1_bound)
-// Exit 2 for a usage error.
+// --allow-large (or FCSWARM_ALLOW_LARGE=1): lift the file, line, step and log-size limits
+// (sitl/scenario/README.md "Limits"). Exit 2 for a usage error.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -48,14 +52,20 @@ int main(int argc, char** argv)
         std::cout << out << "\n";
         return std::cout.good() ? 0 : 1;
     }
-    if (argc != 3 || (std::strcmp(argv[1], "check") != 0 && std::strcmp(argv[1], "dump") != 0)) {
-        std::cerr << "usage: fcswarm-scenario check|dump FILE | schema | preset default|literal |\n"
+    fcswarm::LoadOptions opt = fcswarm::LoadOptions::from_environment();
+    int file = 2;
+    if (argc == 4 && std::strcmp(argv[2], "--allow-large") == 0) {
+        opt.allow_large = true;
+        file = 3;
+    }
+    if (argc != file + 1 || (std::strcmp(argv[1], "check") != 0 && std::strcmp(argv[1], "dump") != 0)) {
+        std::cerr << "usage: fcswarm-scenario check|dump [--allow-large] FILE | schema | preset default|literal |\n"
                      "       l1-bound DELTA_S SIGMA1 DT\n";
         return 2;
     }
     const std::string cmd = argv[1];
     try {
-        const fcswarm::Scenario s = fcswarm::load_scenario(argv[2]);
+        const fcswarm::Scenario s = fcswarm::load_scenario(argv[file], opt);
         if (cmd == "check")
             std::cout << "ok " << fcswarm::scenario_summary_line(s) << "\n";
         else
@@ -64,7 +74,7 @@ int main(int argc, char** argv)
         std::cerr << e.what() << "\n";
         return 1;
     } catch (const std::exception& e) {
-        std::cerr << argv[2] << ": " << e.what() << "\n";
+        std::cerr << argv[file] << ": " << e.what() << "\n";
         return 1;
     }
     return std::cout.good() ? 0 : 1;

@@ -14,6 +14,7 @@ Suite *batch_suite(void);    /* test_batch.cpp: fcswarm-batch and its log */
 Suite *protocol_suite(void); /* test_protocol.cpp: plant + nodes as real processes */
 Suite *eventlog_suite(void); /* test_eventlog.cpp: the batch's event-log writer against LCM's */
 Suite *run_summary_suite(void); /* test_run_summary.cpp: the batch's hull distance */
+Suite *rx_suite(void);       /* test_rx.c: the checked-decode layer, every malformed class */
 
 #ifdef __cplusplus
 }
