@@ -1,8 +1,11 @@
 // fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S] [--log-every N]
 //
-// The plant and every UAV's firmware in one process, no bus, with the same one-step
-// neighbour delay and the same per-step code as the multi-process run (SwarmStep for
-// the plant side, fc_node for each UAV). Writes an LCM event log with the channels and
+// The plant and every UAV's firmware in one process, no bus, with the same network
+// model (fc_netmodel: loss, latency, outages, crashes; ideal: a one-step delay) and the
+// same per-step code as the multi-process run (SwarmStep for the plant side, fc_node for
+// each UAV). A crashed UAV ([[network.crash]]) computes and sends nothing and its last
+// command is held (cmd_held in truth); at its restart step fc_node_restart starts its
+// controller again from its sensors. Writes an LCM event log with the channels and
 // messages lcm-logger records from the control group of a multi-process run:
 //   FCS_RUN_INFO (START), FCS_HELLO and FCS_READY of each UAV, then per step k
 //   FCS_TEL and FCS_CMD of each UAV and FCS_TRUTH, then FCS_RUN_INFO (END) and FCS_SHUTDOWN.
@@ -162,6 +165,12 @@ int run(const Args& args)
                          fc_status_field(st));
             return kExitError;
         }
+        fc_netmodel net;
+        if (fc_netmodel_from_msg(&cm.msg, &net, err, sizeof err) != 0) {
+            std::fprintf(stderr, "uav %d: %s\n", ss.id(i), err);
+            return kExitError;
+        }
+        fc_node_set_network(&nodes[i], &net);
     }
 
     EventLogWriter log(args.log);
@@ -186,7 +195,7 @@ int run(const Args& args)
     std::vector<fcswarm_telemetry_t> tel(n);
     std::vector<fcswarm_command_t> cmd(n);
     std::vector<Eigen::Vector3d> commands(n);
-    const std::vector<bool> held(n, false);
+    std::vector<bool> held(n, false);  // crashed UAVs: the plant holds their last command
     fcswarm_target_t target{};
     fcswarm_sensors_t sens{};
     TruthMsg truth;
@@ -208,7 +217,17 @@ int run(const Args& args)
         const bool record = k % args.log_every == 0 || k == n_steps - 1;
         if (any_target) ss.target(plant, target);
         for (std::size_t i = 0; i < n; ++i) {
+            held[i] = ss.down(i, k);
+            if (held[i]) continue;  // a crashed flight computer computes and sends nothing
             ss.sensors(plant, i, sens);
+            if (k > 0 && fc_net_start_step(&ss.net(), ss.id(i), k) == k) {  // it boots again
+                const fc_status st = fc_node_restart(&nodes[i], &sens);
+                if (st != FC_OK) {
+                    std::fprintf(stderr, "uav %d: restart at step %lld refused: %s (%s)\n", ss.id(i),
+                                 static_cast<long long>(k), fc_status_name(st), fc_status_field(st));
+                    return kExitError;
+                }
+            }
             fc_node_compute(&nodes[i], &sens, ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i], &cmd[i]);
             if (record) {
                 log.write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &tel[i]), sens.utime);
@@ -216,9 +235,11 @@ int run(const Args& args)
             }
             commands[i] = SwarmStep::command(cmd[i]);
         }
-        // neighbour(k) reaches the receivers for their step k + 1
+        // neighbour(k) goes to every receiver, whose network model decides whether and
+        // at which step it arrives (ideal network: at k + 1)
         for (std::size_t i = 0; i < n; ++i)
-            for (std::size_t r : ss.receivers(i)) fc_node_put_neighbour(&nodes[r], &nbr[i]);
+            if (!held[i])
+                for (std::size_t r : ss.receivers(i)) fc_node_put_neighbour(&nodes[r], &nbr[i]);
         try {
             ss.truth(plant.step(commands), held, truth);
         } catch (const PlantDiverged& e) {

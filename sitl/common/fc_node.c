@@ -5,9 +5,30 @@
 
 fc_status fc_node_init(fc_node *n, const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0)
 {
+    int j;
     memset(n, 0, sizeof *n);
     n->id = (int32_t)p->id;
+    fc_netmodel_ideal(&n->net);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        n->link[j].step = -1;
+    }
     return fc_controller_init(&n->ctl, p, p0, q0);
+}
+
+void fc_node_set_network(fc_node *n, const fc_netmodel *net)
+{
+    n->net = *net;
+}
+
+fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
+{
+    const fc_controller_params p = n->ctl.p;
+    fc_sensors sens;
+    fc_sensors_from_msgs(s, NULL, &sens);
+    /* the same controller state whatever ran before (a fresh process or the batch) */
+    memset(&n->ctl, 0, sizeof n->ctl);
+    n->start_step = (int64_t)s->step;
+    return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
 }
 
 int fc_node_slot(const fc_node *n, int32_t sender)
@@ -30,16 +51,31 @@ int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
 {
     int slot = fc_node_slot(n, m->id);
     int h;
+    int64_t due = -1;
+    fc_net_fate fate;
     if (slot < 0 || m->step < 0) {
         return -1;
     }
-    h = hist_index(m->step);
-    /* never replace a newer message by an older one of the same ring slot */
-    if (n->have[slot][h] && (int32_t)n->hist[slot][h].step > m->step) {
+    if ((int64_t)m->step < n->start_step) {
         return slot;
     }
+    h = hist_index(m->step);
+    /* never replace a newer message by an older one of the same ring slot, nor decide
+     * twice about one message */
+    if (n->have[slot][h] && (int32_t)n->hist[slot][h].step >= m->step) {
+        return slot;
+    }
+    fate = fc_net_decide(&n->net, &n->link[slot], m->id, n->id, (int64_t)m->step, &due);
     fc_neighbour_from_msg(m, &n->hist[slot][h]);
     n->have[slot][h] = true;
+    n->due[slot][h] = fate == FC_NET_DELIVERED ? due : -1;
+    ++n->stats[slot].received;
+    switch (fate) {
+    case FC_NET_LOST_RANDOM: ++n->stats[slot].lost_random; break;
+    case FC_NET_LOST_OUTAGE: ++n->stats[slot].lost_outage; break;
+    case FC_NET_LOST_CRASH: ++n->stats[slot].lost_crash; break;
+    case FC_NET_DELIVERED: break;
+    }
     return slot;
 }
 
@@ -64,11 +100,12 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     int j, h, m = 0;
 
     fc_sensors_from_msgs(s, t, &sens);
-    /* per neighbour, in the order of the list: its newest message of a step < k */
+    /* per neighbour, in the order of the list: its newest message delivered by step k */
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
         int best = -1;
         for (h = 0; h < FC_NODE_HISTORY; ++h) {
-            if (n->have[j][h] && n->hist[j][h].step < k &&
+            if (n->have[j][h] && n->due[j][h] >= 0 && n->due[j][h] <= (int64_t)k &&
+                (int64_t)n->hist[j][h].step >= n->start_step &&
                 (best < 0 || n->hist[j][h].step > n->hist[j][best].step)) {
                 best = h;
             }

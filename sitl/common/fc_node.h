@@ -5,9 +5,17 @@
  *
  * Step k: fc_node_compute takes sensors(k), target(k) (NULL if the UAV does not hear
  * the target) and, for each configured neighbour, the newest stored neighbour message
- * of a step before k (in the lockstep: that of step k - 1, none at step 0), and
- * produces neighbour(k), telemetry(k) and command(k). Messages of step k or later that
- * arrive early (a neighbour may be one step ahead) are kept for the next step.
+ * the network model (fc_netmodel.h) has delivered by step k (with the ideal network:
+ * that of step k - 1, none at step 0), and produces neighbour(k), telemetry(k) and
+ * command(k). Messages that arrive before they are due (a neighbour may be one step
+ * ahead; a delayed message is due some steps later) are kept until then.
+ *
+ * The model decides about every message when fc_node_put_neighbour stores it (a pure
+ * function of seed, sender, receiver and step), so the batch, which hands messages
+ * over in one loop, and a node process, which gets them from the bus in any order,
+ * use the same messages at the same steps. A lost message is still stored as
+ * received (fc_node_has_neighbour: the lockstep waits for the transport, not for the
+ * radio), it is only never used.
  */
 #ifndef FC_NODE_H
 #define FC_NODE_H
@@ -17,27 +25,50 @@
 
 #include "fc_controller.h"
 #include "fc_msgmap.h"
+#include "fc_netmodel.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define FC_NODE_HISTORY 4 /* stored messages per neighbour, indexed by step mod 4 */
+/* stored messages per neighbour, indexed by step mod FC_NODE_HISTORY: every message
+ * still in flight (latency <= FC_NET_MAX_LATENCY_STEPS) and a few steps of lockstep slack */
+#define FC_NODE_HISTORY (FC_NET_MAX_LATENCY_STEPS + 4)
+
+/* What the network did to the messages of one neighbour (counted when they arrive). */
+typedef struct {
+    uint32_t received;                   /* messages the transport delivered */
+    uint32_t lost_random, lost_outage, lost_crash;
+} fc_node_link_stats;
 
 typedef struct {
     fc_controller ctl;
     int32_t id;
+    fc_netmodel net;    /* ideal after fc_node_init */
+    int64_t start_step; /* 0, or the step of the last restart (fc_node_restart) */
     fc_neighbour_msg hist[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY];
     bool have[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY];
+    int64_t due[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY]; /* delivery step; -1: lost */
+    fc_net_link link[FC_MAX_NEIGHBOURS];
+    fc_node_link_stats stats[FC_MAX_NEIGHBOURS];
 } fc_node;
 
-/* fc_controller_init with these parameters; the node's id is p->id. */
+/* fc_controller_init with these parameters, an ideal network; the node's id is p->id. */
 fc_status fc_node_init(fc_node *n, const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0);
+
+/* The network model for the messages this node receives (copied). */
+void fc_node_set_network(fc_node *n, const fc_netmodel *net);
+
+/* The UAV's flight computer rebooted: the controller starts again (same parameters)
+ * from sensors s (position and velocity as its initial state, SPEC E8 applied to the
+ * current state), at step s->step; messages of earlier steps are never used. */
+fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s);
 
 /* Slot (index in the neighbour list) of a sender id, -1 if it is not a neighbour. */
 int fc_node_slot(const fc_node *n, int32_t sender);
 
-/* Stores a neighbour message; returns its slot, -1 if the sender is not a neighbour. */
+/* Stores a neighbour message and decides its fate; returns its slot, -1 if the sender
+ * is not a neighbour. A message of a step before start_step is ignored. */
 int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m);
 
 /* True if the message of this slot and step is stored. */

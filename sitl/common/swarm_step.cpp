@@ -13,6 +13,38 @@ std::int64_t sim_utime(std::int64_t step, double dt)
     return static_cast<std::int64_t>(std::llround(static_cast<double>(step) * dt * 1e6));
 }
 
+static_assert(kMaxLatencySteps == FC_NET_MAX_LATENCY_STEPS, "network.hpp and fc_netmodel.h disagree");
+static_assert(kMaxNetworkEvents <= FC_NET_MAX_OUTAGES && kMaxNetworkEvents <= FC_NET_MAX_CRASHES,
+              "network.hpp allows more events than fc_netmodel.h stores");
+
+fc_netmodel netmodel_of(const Scenario& sc)
+{
+    const NetworkSettings& n = sc.network;
+    const double dt = sc.dt_s;
+    auto step_of = [dt](double t) { return static_cast<std::int64_t>(std::llround(t / dt)); };
+    fc_netmodel m;
+    fc_netmodel_ideal(&m);
+    m.seed = n.seed;
+    m.loss_prob = n.loss_prob;
+    m.burst_steps = n.burst_len_s / dt;
+    m.delay_steps = n.delay_s / dt;
+    m.jitter_steps = n.jitter_s / dt;
+    for (const NetworkOutage& o : n.outages) {
+        m.outage_uav[m.n_outages] = o.uav;
+        m.outage_peer[m.n_outages] = o.peer;
+        m.outage_from[m.n_outages] = step_of(o.from_s);
+        m.outage_to[m.n_outages] = step_of(o.to_s);
+        ++m.n_outages;
+    }
+    for (const NetworkCrash& c : n.crashes) {
+        m.crash_uav[m.n_crashes] = c.uav;
+        m.crash_at[m.n_crashes] = step_of(c.at_s);
+        m.crash_restart[m.n_crashes] = step_of(c.restart_s);
+        ++m.n_crashes;
+    }
+    return m;
+}
+
 const fcswarm_truth_t* TruthMsg::msg()
 {
     head.n = static_cast<std::int32_t>(uav.size());
@@ -35,7 +67,7 @@ const fcswarm_run_info_t* RunInfoMsg::msg()
     return &head;
 }
 
-SwarmStep::SwarmStep(const Scenario& sc) : sc_(sc), receivers_(sc.size())
+SwarmStep::SwarmStep(const Scenario& sc) : sc_(sc), receivers_(sc.size()), net_(netmodel_of(sc))
 {
     if (sc.controllers.size() != sc.size())
         throw std::invalid_argument("SwarmStep: one controller per UAV expected");
@@ -59,7 +91,7 @@ std::vector<int> SwarmStep::neighbour_ids(std::size_t i) const
     return std::vector<int>(p.neighbour_ids, p.neighbour_ids + p.n_neighbours);
 }
 
-void SwarmStep::config(std::size_t i, fc_config_msg& out) const
+void SwarmStep::config(std::size_t i, fc_config_msg& out, std::int64_t start_step) const
 {
     fc_vec3 p0, q0;
     controller_initial_state(sc_.plant.uavs[i], p0, q0);
@@ -68,6 +100,8 @@ void SwarmStep::config(std::size_t i, fc_config_msg& out) const
     bus.on_timeout = sc_.bus.on_timeout == OnTimeout::Hold ? FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD
                                                            : FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_STOP;
     fc_params_to_msg(&sc_.controllers[i], p0, q0, &bus, &out);
+    out.msg.start_step = start_step;
+    fc_netmodel_to_msg(&net_, &out.msg);
 }
 
 namespace {

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "fc_msgmap.h"
+#include "fc_netmodel.h"
 #include "fcswarm/plant.hpp"
 #include "fcswarm/scenario.hpp"
 #include "fcswarm_run_info_t.h"
@@ -28,6 +29,10 @@ namespace fcswarm {
 
 // Simulated time of step k in microseconds.
 std::int64_t sim_utime(std::int64_t step, double dt);
+
+// The scenario's [network] in steps (the one conversion of its seconds: round(t / dt)
+// for outages and crashes, t / dt for latencies and burst lengths).
+fc_netmodel netmodel_of(const Scenario& sc);
 
 // A truth_t and the storage of its UAV records.
 class TruthMsg {
@@ -63,8 +68,14 @@ public:
     // Ids in UAV i's neighbour list (the groups it joins).
     std::vector<int> neighbour_ids(std::size_t i) const;
 
-    // node_config_t of UAV i: its controller parameters, initial state (E8) and the [bus] policy.
-    void config(std::size_t i, fc_config_msg& out) const;
+    // node_config_t of UAV i: its controller parameters, initial state (E8), the [bus]
+    // policy, the network model and the step it starts at (0, or a restart step). The
+    // message points into out and into this object.
+    void config(std::size_t i, fc_config_msg& out, std::int64_t start_step = 0) const;
+    // The network model every node is configured with.
+    const fc_netmodel& net() const { return net_; }
+    // UAV i is crashed at step k ([[network.crash]]).
+    bool down(std::size_t i, std::int64_t k) const { return fc_net_down(&net_, id(i), k) != 0; }
     // sensors(k) of UAV i and target(k), k = plant.step_index().
     void sensors(const Plant& plant, std::size_t i, fcswarm_sensors_t& out) const;
     void target(const Plant& plant, fcswarm_target_t& out) const;
@@ -81,6 +92,7 @@ public:
 private:
     const Scenario& sc_;
     std::vector<std::vector<std::size_t>> receivers_;
+    fc_netmodel net_;
 };
 
 }  // namespace fcswarm

@@ -29,6 +29,7 @@
 
 #include "fc_bus.h"
 #include "fc_msgmap.h"
+#include "fc_netmodel.h"
 #include "fc_node.h"
 
 #include "fcswarm_command_t.h"
@@ -87,6 +88,8 @@ typedef struct {
 
     /* after the configuration */
     fc_node node;
+    int64_t start_step;            /* the step this process starts at (a restart: > 0) */
+    double last_step_end;          /* monotonic time the last step was published */
     fc_bus_policy policy;
     int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
     sigset_t wait_mask;            /* signal mask while waiting: SIGINT, SIGTERM open */
@@ -277,6 +280,17 @@ static int configure(node_ctx *c)
         publish_ready(c, st);
         return EXIT_USAGE;
     }
+    {
+        static fc_netmodel net; /* large: not on the stack */
+        if (fc_netmodel_from_msg(c->config, &net, err, sizeof err) != 0 || c->config->start_step < 0) {
+            fprintf(stderr, "uav %d: %s\n", c->id,
+                    c->config->start_step < 0 ? "configuration has a negative start_step" : err);
+            publish_ready(c, FC_ERR_NULL);
+            return EXIT_USAGE;
+        }
+        fc_node_set_network(&c->node, &net);
+        c->start_step = c->config->start_step;
+    }
     /* join each neighbour's group before saying ready: nothing it sends is missed */
     c->n_nbr_lcm = 0;
     for (j = 0; j < p.n_neighbours; ++j) {
@@ -335,30 +349,64 @@ static int wait_config(node_ctx *c)
     return EXIT_OK;
 }
 
-/* Waits for sensors(k) and, if the UAV hears the target, target(k). */
-static int wait_sensors(node_ctx *c, int32_t k)
+/* Handles whatever is already waiting in the sockets (bounded), without blocking. */
+static int drain(node_ctx *c)
+{
+    int i, rc = 1;
+    for (i = 0; i < 100000 && rc > 0; ++i) {
+        rc = pump(c, 0.0);
+    }
+    return rc < 0 ? -1 : 0;
+}
+
+/* Waits for sensors(*k) and, if the UAV hears the target, target(*k). A node that finds
+ * the plant already further on (it was stopped, or too slow, and the plant held its
+ * command, on_timeout = "hold") cannot catch up with its old state: it rejoins at the
+ * plant's step, its controller started again from those sensors (fc_node_restart), *k
+ * moved on. */
+static int wait_sensors(node_ctx *c, int32_t *k)
 {
     const int hears = c->node.ctl.p.hears_target;
     const double limit = 2.0 * c->policy.timeout_s + 1.0;
     const double deadline = now_s() + limit;
+    if (c->last_step_end > 0.0 && now_s() - c->last_step_end > 0.5 * c->policy.timeout_s) {
+        /* a long gap (e.g. SIGSTOP): skip the sensors of steps the plant has left behind */
+        if (drain(c) < 0) {
+            return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+        }
+    }
     for (;;) {
-        int got_s = c->have_sensors && c->sensors.step == k;
-        int got_t = !hears || (c->have_target && c->target.step == k);
-        int rc;
+        int got_s, got_t, rc;
+        if (c->have_sensors && c->sensors.step > *k) {
+            fc_status st;
+            fprintf(stderr,
+                    "uav %d: at step %d, the plant is already at step %d: rejoining there with the "
+                    "controller started again from the current sensors\n",
+                    c->id, (int)*k, (int)c->sensors.step);
+            *k = c->sensors.step;
+            st = fc_node_restart(&c->node, &c->sensors);
+            if (st != FC_OK) {
+                fprintf(stderr, "uav %d: restart refused: %s (%s)\n", c->id, fc_status_name(st),
+                        fc_status_field(st));
+                return EXIT_ERR;
+            }
+        }
+        got_s = c->have_sensors && c->sensors.step == *k;
+        got_t = !hears || (c->have_target && c->target.step == *k);
         if (c->shutdown) {
             return EXIT_OK;
         }
         if (got_s && got_t) {
             return EXIT_OK;
         }
-        if (c->config_repeats > 0 && k == 0) {
+        if (c->config_repeats > 0 && *k == c->start_step) {
             /* the plant did not hear our ready: say it again */
             c->config_repeats = 0;
             publish_ready(c, FC_OK);
         }
         if (now_s() >= deadline) {
             fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %d\n", c->id, limit,
-                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (int)k);
+                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (int)*k);
             return EXIT_TIMEOUT;
         }
         rc = pump(c, deadline);
@@ -366,6 +414,16 @@ static int wait_sensors(node_ctx *c, int32_t k)
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
     }
+}
+
+/* A neighbour whose message of step s the transport must bring: not one that is crashed
+ * then ([[network.crash]]: it sends nothing), nor one of a step before this process
+ * started (sent before it joined). */
+static int expected(const node_ctx *c, int j, int32_t s)
+{
+    return !c->silent[j] && (int64_t)s >= c->node.start_step &&
+           !fc_net_down(&c->node.net, (int32_t)c->node.ctl.p.neighbour_ids[j], s) &&
+           !fc_node_has_neighbour(&c->node, j, s);
 }
 
 /* Waits for neighbour(k-1) of every neighbour that is not silent. */
@@ -382,7 +440,7 @@ static int wait_neighbours(node_ctx *c, int32_t k)
     for (;;) {
         int missing = 0, rc;
         for (j = 0; j < n; ++j) {
-            if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+            if (expected(c, j, k - 1)) {
                 ++missing;
             }
         }
@@ -394,7 +452,7 @@ static int wait_neighbours(node_ctx *c, int32_t k)
             size_t len = 0;
             ids[0] = '\0';
             for (j = 0; j < n; ++j) {
-                if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+                if (expected(c, j, k - 1)) {
                     int w = snprintf(ids + len, sizeof ids - len, "%s%d", len ? ", " : "",
                                      (int)c->node.ctl.p.neighbour_ids[j]);
                     if (w > 0 && (size_t)w < sizeof ids - len) {
@@ -458,13 +516,22 @@ static int run(node_ctx *c)
     if (rc != EXIT_OK) {
         return rc;
     }
-    for (k = 0;; ++k) {
+    for (k = (int32_t)c->start_step;; ++k) {
         fcswarm_neighbour_t nb;
         fcswarm_telemetry_t tel;
         fcswarm_command_t cmd;
-        rc = wait_sensors(c, k);
+        rc = wait_sensors(c, &k);
         if (rc != EXIT_OK || c->shutdown) {
             return rc;
+        }
+        if (k == c->start_step && k > 0 && c->node.start_step != k) {
+            /* a restarted UAV (start_step > 0): the controller starts from sensors(k) */
+            fc_status st = fc_node_restart(&c->node, &c->sensors);
+            if (st != FC_OK) {
+                fprintf(stderr, "uav %d: restart refused: %s (%s)\n", c->id, fc_status_name(st),
+                        fc_status_field(st));
+                return EXIT_ERR;
+            }
         }
         rc = wait_neighbours(c, k);
         if (rc != EXIT_OK || c->shutdown) {
@@ -479,6 +546,7 @@ static int run(node_ctx *c)
             fprintf(stderr, "uav %d: publishing step %d failed\n", c->id, (int)k);
             return EXIT_ERR;
         }
+        c->last_step_end = now_s();
     }
 }
 

@@ -151,6 +151,8 @@ std::string seconds(double s)
 struct Inbox {
     std::map<int, std::size_t> index;  // id -> UAV index
     std::vector<bool> hello, ready;
+    bool started = false;       // the lockstep runs: a hello now is a UAV (re)joining
+    std::vector<bool> rejoin;   // a hello since the lockstep started
     std::vector<int> ready_status;
     std::int64_t step = -1;  // the step whose commands are awaited
     std::vector<fcswarm_command_t> cmd;
@@ -168,7 +170,9 @@ extern "C" void on_hello(const lcm_recv_buf_t*, const char*, const fcswarm_hello
 {
     Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
-    if (i >= 0) in.hello[static_cast<std::size_t>(i)] = true;
+    if (i < 0) return;
+    in.hello[static_cast<std::size_t>(i)] = true;
+    if (in.started) in.rejoin[static_cast<std::size_t>(i)] = true;
 }
 
 extern "C" void on_ready(const lcm_recv_buf_t*, const char*, const fcswarm_ready_t* m, void* u)
@@ -210,7 +214,17 @@ private:
     {
         lcm_publish(l, ch, b.data(), static_cast<unsigned int>(b.size()));
     }
-    void send_config(std::size_t i);
+    void send_config(std::size_t i, std::int64_t start_step = 0);
+    // A UAV process (re)joins at step k: hello (unless already heard), its configuration
+    // with start_step k, ready. 0 when it is ready, else the reason it is not.
+    std::string rejoin(std::size_t i, std::int64_t k, double timeout, int& rc);
+    // `event WHAT uav=ID step=K t=T` on stdout: the launcher acts on crash and restart.
+    void event(const char* what, std::size_t i, std::int64_t k) const
+    {
+        std::printf("event %s uav=%d step=%lld t=%.17g\n", what, ss_.id(i), static_cast<long long>(k),
+                    static_cast<double>(k) * sc_.dt_s);
+        std::fflush(stdout);
+    }
     void ensure_start();
     int finish(const std::string& status, const std::string& word, int code, const std::string& err);
     std::vector<int> missing(const std::vector<bool>& have, const std::vector<bool>* skip = nullptr) const;
@@ -266,13 +280,45 @@ std::vector<int> PlantProcess::missing(const std::vector<bool>& have, const std:
     return ids;
 }
 
-void PlantProcess::send_config(std::size_t i)
+void PlantProcess::send_config(std::size_t i, std::int64_t start_step)
 {
     fc_config_msg cm;
-    ss_.config(i, cm);
+    ss_.config(i, cm, start_step);
     char ch[64];
     fc_bus_channel(ch, sizeof ch, FC_CH_CONFIG, ss_.id(i));
     fcswarm_node_config_t_publish(inbound_[i], ch, &cm.msg);
+}
+
+std::string PlantProcess::rejoin(std::size_t i, std::int64_t k, double timeout, int& rc)
+{
+    rc = 0;
+    const double deadline = now_s() + timeout;
+    while (!in_.hello[i]) {
+        if (now_s() >= deadline)
+            return "timeout after " + seconds(timeout) + " s waiting for hello from UAV " + std::to_string(ss_.id(i)) +
+                   " to restart at step " + std::to_string(k);
+        if ((rc = pump(deadline)) < 0) return "";
+    }
+    in_.ready[i] = false;
+    double resend = 0.0;
+    while (!in_.ready[i]) {
+        const double t = now_s();
+        if (t >= deadline)
+            return "timeout after " + seconds(timeout) + " s waiting for ready from UAV " + std::to_string(ss_.id(i)) +
+                   " restarting at step " + std::to_string(k);
+        if (t >= resend) {  // a config or a ready was lost: send again
+            send_config(i, k);
+            resend = t + 0.5;
+        }
+        if ((rc = pump(std::min(deadline, resend))) < 0) return "";
+    }
+    in_.rejoin[i] = false;
+    if (in_.ready_status[i] != FC_OK) {
+        const fc_status st = static_cast<fc_status>(in_.ready_status[i]);
+        return "UAV " + std::to_string(ss_.id(i)) + " refused its configuration at its restart: " +
+               fc_status_name(st) + " (" + fc_status_field(st) + ")";
+    }
+    return "";
 }
 
 void PlantProcess::ensure_start()
@@ -364,6 +410,7 @@ int PlantProcess::run()
     for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
     for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
     in_.hello.assign(n, false);
+    in_.rejoin.assign(n, false);
     in_.ready.assign(n, false);
     in_.ready_status.assign(n, 0);
     in_.cmd.assign(n, fcswarm_command_t{});
@@ -419,12 +466,15 @@ int PlantProcess::run()
             return finish("error: " + m, "error", kExitError, m);
         }
     ensure_start();
+    in_.started = true;
 
     // --- the lockstep
     std::vector<Eigen::Vector3d> commands(n, Eigen::Vector3d::Zero());
     std::vector<bool> have_last(n, false), lost(n, false), held(n, false);
     std::vector<long> held_count(n, 0);
-    std::vector<std::int64_t> first_held(n, -1);
+    std::vector<std::int64_t> first_held(n, -1), lost_since(n, -1);
+    std::vector<bool> down(n, false);
+    std::ostringstream events;  // unscheduled rejoins, for the END status
     fcswarm_target_t target{};
     fcswarm_sensors_t sens{};
     TruthMsg truth;
@@ -441,6 +491,33 @@ int PlantProcess::run()
         }
         in_.step = k;
         std::fill(in_.got.begin(), in_.got.end(), false);
+        // [[network.crash]]: the launcher kills the process at the crash and starts a
+        // new one at the restart, which joins through hello -> config -> ready
+        for (std::size_t i = 0; i < n; ++i) {
+            const bool was_down = down[i];
+            down[i] = ss_.down(i, k);
+            if (down[i] && !was_down) {
+                event("crash", i, k);
+                in_.hello[i] = false;
+                in_.rejoin[i] = false;
+            } else if (!down[i] && was_down) {
+                event("restart", i, k);
+                int rc = 0;
+                const std::string m = rejoin(i, k, startup, rc);
+                if (rc < 0) return g_signal ? interrupted() : bus_error();
+                if (!m.empty()) return finish("timeout: " + m, "timeout", kExitTimeout, m);
+                lost[i] = false;
+            } else if (!down[i] && in_.rejoin[i]) {  // a process started again after it died
+                int rc = 0;
+                const std::string m = rejoin(i, k, startup, rc);
+                if (rc < 0) return g_signal ? interrupted() : bus_error();
+                if (!m.empty()) return finish("timeout: " + m, "timeout", kExitTimeout, m);
+                event("rejoin", i, k);
+                std::fprintf(stderr, "UAV %d: a new process joined at step %lld\n", ss_.id(i),
+                             static_cast<long long>(k));
+                events << "; UAV " << ss_.id(i) << " rejoined at step " << k;
+            }
+        }
         if (any_target) {
             ss_.target(*plant_, target);
             for (std::size_t i = 0; i < n; ++i)
@@ -450,14 +527,17 @@ int PlantProcess::run()
                 }
         }
         for (std::size_t i = 0; i < n; ++i) {
+            if (down[i]) continue;
             ss_.sensors(*plant_, i, sens);
             fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
             fcswarm_sensors_t_publish(inbound_[i], ch, &sens);
         }
         // wait for every command(k) (hold: not for the UAVs already found silent)
         deadline = now_s() + timeout;
+        std::vector<bool> skip(n);
+        for (std::size_t i = 0; i < n; ++i) skip[i] = lost[i] || down[i];
         for (;;) {
-            const std::vector<int> miss = missing(in_.got, &lost);
+            const std::vector<int> miss = missing(in_.got, &skip);
             if (miss.empty()) break;
             if (now_s() >= deadline) {
                 const std::string m = "timeout after " + seconds(timeout) + " s waiting for command of step " +
@@ -466,7 +546,10 @@ int PlantProcess::run()
                 for (int id : miss) can_hold = can_hold && have_last[in_.index[id]];
                 if (!can_hold) return finish("timeout: " + m, "timeout", kExitTimeout, m);
                 std::fprintf(stderr, "%s; holding their last command (on_timeout = hold)\n", m.c_str());
-                for (int id : miss) lost[in_.index[id]] = true;
+                for (int id : miss) {
+                    lost[in_.index[id]] = true;
+                    if (lost_since[in_.index[id]] < 0) lost_since[in_.index[id]] = k;
+                }
                 break;
             }
             const int rc = pump(deadline);
@@ -474,9 +557,11 @@ int PlantProcess::run()
         }
         for (std::size_t i = 0; i < n; ++i) {
             held[i] = !in_.got[i];
+            if (down[i]) continue;  // its failsafe: the last command held (docs/interpretations.md)
             if (in_.got[i]) {
                 if (lost[i]) std::fprintf(stderr, "UAV %d is back at step %lld\n", ss_.id(i), static_cast<long long>(k));
                 lost[i] = false;
+                lost_since[i] = -1;
                 commands[i] = SwarmStep::command(in_.cmd[i]);
                 have_last[i] = true;
             } else {
@@ -510,6 +595,11 @@ int PlantProcess::run()
             total_held += held_count[i];
         }
     if (total_held > 0) status += "; held " + std::to_string(total_held) + " commands (" + h.str() + ")";
+    status += events.str();
+    std::vector<int> gone;
+    for (std::size_t i = 0; i < n; ++i)
+        if (lost[i]) gone.push_back(ss_.id(i));
+    if (!gone.empty()) status += "; never came back: UAV " + id_list(gone);
     return finish(status, "ok", kExitOk, "");
 }
 

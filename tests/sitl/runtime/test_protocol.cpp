@@ -153,7 +153,7 @@ START_TEST(with_hold_a_killed_leader_is_held_and_the_run_goes_on)
     const rt::LogSummary m = rt::read_log(s.log);
     ck_assert_int_eq(static_cast<int>(m.truth_payload.size()), 600);
     const std::string held = "ok; held " + std::to_string(600 - k) + " commands (UAV 2: " + std::to_string(600 - k) +
-                             " from step " + std::to_string(k) + ")";
+                             " from step " + std::to_string(k) + "); never came back: UAV 2";
     ck_assert_msg(m.run_info.back().second == held, "'%s' != '%s'", m.run_info.back().second.c_str(), held.c_str());
     ck_assert_int_eq(static_cast<int>(m.truth_held_ids.size()), 600 - k);
     ck_assert(m.truth_held_ids.begin()->first == k);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "fc_controller.h"
+#include "fcswarm/network.hpp"
 #include "fcswarm/plant.hpp"
 
 namespace fcswarm {
@@ -57,6 +58,7 @@ struct Scenario {
     std::vector<fc_controller_params> controllers; // one per UAV, same order as plant.uavs
     std::vector<Edge> edges;                       // in file order
     BusSettings bus;
+    NetworkSettings network;                       // [network]; the default is a perfect radio
 
     std::size_t size() const { return plant.uavs.size(); }
     // Index in plant.uavs / controllers of the UAV with this id; std::out_of_range if none.
