@@ -27,6 +27,7 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
     fc_sensors_from_msgs(s, NULL, &sens);
     /* the same controller state whatever ran before (a fresh process or the batch) */
     memset(&n->ctl, 0, sizeof n->ctl);
+    memset(n->have_latest, 0, sizeof n->have_latest);
     n->start_step = (int64_t)s->step;
     return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
 }
@@ -102,16 +103,16 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     fc_sensors_from_msgs(s, t, &sens);
     /* per neighbour, in the order of the list: its newest message delivered by step k */
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
-        int best = -1;
         for (h = 0; h < FC_NODE_HISTORY; ++h) {
             if (n->have[j][h] && n->due[j][h] >= 0 && n->due[j][h] <= (int64_t)k &&
                 (int64_t)n->hist[j][h].step >= n->start_step &&
-                (best < 0 || n->hist[j][h].step > n->hist[j][best].step)) {
-                best = h;
+                (!n->have_latest[j] || n->hist[j][h].step > n->latest[j].step)) {
+                n->latest[j] = n->hist[j][h];
+                n->have_latest[j] = true;
             }
         }
-        if (best >= 0) {
-            in[m++] = n->hist[j][best];
+        if (n->have_latest[j]) {
+            in[m++] = n->latest[j];
         }
     }
     memset(&tel, 0, sizeof tel);

@@ -49,6 +49,11 @@ typedef struct {
     fc_neighbour_msg hist[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY];
     bool have[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY];
     int64_t due[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY]; /* delivery step; -1: lost */
+    /* the newest message delivered so far, kept apart from the store: a neighbour one
+     * step ahead may overwrite its store slot before this node computes (in a node
+     * process, not in the batch), which must not change what the controller gets */
+    fc_neighbour_msg latest[FC_MAX_NEIGHBOURS];
+    bool have_latest[FC_MAX_NEIGHBOURS];
     fc_net_link link[FC_MAX_NEIGHBOURS];
     fc_node_link_stats stats[FC_MAX_NEIGHBOURS];
 } fc_node;

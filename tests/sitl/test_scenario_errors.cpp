@@ -204,6 +204,71 @@ START_TEST(test_more_refusals)
 }
 END_TEST
 
+namespace {
+// small.toml with a [network] section (and messages accepted up to 10 steps old)
+std::string small_network(const std::string& network)
+{
+    return small_with({{"[controller.switching]", "[controller.comms]\nmax_neighbour_age_steps = 10\n\n"
+                                                  "[controller.switching]"}}) +
+           "\n[network]\n" + network;
+}
+const char* const kNetworkOk =
+    "seed = 7\nloss_prob = 0.2\nburst_len_s = 0.05\ndelay_s = 0.05\njitter_s = 0.02\n"
+    "[[network.outage]]\nuav = 3\nfrom_s = 1.0\nto_s = 2.0\n"
+    "[[network.outage]]\nuav = 6\npeer = 5\nfrom_s = 3.0\nto_s = 3.5\n"
+    "[[network.crash]]\nuav = 5\nat_s = 4.0\nrestart_s = 4.5\n";
+}  // namespace
+
+START_TEST(test_network_section_is_read)
+{
+    const Scenario sc = parse_scenario(small_network(kNetworkOk), "x.toml");
+    const NetworkSettings& n = sc.network;
+    ck_assert_uint_eq(n.seed, 7u);
+    ck_assert(n.loss_prob == 0.2 && n.burst_len_s == 0.05 && n.delay_s == 0.05 && n.jitter_s == 0.02);
+    ck_assert_uint_eq(n.outages.size(), 2u);
+    ck_assert(n.outages[0].uav == 3 && n.outages[0].peer == 0 && n.outages[0].from_s == 1.0 && n.outages[0].to_s == 2.0);
+    ck_assert(n.outages[1].uav == 6 && n.outages[1].peer == 5);
+    ck_assert_uint_eq(n.crashes.size(), 1u);
+    ck_assert(n.crashes[0].uav == 5 && n.crashes[0].at_s == 4.0 && n.crashes[0].restart_s == 4.5);
+    // no [network]: a perfect radio
+    const Scenario plain = parse_scenario(read_text("tests/sitl/scenario/good/small.toml"), "x.toml");
+    ck_assert(plain.network.loss_prob == 0.0 && plain.network.delay_s == 0.0 && plain.network.crashes.empty());
+}
+END_TEST
+
+START_TEST(test_network_refusals)
+{
+    const std::string base = "seed = 7\nloss_prob = 0.2\ndelay_s = 0.05\n";
+    expect_text_error(small_network("loss_prob = 1.5\n"), "network.loss_prob", "must be in [0, 1], got 1.5");
+    expect_text_error(small_network("delay_s = -0.01\n"), "network.delay_s", "must be >= 0, got -0.01");
+    expect_text_error(small_network("los_prob = 0.1\n"), "network.los_prob", "unknown key");
+    expect_text_error(small_network("burst_len_s = 0.005\n"), "network.burst_len_s", "must be 0 (independent losses) or >= dt_s");
+    // bursts of 2 steps cannot make 90 % of the messages lost
+    expect_text_error(small_network("loss_prob = 0.9\nburst_len_s = 0.02\n"), "network.loss_prob",
+                      "need loss_prob <= burst_len_s / (burst_len_s + dt_s)");
+    // 0.05 + 0.07 s = 12 steps > max_neighbour_age_steps = 10: nothing would be fresh enough
+    expect_text_error(small_network("delay_s = 0.05\njitter_s = 0.07\n"), "network.jitter_s",
+                      "more than controller.comms.max_neighbour_age_steps = 10");
+    expect_text_error(small_network(base + "[[network.outage]]\nuav = 3\nfrom_s = 2.0\nto_s = 1.0\n"),
+                      "network.outage[0].to_s", "must be after from_s = 2, got 1");
+    expect_text_error(small_network(base + "[[network.outage]]\nuav = 9\nfrom_s = 1.0\nto_s = 2.0\n"),
+                      "network.outage[0].uav", "9 is not the id of any [[uav]]");
+    expect_text_error(small_network(base + "[[network.outage]]\nuav = 1\npeer = 6\nfrom_s = 1.0\nto_s = 2.0\n"),
+                      "network.outage[0].peer", "UAV 6 does not hear UAV 1: there is no link 1 -> 6");
+    expect_text_error(small_network(base + "[[network.crash]]\nuav = 12\nat_s = 1.0\nrestart_s = 2.0\n"),
+                      "network.crash[0].uav", "12 is not the id of any [[uav]]");
+    expect_text_error(small_network(base + "[[network.crash]]\nuav = 2\nat_s = 1.0\nrestart_s = 12.0\n"),
+                      "network.crash[0].restart_s", "must be before the end of the run (duration_s = 10), got 12");
+    expect_text_error(small_network(base + "[[network.crash]]\nuav = 2\nat_s = 1.0\nrestart_s = 0.5\n"),
+                      "network.crash[0].restart_s", "must be at least one step after at_s = 1, got 0.5");
+    expect_text_error(small_network(base + "[[network.crash]]\nuav = 2\nat_s = 1.0\nrestart_s = 2.0\n"
+                                           "[[network.crash]]\nuav = 2\nat_s = 1.5\nrestart_s = 3.0\n"),
+                      "network.crash[1].at_s", "UAV 2 is still down (or just restarting) from crash[0]");
+    expect_text_error(small_network(base + "[[network.crash]]\nuav = 2\nat_s = 0.0\nrestart_s = 2.0\n"),
+                      "network.crash[0].at_s", "must be > 0, got 0");
+}
+END_TEST
+
 Suite* scenario_errors_suite()
 {
     Suite* s = suite_create("scenario_errors");
@@ -213,6 +278,8 @@ Suite* scenario_errors_suite()
     tcase_add_test(tc, test_key_errors_name_their_line);
     tcase_add_test(tc, test_missing_file);
     tcase_add_test(tc, test_more_refusals);
+    tcase_add_test(tc, test_network_section_is_read);
+    tcase_add_test(tc, test_network_refusals);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -25,6 +25,7 @@ Exit codes: 0 ok; 2 refused scenario; the plant's (or batch's) code when it fail
 import fcntl
 import json
 import os
+import queue
 import random
 import shutil
 import signal
@@ -323,10 +324,20 @@ def log_census(path):
 # ------------------------------------------------------------------ progress
 
 def parse_kv(line):
-    """('progress' | 'done', {key: value}) of a plant/batch status line, else None."""
+    """('progress' | 'done' | 'event', {key: value}) of a plant/batch status line, else
+    None. An event line reads `event WHAT uav=ID step=K t=T` (WHAT: crash, restart,
+    rejoin); its kv has what=WHAT."""
     head, _, rest = line.strip().partition(" ")
-    if head not in ("progress", "done"):
+    if head not in ("progress", "done", "event"):
         return None
+    if head == "event":
+        what, _, rest = rest.partition(" ")
+        kv = {"what": what}
+        for item in rest.split():
+            k, sep, v = item.partition("=")
+            if sep:
+                kv[k] = v
+        return head, kv
     kv = {}
     for item in rest.split():
         k, sep, v = item.partition("=")
@@ -474,6 +485,8 @@ class Launch:
         self.sig = None
         self.manifest = {}
         self.log_path = Path(args.out) / "run.lcmlog"
+        self.plant_events = queue.Queue()  # event lines of the plant (its reader thread)
+        self.events = []                   # what happened to node processes, for launch.json
 
     # -------------------------------------------------------------- messages
     def say(self, msg, err=True):
@@ -598,23 +611,106 @@ class Launch:
                  + (f"; the log is kept: {self.log_path}" if self.log_path.exists() else ""))
         return EXIT_INTERRUPTED
 
-    def _watch(self, main, others, deadline):
+    def _watch(self, main, others, deadline, nodes=None):
         """Supervises until main ends. Returns None when it did, else what ended the run
         first: "interrupt", "timeout", or the child of others that failed (a non-zero exit,
-        or any exit of the logger)."""
+        or any exit of the logger). With nodes (the list of node children, changed in
+        place), the plant's events are acted on and dead nodes may be restarted
+        (_node_events, _node_died)."""
         while True:
             self.progress.show()
             if main.poll() is not None:
                 return None
             if self.sig.count:
                 return "interrupt"
-            for c in others:
+            if nodes is not None:
+                self._node_events(nodes)
+            for c in list(others) + list(nodes or []):
                 rc = c.poll()
-                if rc is not None and (rc != 0 or c.name == "logger"):
+                if rc is None or getattr(c, "expected_end", False):
+                    continue
+                if rc != 0 or c.name == "logger":
+                    if c in (nodes or []) and self._node_died(nodes, c):
+                        continue
                     return c
             if time.monotonic() >= deadline:
                 return "timeout"
             time.sleep(0.05)
+
+    # -------------------------------------------------------------- node crashes
+    MAX_RESTARTS = 3  # unscheduled restarts of one UAV's process ([bus] on_timeout = "hold")
+
+    def _event(self, what, uav, **kv):
+        e = {"what": what, "uav": uav, "wall_s": round(time.monotonic() - self.progress.started, 3), **kv}
+        self.events.append(e)
+        self.manifest["events"] = self.events
+        return e
+
+    def _start_node(self, uav, generation):
+        suffix = f".{generation}" if generation else ""
+        node = Child(f"node {uav}" + (f" (restart {generation})" if generation else ""),
+                     [self.exe["node"], "--id", str(uav)] + self.node_args,
+                     self.logs / f"node-{uav}{suffix}.log", nice=self.sim_nice)
+        node.uav, node.generation = uav, generation
+        return self.kids.start(node)
+
+    def _replace_node(self, nodes, old):
+        new = self._start_node(old.uav, old.generation + 1)
+        nodes[nodes.index(old)] = new
+        return new
+
+    def _node_events(self, nodes):
+        """The plant's `event crash|restart` lines ([[network.crash]]): SIGKILL the UAV's
+        node process at the crash, start a new one at the restart (it joins through
+        hello -> config -> ready, sitl/common/PROTOCOL.md)."""
+        while True:
+            try:
+                kv = self.plant_events.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                uav = int(kv.get("uav"))
+            except (TypeError, ValueError):
+                continue
+            mine = [n for n in nodes if n.uav == uav]
+            what = kv.get("what")
+            if what == "crash" and mine:
+                n = mine[0]
+                n.expected_end = True
+                n.signal(signal.SIGKILL)
+                n.wait(5.0)
+                self._event("crash", uav, step=int(kv.get("step", -1)), t=kv.get("t"), pid=n.pid,
+                            action="SIGKILL")
+                self.info(f"UAV {uav}: crash at t = {kv.get('t')} s ([[network.crash]]): killed "
+                          f"{n.name} (pid {n.pid})")
+            elif what == "restart" and mine:
+                new = self._replace_node(nodes, mine[0])
+                self._event("restart", uav, step=int(kv.get("step", -1)), t=kv.get("t"), pid=new.pid)
+                self.info(f"UAV {uav}: restart at t = {kv.get('t')} s: started {new.name} "
+                          f"(pid {new.pid})")
+            elif what == "rejoin":
+                self._event("rejoin", uav, step=int(kv.get("step", -1)), t=kv.get("t"))
+
+    def _node_died(self, nodes, n):
+        """A node process ended on its own during the run. With on_timeout = "hold" (the
+        plant holds its command meanwhile) it is started again, at most MAX_RESTARTS
+        times, and the run goes on: True. Else False (the run is lost)."""
+        if self.on_timeout != "hold" or n.generation >= self.MAX_RESTARTS:
+            return False
+        n.expected_end = True
+        t = self.progress.t
+        new = self._replace_node(nodes, n)
+        self._event("died", n.uav, how=describe_exit(n.returncode), t=t, restarted_pid=new.pid)
+        self.say(f"{n.name} (UAV {n.uav}, pid {n.pid}) {describe_exit(n.returncode)}"
+                 + (f" at t = {t:g} s" if t is not None else "")
+                 + f"; on_timeout = hold: started {new.name} (pid {new.pid}), which rejoins")
+        return True
+
+    def _plant_line(self, line):  # the plant's reader thread
+        self.progress.feed(line)
+        r = parse_kv(line)
+        if r is not None and r[0] == "event":
+            self.plant_events.put(r[1])
 
     def _stop_all(self, order):
         """Stops group after group; before the logger, lets the log settle (the plant's last
@@ -735,13 +831,12 @@ class Launch:
         node_args = ["--bus", str(bus)]
         if a.node_timeout is not None:
             node_args += ["--timeout", f"{a.node_timeout:g}"]
+        self.node_args, self.sim_nice = node_args, sim_nice
+        self.on_timeout = (info.get("bus") or {}).get("on_timeout", "stop")
         for i in local:
             if self.sig.count:
                 break
-            node = Child(f"node {i}", [self.exe["node"], "--id", str(i)] + node_args,
-                         self.logs / f"node-{i}.log", nice=sim_nice)
-            node.uav = i
-            nodes.append(self.kids.start(node))
+            nodes.append(self._start_node(i, 0))
         # each node is listening (one of its ports bound) before the plant starts
         wait_until = time.monotonic() + 10.0
         for n, i in zip(nodes, local):
@@ -766,14 +861,15 @@ class Launch:
         plant = self.kids.start(Child(
             "plant", [self.exe["plant"], str(self.copy), "--bus", str(bus),
                       "--progress-every", str(self.progress_every(info))],
-            self.logs / "plant.log", on_line=self.progress.feed, nice=sim_nice, stage=0))
+            self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0))
         self.progress.started = time.monotonic()
         self.write_manifest()
 
-        how = self._watch(plant, nodes + [logger], deadline)
+        how = self._watch(plant, [logger], deadline, nodes=nodes)
         if how is not None:
             return self._ended(how, deadline_s, plant, [[plant], nodes, [logger]])
         plant.close()  # its reader has copied the last lines (the done line)
+        self._node_events(nodes)
         self.progress.show()
         self.progress.clear()
         prc = plant.returncode
@@ -827,7 +923,22 @@ class Launch:
             return
         truth, tel, warns = census
         missing_truth = len(set(range(steps)) - truth)
-        missing_tel = max(0, steps * n_uavs - len(tel))
+        # a crashed UAV ([[network.crash]]) sends no telemetry from its crash to its restart
+        down = {}
+        for e in self.events:
+            if e["what"] in ("crash", "restart"):
+                down.setdefault(e["uav"], []).append((e["what"], int(e["step"])))
+        silent = 0
+        for marks in down.values():
+            start = None
+            for what, step in marks:
+                if what == "crash":
+                    start = step
+                elif start is not None:
+                    silent, start = silent + step - start, None
+            if start is not None:
+                silent += steps - start
+        missing_tel = max(0, steps * n_uavs - silent - len(tel))
         self.manifest["log_check"] = {"steps": steps, "truth_records": len(truth),
                                       "telemetry_records": len(tel),
                                       "missing_truth": missing_truth,

@@ -9,6 +9,7 @@ int main()
 {
     SRunner* sr = srunner_create(msgmap_suite());
     srunner_add_suite(sr, bus_suite());
+    srunner_add_suite(sr, netmodel_suite());
     srunner_add_suite(sr, batch_suite());
     srunner_add_suite(sr, protocol_suite());
     srunner_run_all(sr, CK_NORMAL);

@@ -12,6 +12,7 @@ Suite *msgmap_suite(void);   /* test_msgmap.c: config round trip, the other mapp
 Suite *bus_suite(void);      /* test_bus.c: URL derivation */
 Suite *batch_suite(void);    /* test_batch.cpp: fcswarm-batch and its log */
 Suite *protocol_suite(void); /* test_protocol.cpp: plant + nodes as real processes */
+Suite *netmodel_suite(void); /* test_netmodel.c: the [network] model and fc_node's use of it */
 
 #ifdef __cplusplus
 }
