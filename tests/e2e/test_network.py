@@ -1,0 +1,167 @@
+"""[network] end to end: an impaired run (loss, latency, jitter, an outage, a crash and
+restart of one UAV's flight computer) is bit-identical in batch and multi-process mode,
+the launcher really kills the crashed node and starts a new one; with on_timeout = "hold"
+a node process that dies (SIGKILL) is restarted and rejoins, one that is stopped
+(SIGSTOP/SIGCONT) resumes and rejoins, and the run completes with the event in its log."""
+
+import os
+import re
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from e2e_support import (CUBIC, REPO, assert_no_children, assert_same_records, fcswarm, manifest,
+                         payloads, popen, scenario_text, wait_for_progress)
+
+LOSSY = REPO / "sitl" / "scenarios" / "cubic_lossy.toml"
+DT = 0.01
+
+
+def _with(text, edits):
+    for old, new in edits:
+        assert old in text, f"no {old!r} in the scenario"
+        text = text.replace(old, new, 1)
+    return text
+
+
+@pytest.fixture(scope="module")
+def lossy_short(tmp_path_factory, binaries):
+    """cubic_lossy in 3 s: its outage (UAV 3, 0.5-1.2 s) and crash (UAV 5, 1.0-1.5 s)
+    moved inside."""
+    text = _with(scenario_text(3.0, LOSSY), [
+        ("from_s = 80.0", "from_s = 0.5"), ("to_s = 90.0", "to_s = 1.2"),
+        ("at_s = 100.0", "at_s = 1.0"), ("restart_s = 105.0", "restart_s = 1.5")])
+    path = tmp_path_factory.mktemp("scenario") / "cubic_lossy_3s.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def lossy_runs(lossy_short, tmp_path_factory):
+    out = {}
+    for mode in ("batch", "run"):
+        d = tmp_path_factory.mktemp(mode)
+        r = fcswarm(mode, lossy_short, "--out", d, "--quiet", timeout=180)
+        assert r.returncode == 0, f"{mode}: exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+        out[mode] = (d, payloads(d / "run.lcmlog"))
+    return out
+
+
+def test_impaired_run_is_bit_identical(lossy_runs):
+    b, m = lossy_runs["batch"][1], lossy_runs["run"][1]
+    # UAV 5 sends no telemetry while it is down (steps 100..149)
+    assert len(b["truth"]) == 300 and len(b["telemetry"]) == 12 * 300 - 50
+    assert not any((5, k) in b["telemetry"] for k in range(100, 150))
+    assert (5, 99) in b["telemetry"] and (5, 150) in b["telemetry"]
+    assert_same_records(m["truth"], b["truth"], "truth_t")
+    assert_same_records(m["telemetry"], b["telemetry"], "telemetry_t")
+
+
+def test_impaired_run_loses_what_the_model_says(lossy_runs):
+    """The controller sees the radio: messages older than one step, missing neighbours,
+    and UAV 5's command held (its failsafe) exactly while it is down."""
+    from fcswarm.lcmlog import read_log
+    log = read_log(lossy_runs["run"][0] / "run.lcmlog")
+    ids = list(log.ids)
+    held = log.truth.cmd_held[:, ids.index(5)]
+    steps = log.truth.step
+    assert (held[(steps >= 100) & (steps < 150)] == 1).all()
+    assert (held[(steps < 100) | (steps >= 150)] == 0).all()
+    others = [i for i in range(len(ids)) if ids[i] != 5]
+    assert (log.truth.cmd_held[:, others] == 0).all()
+    # latency 5..7 steps: after the first messages arrive no neighbour is younger than 5
+    age = log.telemetry.neighbour_age[steps >= 20]
+    used = age[age > 0]
+    assert used.min() >= 5, used.min()
+    # 20 % loss: missing neighbours are counted
+    assert np.nansum(log.telemetry.step_missing) > 0
+
+
+def test_the_launcher_killed_and_restarted_the_crashed_node(lossy_runs):
+    out = lossy_runs["run"][0]
+    m = manifest(out)
+    ev = [(e["what"], e["uav"], e.get("step")) for e in m["events"]]
+    assert ev == [("crash", 5, 100), ("restart", 5, 150)], ev
+    procs = {p["name"]: p for p in m["processes"]}
+    assert procs["node 5"]["returncode"] == -signal.SIGKILL
+    assert procs["node 5 (restart 1)"]["returncode"] == 0
+    assert procs["node 5 (restart 1)"]["pid"] != procs["node 5"]["pid"]
+    assert_no_children(out)
+
+
+# ------------------------------------------------------------------ unscheduled deaths
+
+@pytest.fixture
+def hold_scenario(tmp_path, binaries):
+    """The cubic for 10 s with on_timeout = "hold" and a 1 s timeout."""
+    text = _with(scenario_text(10.0, CUBIC), [
+        ("timeout_s = 5.0", "timeout_s = 1.0"), ('on_timeout = "stop"', 'on_timeout = "hold"')])
+    path = tmp_path / "cubic_hold.toml"
+    path.write_text(text)
+    return path
+
+
+def _run_and_act(scenario, out, act):
+    p = popen("run", scenario, "--out", out, "--quiet")
+    try:
+        wait_for_progress(out, 1.0, p)
+        node = next(x for x in manifest(out)["processes"] if x["name"] == "node 3")
+        act(node["pid"])
+        so, se = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            p.communicate(timeout=30)
+    return p.returncode, so, se
+
+
+def _held_then_back(log):
+    ids = list(log.ids)
+    held = log.truth.cmd_held[:, ids.index(3)]
+    assert held.sum() > 0, "UAV 3 was never held"
+    assert (held[-100:] == 0).all(), "UAV 3 did not come back"
+    return held
+
+
+def test_a_killed_node_is_restarted_and_rejoins(hold_scenario, tmp_path):
+    from fcswarm.lcmlog import read_log
+    out = tmp_path / "out"
+    rc, so, se = _run_and_act(hold_scenario, out, lambda pid: os.kill(pid, signal.SIGKILL))
+    assert rc == 0, f"exit {rc}\n{so}\n{se}"
+    m = manifest(out)
+    died = [e for e in m["events"] if e["what"] == "died"]
+    assert len(died) == 1 and died[0]["uav"] == 3 and "SIGKILL" in died[0]["how"], m["events"]
+    rejoined = [e for e in m["events"] if e["what"] == "rejoin"]
+    assert [e["uav"] for e in rejoined] == [3], m["events"]
+    assert "node 3" in se and "rejoins" in se, se
+    log = read_log(out / "run.lcmlog")
+    assert log.status.startswith("ok"), log.status
+    assert re.search(r"UAV 3 rejoined at step (\d+)", log.status), log.status
+    assert "never came back" not in log.status
+    _held_then_back(log)
+    assert_no_children(out)
+
+
+def test_a_stopped_node_resumes_and_rejoins(hold_scenario, tmp_path):
+    import time
+    from fcswarm.lcmlog import read_log
+    out = tmp_path / "out"
+
+    def stop_for_a_while(pid):
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(3.0)  # three times the timeout: the plant holds UAV 3 meanwhile
+        os.kill(pid, signal.SIGCONT)
+
+    rc, so, se = _run_and_act(hold_scenario, out, stop_for_a_while)
+    assert rc == 0, f"exit {rc}\n{so}\n{se}"
+    node_log = (out / "logs" / "node-3.log").read_text()
+    assert "rejoining there" in node_log, node_log
+    plant_log = (out / "logs" / "plant.log").read_text()
+    assert re.search(r"UAV 3 is back at step \d+", plant_log), plant_log
+    log = read_log(out / "run.lcmlog")
+    assert log.status.startswith("ok; held"), log.status
+    assert "UAV 3:" in log.status and "never came back" not in log.status, log.status
+    _held_then_back(log)
+    assert_no_children(out)
