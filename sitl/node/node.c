@@ -349,14 +349,27 @@ static int wait_config(node_ctx *c)
     return EXIT_OK;
 }
 
-/* Handles whatever is already waiting in the sockets (bounded), without blocking. */
-static int drain(node_ctx *c)
+/* Handles whatever arrives within `seconds` (0: only what is there already, bounded).
+ * Used when this process may not have run for a while (SIGSTOP, descheduled): LCM's
+ * receive thread, stopped with it, needs a moment to hand over what the kernel kept. */
+static int drain(node_ctx *c, double seconds)
 {
-    int i, rc = 1;
-    for (i = 0; i < 100000 && rc > 0; ++i) {
-        rc = pump(c, 0.0);
+    const double until = now_s() + seconds;
+    int rc = 1, i;
+    for (i = 0; i < 100000 && rc >= 0 && (rc > 0 || now_s() < until); ++i) {
+        rc = pump(c, seconds > 0.0 ? until : 0.0);
     }
     return rc < 0 ? -1 : 0;
+}
+
+/* A wait that ends more than LATE_S after its deadline did not run meanwhile (a
+ * stopped process): it first takes DRAIN_S to handle what came, then decides. Normal
+ * waits end at their deadline and never spend that time (it would hold the plant up). */
+#define LATE_S 0.1
+#define DRAIN_S 0.5
+static int woke_late(double deadline)
+{
+    return now_s() - deadline > LATE_S;
 }
 
 /* Waits for sensors(*k) and, if the UAV hears the target, target(*k). A node that finds
@@ -371,10 +384,11 @@ static int wait_sensors(node_ctx *c, int32_t *k)
     const double deadline = now_s() + limit;
     if (c->last_step_end > 0.0 && now_s() - c->last_step_end > 0.5 * c->policy.timeout_s) {
         /* a long gap (e.g. SIGSTOP): skip the sensors of steps the plant has left behind */
-        if (drain(c) < 0) {
+        if (drain(c, 0.0) < 0) {
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
     }
+    int drained = 0;
     for (;;) {
         int got_s, got_t, rc;
         if (c->have_sensors && c->sensors.step > *k) {
@@ -403,6 +417,13 @@ static int wait_sensors(node_ctx *c, int32_t *k)
             /* the plant did not hear our ready: say it again */
             c->config_repeats = 0;
             publish_ready(c, FC_OK);
+        }
+        if (!drained && woke_late(deadline)) {
+            drained = 1;
+            if (drain(c, DRAIN_S) < 0) {
+                return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+            }
+            continue;
         }
         if (now_s() >= deadline) {
             fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %d\n", c->id, limit,
@@ -433,7 +454,7 @@ static int wait_neighbours(node_ctx *c, int32_t k)
     const double limit = hold ? 0.5 * c->policy.timeout_s : c->policy.timeout_s;
     const double deadline = now_s() + limit;
     const int n = c->node.ctl.p.n_neighbours;
-    int j;
+    int j, drained = 0;
     if (k == 0) {
         return EXIT_OK;
     }
@@ -446,6 +467,13 @@ static int wait_neighbours(node_ctx *c, int32_t k)
         }
         if (c->shutdown || missing == 0) {
             return EXIT_OK;
+        }
+        if (!drained && woke_late(deadline)) {
+            drained = 1;
+            if (drain(c, DRAIN_S) < 0) {
+                return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+            }
+            continue;
         }
         if (now_s() >= deadline) {
             char ids[128];

@@ -7,6 +7,7 @@ import os
 import numpy as np
 
 from . import metrics as M
+from . import netstats
 from .lcmlog import LogError, read_log
 
 FTESO_ACHIEVED, FTESO_COMMANDED = 0, 1  # run_info_t.FTESO_*
@@ -177,6 +178,7 @@ def compute_metrics(log, threshold=5.0, fteso_input=None, series=None):
         "convergence_threshold_m": threshold,
         "fteso_input": s["fteso_input"],
         "telemetry_missing_samples": int((tr.present & ~te.present).sum()),
+        "network": netstats.network_metrics(log, s, threshold),
     }
     return _clean(out)
 
