@@ -28,7 +28,12 @@ def _analyze(args):
     print(f"{args.log}: {m['scenario'] or '?'} status={m['status']} steps={m['steps']} "
           f"convergence={'never' if conv is None else f'{conv:g} s'}; window {last}: "
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
-          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
+          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m, "
+          f"formation rms {fmt(w[last]['leader_formation_err_rms_m'])} m")
+    for c in m.get("network", {}).get("crash_recovery", []):
+        print(f"  crash of UAV {c['uav']} ({c['at_s']:g}-{c['restart_s']:g} s): {c.get('error', '?')} "
+              f"error under {c['threshold_m']:g} m {fmt(c.get('first_below_after_restart_s'))} s "
+              f"after the restart (stays under after {fmt(c.get('stays_below_after_restart_s'))} s)")
     print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
     return 0
 
