@@ -10,6 +10,7 @@ APT_PACKAGES=(
   build-essential pkg-config check libeigen3-dev libtomlplusplus-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm valgrind
   libglib2.0-0
+  clang llvm libbpf-dev iproute2   # fcswarm run --kernel-loss: the eBPF drop filter, ip netns, tc
 )
 
 missing=()

@@ -53,6 +53,10 @@ extern "C" {
 #define FC_CH_SENSORS "FCS_SENSORS_" /* inbound group of the UAV */
 #define FC_CH_TARGET "FCS_TARGET_"   /* inbound group of a UAV that hears the target */
 #define FC_CH_NBR "FCS_NBR_"         /* neighbour group of the sending UAV */
+#define FC_CH_RESEND "FCS_RESEND_"   /* inbound group of the UAV asked to send again */
+/* Lost lockstep datagrams are asked for again after this long (wall clock), and again
+ * every as long until the wait's own timeout (PROTOCOL.md, "Lost datagrams"). */
+#define FC_RESEND_S 0.02
 
 typedef enum {
     FC_BUS_CONTROL = 0,

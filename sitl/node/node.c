@@ -37,6 +37,7 @@
 #include "fcswarm_neighbour_t.h"
 #include "fcswarm_node_config_t.h"
 #include "fcswarm_ready_t.h"
+#include "fcswarm_resend_t.h"
 #include "fcswarm_sensors_t.h"
 #include "fcswarm_shutdown_t.h"
 #include "fcswarm_target_t.h"
@@ -47,6 +48,9 @@ enum { EXIT_OK = 0, EXIT_ERR = 1, EXIT_USAGE = 2, EXIT_TIMEOUT = 4, EXIT_SIGNAL 
 #define URL_LEN 256
 #define CH_LEN 64
 #define HELLO_PERIOD_S 0.1
+/* neighbour messages kept to be sent again: a receiver asks for step k - 1 while this
+ * node may already be at step k + 1 (it waits for nobody's step k + 1 sensors) */
+#define SENT_KEPT 4
 
 static volatile sig_atomic_t g_signal = 0;
 
@@ -73,7 +77,16 @@ typedef struct {
     lcm_t *nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); NULL in single-group mode */
     int n_nbr_lcm;
 
-    char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN];
+    char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN], ch_resend[CH_LEN];
+    lcm_t *ask[FC_MAX_NEIGHBOURS]; /* neighbours' inbound groups, to ask for a lost message */
+
+    /* the last step's outputs, published again when the datagrams were lost: the plant
+     * sends sensors(k) again (telemetry, command), a neighbour asks (neighbour) */
+    int have_last;
+    fcswarm_neighbour_t sent_nb[SENT_KEPT]; /* neighbour(s) in slot s % SENT_KEPT */
+    fcswarm_telemetry_t last_tel;
+    fcswarm_command_t last_cmd;
+    int resend_outputs; /* sensors of the last step came again */
 
     /* received */
     int have_config;
@@ -126,6 +139,8 @@ static void on_sensors(const lcm_recv_buf_t *rbuf, const char *channel,
     if (!c->have_sensors || msg->step > c->sensors.step) {
         c->sensors = *msg;
         c->have_sensors = 1;
+    } else if (c->have_last && msg->step == c->last_cmd.step) {
+        c->resend_outputs = 1; /* the plant lacks our command or telemetry of that step */
     }
 }
 
@@ -156,6 +171,19 @@ static void on_neighbour(const lcm_recv_buf_t *rbuf, const char *channel,
         fprintf(stderr, "uav %d: neighbour %d is back (message of step %d)\n", c->id, (int)msg->id,
                 (int)msg->step);
         c->silent[slot] = 0;
+    }
+}
+
+static void on_resend(const lcm_recv_buf_t *rbuf, const char *channel, const fcswarm_resend_t *msg,
+                      void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    (void)rbuf;
+    (void)channel;
+    const fcswarm_neighbour_t *m =
+        msg->step >= 0 ? &c->sent_nb[(uint32_t)msg->step % SENT_KEPT] : NULL;
+    if (c->have_last && m != NULL && m->step == msg->step && c->outbound != NULL) {
+        (void)fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, m);
     }
 }
 
@@ -405,6 +433,11 @@ static int wait_sensors(node_ctx *c, int32_t *k)
                 return EXIT_ERR;
             }
         }
+        if (c->resend_outputs) {
+            c->resend_outputs = 0;
+            (void)fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &c->last_tel);
+            (void)fcswarm_command_t_publish(c->control, FC_CH_CMD, &c->last_cmd);
+        }
         got_s = c->have_sensors && c->sensors.step == *k;
         got_t = !hears || (c->have_target && c->target.step == *k);
         if (c->shutdown) {
@@ -448,12 +481,33 @@ static int expected(const node_ctx *c, int j, int32_t s)
 }
 
 /* Waits for neighbour(k-1) of every neighbour that is not silent. */
+/* Asks neighbour slot j to publish its message of step s again (the kernel lost it). */
+static void ask_again(node_ctx *c, int j, int32_t s)
+{
+    fcswarm_resend_t r;
+    char ch[CH_LEN];
+    const int nid = (int)c->node.ctl.p.neighbour_ids[j];
+    if (c->ask[j] == NULL) {
+        c->ask[j] = c->bus.single ? c->inbound : open_bus(c, FC_BUS_INBOUND, nid);
+        if (c->ask[j] == NULL) {
+            return; /* said by open_bus; the wait's timeout names the neighbour */
+        }
+    }
+    memset(&r, 0, sizeof r);
+    r.requester = c->id;
+    r.step = s;
+    r.utime = c->sensors.utime;
+    fc_bus_channel(ch, sizeof ch, FC_CH_RESEND, nid);
+    (void)fcswarm_resend_t_publish(c->ask[j], ch, &r);
+}
+
 static int wait_neighbours(node_ctx *c, int32_t k)
 {
     const int hold = c->policy.on_timeout == FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD;
     const double limit = hold ? 0.5 * c->policy.timeout_s : c->policy.timeout_s;
     const double deadline = now_s() + limit;
     const int n = c->node.ctl.p.n_neighbours;
+    double next_ask = now_s() + FC_RESEND_S;
     int j, drained = 0;
     if (k == 0) {
         return EXIT_OK;
@@ -502,7 +556,15 @@ static int wait_neighbours(node_ctx *c, int32_t k)
                     limit, ids, (int)(k - 1));
             return EXIT_TIMEOUT;
         }
-        rc = pump(c, deadline);
+        if (now_s() >= next_ask) { /* lost by the kernel? ask again, every FC_RESEND_S */
+            for (j = 0; j < n; ++j) {
+                if (expected(c, j, k - 1)) {
+                    ask_again(c, j, k - 1);
+                }
+            }
+            next_ask = now_s() + FC_RESEND_S;
+        }
+        rc = pump(c, deadline < next_ask ? deadline : next_ask);
         if (rc < 0) {
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
@@ -517,6 +579,7 @@ static int run(node_ctx *c)
     fc_bus_channel(c->ch_sensors, sizeof c->ch_sensors, FC_CH_SENSORS, c->id);
     fc_bus_channel(c->ch_target, sizeof c->ch_target, FC_CH_TARGET, c->id);
     fc_bus_channel(c->ch_nbr_out, sizeof c->ch_nbr_out, FC_CH_NBR, c->id);
+    fc_bus_channel(c->ch_resend, sizeof c->ch_resend, FC_CH_RESEND, c->id);
 
     c->inbound = open_bus(c, FC_BUS_INBOUND, c->id);
     if (c->inbound == NULL) {
@@ -530,7 +593,8 @@ static int run(node_ctx *c)
     if (fcswarm_node_config_t_subscribe(c->inbound, c->ch_config, on_config, c) == NULL ||
         fcswarm_sensors_t_subscribe(c->inbound, c->ch_sensors, on_sensors, c) == NULL ||
         fcswarm_target_t_subscribe(c->inbound, c->ch_target, on_target, c) == NULL ||
-        fcswarm_shutdown_t_subscribe(c->inbound, FC_CH_SHUTDOWN, on_shutdown, c) == NULL) {
+        fcswarm_shutdown_t_subscribe(c->inbound, FC_CH_SHUTDOWN, on_shutdown, c) == NULL ||
+        fcswarm_resend_t_subscribe(c->inbound, c->ch_resend, on_resend, c) == NULL) {
         fprintf(stderr, "uav %d: cannot subscribe on the inbound group\n", c->id);
         return EXIT_ERR;
     }
@@ -574,6 +638,10 @@ static int run(node_ctx *c)
             fprintf(stderr, "uav %d: publishing step %d failed\n", c->id, (int)k);
             return EXIT_ERR;
         }
+        c->sent_nb[(uint32_t)k % SENT_KEPT] = nb;
+        c->last_tel = tel;
+        c->last_cmd = cmd;
+        c->have_last = 1;
         c->last_step_end = now_s();
     }
 }

@@ -41,6 +41,7 @@
 #include "fcswarm_sensors_t.h"
 #include "fcswarm_shutdown_t.h"
 #include "fcswarm_target_t.h"
+#include "fcswarm_telemetry_t.h"
 #include "fcswarm_truth_t.h"
 #include "run_io.hpp"
 #include "swarm_step.hpp"
@@ -50,6 +51,7 @@ using namespace fcswarm;
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
+constexpr int kShutdownRepeats = 5;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
 double now_s()
@@ -60,16 +62,19 @@ double now_s()
 const char* kUsage =
     "usage: fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]\n"
     "                     [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]\n"
+    "                     [--log FILE]\n"
     "  The plant process of a multi-process run; URL: udpm://GROUP:PORT[?options], the\n"
     "  base URL (sitl/common/PROTOCOL.md). Start lcm-logger on URL and one fcswarm-node per\n"
     "  UAV with the same URL. --duration overrides the scenario's; --startup-timeout is the\n"
     "  wait for hello/ready (default max(10 s, bus.timeout_s)); --max-rtf paces the run to\n"
     "  at most R times real time (1: real time); --single-group puts every\n"
     "  class on URL itself (benchmark comparison); --print-layout prints the groups as JSON\n"
-    "  and exits.\n";
+    "  and exits. --log FILE: the plant writes the run's log itself (the records a batch\n"
+    "  writes), waiting for every telemetry too, so that no lost datagram is missing from it\n"
+    "  (fcswarm run --kernel-loss); then no logger is needed.\n";
 
 struct Args {
-    std::string scenario, bus;
+    std::string scenario, bus, log;
     long progress_every = 500;
     double duration = -1.0, startup_timeout = -1.0, max_rtf = -1.0;
     bool single = false, print_layout = false;
@@ -111,6 +116,10 @@ int parse_args(int argc, char** argv, Args& a)
                 return kExitUsage;
             }
             (arg == "--duration" ? a.duration : arg == "--max-rtf" ? a.max_rtf : a.startup_timeout) = d;
+        } else if (arg == "--log") {
+            const char* v = value("--log");
+            if (!v) return kExitUsage;
+            a.log = v;
         } else if (arg == "--single-group") {
             a.single = true;
         } else if (arg == "--print-layout") {
@@ -157,6 +166,8 @@ struct Inbox {
     std::int64_t step = -1;  // the step whose commands are awaited
     std::vector<fcswarm_command_t> cmd;
     std::vector<bool> got;
+    std::vector<fcswarm_telemetry_t> tel;  // with --log: telemetry(step) of each UAV
+    std::vector<bool> got_tel;
     long ignored = 0;  // commands of unknown ids or other steps
 
     long find(int id) const
@@ -182,6 +193,15 @@ extern "C" void on_ready(const lcm_recv_buf_t*, const char*, const fcswarm_ready
     if (i < 0) return;
     in.ready[static_cast<std::size_t>(i)] = true;
     in.ready_status[static_cast<std::size_t>(i)] = m->status;
+}
+
+extern "C" void on_telemetry(const lcm_recv_buf_t*, const char*, const fcswarm_telemetry_t* m, void* u)
+{
+    Inbox& in = *static_cast<Inbox*>(u);
+    const long i = in.find(m->id);
+    if (i < 0 || m->step != in.step) return;
+    in.tel[static_cast<std::size_t>(i)] = *m;
+    in.got_tel[static_cast<std::size_t>(i)] = true;
 }
 
 extern "C" void on_command(const lcm_recv_buf_t*, const char*, const fcswarm_command_t* m, void* u)
@@ -238,6 +258,7 @@ private:
     lcm_t* control_ = nullptr;
     std::vector<lcm_t*> inbound_;
     Inbox in_;
+    std::unique_ptr<EventLogWriter> log_;  // --log
     sigset_t wait_mask_{};
     bool started_ = false;
     std::int64_t steps_ = 0;
@@ -328,6 +349,20 @@ void PlantProcess::ensure_start()
     RunInfoMsg ri;
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
     fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+    if (log_) {  // the records the batch writes before step 0
+        log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), 0);
+        for (std::size_t i = 0; i < ss_.size(); ++i) {
+            fcswarm_hello_t h{};
+            h.id = ss_.id(i);
+            log_->write(FC_CH_HELLO, FCS_ENCODE(fcswarm_hello_t, &h), 0);
+        }
+        for (std::size_t i = 0; i < ss_.size(); ++i) {
+            fcswarm_ready_t r{};
+            r.id = ss_.id(i);
+            r.status = FC_OK;
+            log_->write(FC_CH_READY, FCS_ENCODE(fcswarm_ready_t, &r), 0);
+        }
+    }
 }
 
 // END record, shutdown to the log and every node, the done line, the error line.
@@ -339,9 +374,19 @@ int PlantProcess::finish(const std::string& status, const std::string& word, int
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
     fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
     const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps_, status);
-    fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
-    if (!bus_.single)
-        for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+    if (log_) {
+        log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), t_end);
+        log_->write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
+        log_->close();
+    }
+    // a lost shutdown would leave a node waiting for its timeout: sent kShutdownRepeats
+    // times, 10 ms apart (all lost: P^5, 3e-7 at 5 % loss)
+    for (int r = 0; r < kShutdownRepeats; ++r) {
+        if (r > 0) pump(now_s() + 0.01);
+        fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
+        if (!bus_.single)
+            for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+    }
     if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
     progress_.done(word, steps_);
     return code;
@@ -415,6 +460,13 @@ int PlantProcess::run()
     in_.ready_status.assign(n, 0);
     in_.cmd.assign(n, fcswarm_command_t{});
     in_.got.assign(n, false);
+    in_.tel.assign(n, fcswarm_telemetry_t{});
+    in_.got_tel.assign(n, false);
+    if (!args_.log.empty()) {
+        log_ = std::make_unique<EventLogWriter>(args_.log);
+        fcswarm_telemetry_t_subscription_t* ts = fcswarm_telemetry_t_subscribe(control_, FC_CH_TEL, on_telemetry, &in_);
+        fcswarm_telemetry_t_subscription_set_queue_capacity(ts, static_cast<int>(4 * n + 64));
+    }
     fcswarm_hello_t_subscribe(control_, FC_CH_HELLO, on_hello, &in_);
     fcswarm_ready_t_subscribe(control_, FC_CH_READY, on_ready, &in_);
     fcswarm_command_t_subscription_t* cs = fcswarm_command_t_subscribe(control_, FC_CH_CMD, on_command, &in_);
@@ -476,7 +528,6 @@ int PlantProcess::run()
     std::vector<bool> down(n, false);
     std::ostringstream events;  // unscheduled rejoins, for the END status
     fcswarm_target_t target{};
-    fcswarm_sensors_t sens{};
     TruthMsg truth;
     char ch[64];
     const bool any_target = ss_.any_hears_target();
@@ -491,6 +542,7 @@ int PlantProcess::run()
         }
         in_.step = k;
         std::fill(in_.got.begin(), in_.got.end(), false);
+        std::fill(in_.got_tel.begin(), in_.got_tel.end(), !log_);
         // [[network.crash]]: the launcher kills the process at the crash and starts a
         // new one at the restart, which joins through hello -> config -> ready
         for (std::size_t i = 0; i < n; ++i) {
@@ -518,26 +570,30 @@ int PlantProcess::run()
                 events << "; UAV " << ss_.id(i) << " rejoined at step " << k;
             }
         }
-        if (any_target) {
-            ss_.target(*plant_, target);
-            for (std::size_t i = 0; i < n; ++i)
-                if (ss_.hears_target(i)) {
-                    fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
-                    fcswarm_target_t_publish(inbound_[i], ch, &target);
-                }
-        }
+        if (any_target) ss_.target(*plant_, target);
+        std::vector<fcswarm_sensors_t> sensors(n);
+        auto send_inputs = [&](std::size_t i) {  // target(k) (if it hears it) and sensors(k)
+            if (ss_.hears_target(i)) {
+                fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
+                fcswarm_target_t_publish(inbound_[i], ch, &target);
+            }
+            fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
+            fcswarm_sensors_t_publish(inbound_[i], ch, &sensors[i]);
+        };
         for (std::size_t i = 0; i < n; ++i) {
             if (down[i]) continue;
-            ss_.sensors(*plant_, i, sens);
-            fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
-            fcswarm_sensors_t_publish(inbound_[i], ch, &sens);
+            ss_.sensors(*plant_, i, sensors[i]);
+            send_inputs(i);
         }
         // wait for every command(k) (hold: not for the UAVs already found silent)
         deadline = now_s() + timeout;
         std::vector<bool> skip(n);
         for (std::size_t i = 0; i < n; ++i) skip[i] = lost[i] || down[i];
+        double resend = now_s() + FC_RESEND_S;
         for (;;) {
-            const std::vector<int> miss = missing(in_.got, &skip);
+            std::vector<bool> have(n);
+            for (std::size_t i = 0; i < n; ++i) have[i] = in_.got[i] && in_.got_tel[i];
+            const std::vector<int> miss = missing(have, &skip);
             if (miss.empty()) break;
             if (now_s() >= deadline) {
                 const std::string m = "timeout after " + seconds(timeout) + " s waiting for command of step " +
@@ -552,7 +608,11 @@ int PlantProcess::run()
                 }
                 break;
             }
-            const int rc = pump(deadline);
+            if (now_s() >= resend) {  // lost by the kernel? the node answers a repeat with its outputs
+                for (int id : miss) send_inputs(in_.index[id]);
+                resend = now_s() + FC_RESEND_S;
+            }
+            const int rc = pump(std::min(deadline, resend));
             if (rc < 0) return g_signal ? interrupted() : bus_error();
         }
         for (std::size_t i = 0; i < n; ++i) {
@@ -580,6 +640,14 @@ int PlantProcess::run()
             return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
         }
         fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+        if (log_) {  // in the batch's order: telemetry and command of each UAV, then truth
+            for (std::size_t i = 0; i < n; ++i)
+                if (in_.got[i]) {
+                    log_->write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &in_.tel[i]), sensors[i].utime);
+                    log_->write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &in_.cmd[i]), sensors[i].utime);
+                }
+            log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        }
         steps_ = k + 1;
         progress_.step_done(k);
         if (g_signal) return interrupted();

@@ -166,3 +166,84 @@ def test_a_stopped_node_resumes_and_rejoins(hold_scenario, tmp_path):
     assert "UAV 3:" in log.status and "never came back" not in log.status, log.status
     _held_then_back(log)
     assert_no_children(out)
+
+
+# ------------------------------------------------------------------ kernel loss
+
+def _namespaces():
+    import subprocess
+    r = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True, timeout=30)
+    return [ln.split()[0] for ln in r.stdout.splitlines() if ln.strip()]
+
+
+def test_lockstep_under_kernel_loss_is_bit_identical(lossy_short, lossy_runs, tmp_path):
+    """5 % of every datagram dropped by the kernel (eBPF filter on the loopback of the
+    run's own network namespace): the transport recovers every loss (sensors, commands,
+    telemetry, neighbour messages, start-up, the crashed UAV's restart), so the run
+    completes and equals the batch bit for bit; the namespace is gone afterwards."""
+    assert os.geteuid() == 0, "--kernel-loss needs root (ip netns, tc): run the e2e tests as root"
+    out = tmp_path / "kl"
+    r = fcswarm("run", lossy_short, "--out", out, "--quiet", "--kernel-loss", "5%", timeout=180)
+    assert r.returncode == 0, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+    m = manifest(out)
+    kl = m["kernel_loss"]
+    assert kl["probability"] == 0.05 and "eBPF" in kl["filter"], kl
+    assert kl["netns"] not in _namespaces()
+    rec = payloads(out / "run.lcmlog")
+    b = lossy_runs["batch"][1]
+    assert_same_records(rec["truth"], b["truth"], "truth_t")
+    assert_same_records(rec["telemetry"], b["telemetry"], "telemetry_t")
+    assert_no_children(out)
+
+
+def test_kernel_loss_filter_drops_the_set_fraction(tmp_path):
+    """The filter itself: 20000 multicast datagrams on the namespace's loopback, 10 %
+    dropped within 5 binomial standard deviations (0.0106)."""
+    import subprocess
+    import sys
+    from fcswarm import kernelloss
+    assert os.geteuid() == 0, "--kernel-loss needs root (ip netns, tc): run the e2e tests as root"
+    kl = kernelloss.KernelLoss(0.1, tmp_path).create()
+    try:
+        probe = tmp_path / "probe.py"
+        probe.write_text(PROBE)
+        r = subprocess.run(kl.argv_prefix() + [sys.executable, str(probe)], capture_output=True,
+                           text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+        sent, got = map(int, r.stdout.split())
+    finally:
+        kl.remove()
+    assert kl.name not in _namespaces()
+    loss = 1.0 - got / sent
+    assert abs(loss - 0.1) < 5 * (0.1 * 0.9 / sent) ** 0.5, (sent, got, loss)
+
+
+PROBE = '''
+import socket, struct
+grp, port, n = "239.255.1.2", 30001, 20000
+r = socket.socket(socket.AF_INET, socket.SOCK_DGRAM, socket.IPPROTO_UDP)
+r.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+r.bind(("", port))
+r.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP,
+             struct.pack("4sl", socket.inet_aton(grp), socket.INADDR_ANY))
+r.setblocking(False)
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM, socket.IPPROTO_UDP)
+s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
+got = 0
+for i in range(n):  # receive as we go: no receive-buffer overflow counts as loss
+    s.sendto(b"x" * 100, (grp, port))
+    try:
+        while True:
+            r.recv(2000)
+            got += 1
+    except BlockingIOError:
+        pass
+r.settimeout(0.5)
+try:
+    while True:
+        r.recv(2000)
+        got += 1
+except socket.timeout:
+    pass
+print(n, got)
+'''

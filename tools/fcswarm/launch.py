@@ -37,7 +37,7 @@ import time
 from pathlib import Path
 from urllib.parse import parse_qsl, urlencode
 
-from . import procs
+from . import kernelloss, procs
 from .procs import Child, Children, describe_exit, exit_status
 
 REPO = Path(__file__).resolve().parents[2]
@@ -485,6 +485,7 @@ class Launch:
         self.sig = None
         self.manifest = {}
         self.log_path = Path(args.out) / "run.lcmlog"
+        self.netns = None                  # --kernel-loss: the run's KernelLoss
         self.plant_events = queue.Queue()  # event lines of the plant (its reader thread)
         self.events = []                   # what happened to node processes, for launch.json
 
@@ -595,10 +596,12 @@ class Launch:
                     with self.kids:
                         return self.run_multi(info) if self.mode == "run" else self.run_batch(info)
                 finally:
+                    if self.netns is not None:  # after every child has been stopped
+                        self.netns.remove()
                     if self.kids.all:
                         self.write_manifest()
                     self.progress.clear()
-        except (LaunchError, OSError) as e:
+        except (LaunchError, OSError, kernelloss.KernelLossError) as e:
             if self.progress:
                 self.progress.clear()
             print(f"{self.prog}: error: {e}", file=sys.stderr)
@@ -646,10 +649,13 @@ class Launch:
         self.manifest["events"] = self.events
         return e
 
+    def _in_netns(self, argv):
+        return (self.netns.argv_prefix() if self.netns is not None else []) + argv
+
     def _start_node(self, uav, generation):
         suffix = f".{generation}" if generation else ""
         node = Child(f"node {uav}" + (f" (restart {generation})" if generation else ""),
-                     [self.exe["node"], "--id", str(uav)] + self.node_args,
+                     self._in_netns([self.exe["node"], "--id", str(uav)] + self.node_args),
                      self.logs / f"node-{uav}{suffix}.log", nice=self.sim_nice)
         node.uav, node.generation = uav, generation
         return self.kids.start(node)
@@ -796,7 +802,8 @@ class Launch:
         deadline_s = self.timeout_s(info)
         self.manifest = {"mode": "run", "bus": str(bus), "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
-        what = [] if a.no_plant else [f"logger ({os.path.basename(self.exe['logger'])})", "plant"]
+        what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None else
+                [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.info(f"{self.summary}")
         self.info(f"bus {bus}; {len(local)} node process(es)"
                   + (f" of {len(ids)}" if len(local) != len(ids) else "")
@@ -805,8 +812,18 @@ class Launch:
         deadline = start + deadline_s
         logger = plant = None
         nodes = []
+        kernel = getattr(a, "kernel_loss", None)
+        if kernel is not None:
+            if a.no_plant or a.bus:
+                raise LaunchError("--kernel-loss runs the whole swarm in a network namespace of "
+                                  "its own: not with --no-plant or --bus")
+            self.netns = kernelloss.KernelLoss(kernelloss.parse_probability(kernel), self.logs).create()
+            self.manifest["kernel_loss"] = self.netns.describe()
+            self.info(f"kernel loss {100 * self.netns.p:g} % on lo of network namespace "
+                      f"{self.netns.name} (eBPF drop filter, tc clsact ingress); the plant "
+                      "writes the log")
 
-        if not a.no_plant:
+        if not a.no_plant and self.netns is None:
             logger_url = (str(bus) if "recv_buf_size" in bus.options
                           else bus.with_options(recv_buf_size=LOGGER_RCVBUF))
             logger = self.kids.start(Child(
@@ -858,14 +875,15 @@ class Launch:
         if a.no_plant:
             return self._watch_nodes_only(nodes, deadline, deadline_s)
 
+        plant_log = ["--log", str(self.log_path)] if self.netns is not None else []
         plant = self.kids.start(Child(
-            "plant", [self.exe["plant"], str(self.copy), "--bus", str(bus),
-                      "--progress-every", str(self.progress_every(info))],
+            "plant", self._in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
+                                     "--progress-every", str(self.progress_every(info))] + plant_log),
             self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0))
         self.progress.started = time.monotonic()
         self.write_manifest()
 
-        how = self._watch(plant, [logger], deadline, nodes=nodes)
+        how = self._watch(plant, [c for c in [logger] if c is not None], deadline, nodes=nodes)
         if how is not None:
             return self._ended(how, deadline_s, plant, [[plant], nodes, [logger]])
         plant.close()  # its reader has copied the last lines (the done line)
@@ -890,11 +908,12 @@ class Launch:
             self.say(f"waited {grace:g} s for {', '.join(n.name for n in lingering)} to exit "
                      "after the plant ended; stopping them")
         self.kids.stop(lingering)
-        self._settle_log()
-        self.kids.stop([logger])
+        if logger is not None:
+            self._settle_log()
+            self.kids.stop([logger])
         if self.sig.count:
             return self._interrupted()
-        if logger.returncode not in (0, -signal.SIGINT, 130):
+        if logger is not None and logger.returncode not in (0, -signal.SIGINT, 130):
             self.say(f"warning: lcm-logger {describe_exit(logger.returncode)}; "
                      f"see {logger.log_path}")
         if prc != 0:
@@ -906,7 +925,8 @@ class Launch:
         if lingering:
             return EXIT_ERROR
         if not self.log_path.exists() or self.log_path.stat().st_size == 0:
-            self.say(f"{self.log_path}: the logger recorded nothing; see {logger.log_path}")
+            self.say(f"{self.log_path}: the logger recorded nothing; see "
+                     f"{logger.log_path if logger is not None else self.logs / 'plant.log'}")
             return EXIT_ERROR
         self._check_log(len(ids))
         self._finish_line(plant)

@@ -303,7 +303,9 @@ def udp_ports_of(pid):
     except OSError:
         return None
     ports = set()
-    for table in ("/proc/net/udp", "/proc/net/udp6"):
+    # the tables of pid's own network namespace (fcswarm run --kernel-loss runs the
+    # children in one of their own)
+    for table in (f"/proc/{pid}/net/udp", f"/proc/{pid}/net/udp6"):
         try:
             with open(table) as f:
                 next(f)
