@@ -379,13 +379,12 @@ int PlantProcess::finish(const std::string& status, const std::string& word, int
         log_->write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
         log_->close();
     }
-    // a lost shutdown would leave a node waiting for its timeout: sent kShutdownRepeats
-    // times, 10 ms apart (all lost: P^5, 3e-7 at 5 % loss)
-    for (int r = 0; r < kShutdownRepeats; ++r) {
+    fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
+    // a lost shutdown would leave a node waiting for its timeout: sent to the nodes'
+    // groups kShutdownRepeats times, 10 ms apart (all lost: P^5, 3e-7 at 5 % loss)
+    for (int r = 0; r < kShutdownRepeats && !bus_.single; ++r) {
         if (r > 0) pump(now_s() + 0.01);
-        fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
-        if (!bus_.single)
-            for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+        for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
     }
     if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
     progress_.done(word, steps_);
