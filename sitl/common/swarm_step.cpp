@@ -91,7 +91,7 @@ std::vector<int> SwarmStep::neighbour_ids(std::size_t i) const
     return std::vector<int>(p.neighbour_ids, p.neighbour_ids + p.n_neighbours);
 }
 
-void SwarmStep::config(std::size_t i, fc_config_msg& out, std::int64_t start_step) const
+void SwarmStep::config(std::size_t i, fc_config_msg& out, std::int64_t start_step, bool realtime) const
 {
     fc_vec3 p0, q0;
     controller_initial_state(sc_.plant.uavs[i], p0, q0);
@@ -101,6 +101,7 @@ void SwarmStep::config(std::size_t i, fc_config_msg& out, std::int64_t start_ste
                                                            : FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_STOP;
     fc_params_to_msg(&sc_.controllers[i], p0, q0, &bus, &out);
     out.msg.start_step = start_step;
+    out.msg.realtime = realtime ? 1 : 0;
     fc_netmodel_to_msg(&net_, &out.msg);
 }
 

@@ -71,7 +71,7 @@ public:
     // node_config_t of UAV i: its controller parameters, initial state (E8), the [bus]
     // policy, the network model and the step it starts at (0, or a restart step). The
     // message points into out and into this object.
-    void config(std::size_t i, fc_config_msg& out, std::int64_t start_step = 0) const;
+    void config(std::size_t i, fc_config_msg& out, std::int64_t start_step = 0, bool realtime = false) const;
     // The network model every node is configured with.
     const fc_netmodel& net() const { return net_; }
     // UAV i is crashed at step k ([[network.crash]]).

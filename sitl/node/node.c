@@ -102,6 +102,9 @@ typedef struct {
     /* after the configuration */
     fc_node node;
     int64_t start_step;            /* the step this process starts at (a restart: > 0) */
+    int realtime;                  /* no lockstep (node_config_t.realtime) */
+    long skipped;                  /* realtime: steps whose sensors came too late or never */
+    long computed;                 /* steps computed and published */
     double last_step_end;          /* monotonic time the last step was published */
     fc_bus_policy policy;
     int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
@@ -318,6 +321,7 @@ static int configure(node_ctx *c)
         }
         fc_node_set_network(&c->node, &net);
         c->start_step = c->config->start_step;
+        c->realtime = c->config->realtime != 0;
     }
     /* join each neighbour's group before saying ready: nothing it sends is missed */
     c->n_nbr_lcm = 0;
@@ -419,6 +423,11 @@ static int wait_sensors(node_ctx *c, int32_t *k)
     int drained = 0;
     for (;;) {
         int got_s, got_t, rc;
+        if (c->have_sensors && c->sensors.step > *k && c->realtime) {
+            /* realtime: the plant does not wait; go on with the newest sensors */
+            c->skipped += c->sensors.step - *k;
+            *k = c->sensors.step;
+        }
         if (c->have_sensors && c->sensors.step > *k) {
             fc_status st;
             fprintf(stderr,
@@ -509,7 +518,7 @@ static int wait_neighbours(node_ctx *c, int32_t k)
     const int n = c->node.ctl.p.n_neighbours;
     double next_ask = now_s() + FC_RESEND_S;
     int j, drained = 0;
-    if (k == 0) {
+    if (k == 0 || c->realtime) { /* realtime: whatever has arrived is used */
         return EXIT_OK;
     }
     for (;;) {
@@ -642,6 +651,7 @@ static int run(node_ctx *c)
         c->last_tel = tel;
         c->last_cmd = cmd;
         c->have_last = 1;
+        ++c->computed;
         c->last_step_end = now_s();
     }
 }
@@ -736,6 +746,10 @@ int main(int argc, char **argv)
     sigdelset(&old, SIGTERM);
     c->wait_mask = old;
     rc = run(c);
+    if (c->realtime) {
+        fprintf(stderr, "uav %d: realtime: computed %ld steps, skipped %ld\n", c->id, c->computed,
+                c->skipped);
+    }
     if (rc == EXIT_SIGNAL || g_signal) {
         fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
         rc = EXIT_SIGNAL;

@@ -62,7 +62,7 @@ double now_s()
 const char* kUsage =
     "usage: fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]\n"
     "                     [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]\n"
-    "                     [--log FILE]\n"
+    "                     [--log FILE] [--realtime]\n"
     "  The plant process of a multi-process run; URL: udpm://GROUP:PORT[?options], the\n"
     "  base URL (sitl/common/PROTOCOL.md). Start lcm-logger on URL and one fcswarm-node per\n"
     "  UAV with the same URL. --duration overrides the scenario's; --startup-timeout is the\n"
@@ -71,13 +71,15 @@ const char* kUsage =
     "  class on URL itself (benchmark comparison); --print-layout prints the groups as JSON\n"
     "  and exits. --log FILE: the plant writes the run's log itself (the records a batch\n"
     "  writes), waiting for every telemetry too, so that no lost datagram is missing from it\n"
-    "  (fcswarm run --kernel-loss); then no logger is needed.\n";
+    "  (fcswarm run --kernel-loss); then no logger is needed. --realtime: no lockstep; step k\n"
+    "  starts at k dt / R of wall clock (R = --max-rtf, default 1), the plant applies the\n"
+    "  newest command it has and counts the late and the missing ones.\n";
 
 struct Args {
     std::string scenario, bus, log;
     long progress_every = 500;
     double duration = -1.0, startup_timeout = -1.0, max_rtf = -1.0;
-    bool single = false, print_layout = false;
+    bool single = false, print_layout = false, realtime = false;
 };
 
 
@@ -120,6 +122,8 @@ int parse_args(int argc, char** argv, Args& a)
             const char* v = value("--log");
             if (!v) return kExitUsage;
             a.log = v;
+        } else if (arg == "--realtime") {
+            a.realtime = true;
         } else if (arg == "--single-group") {
             a.single = true;
         } else if (arg == "--print-layout") {
@@ -164,9 +168,13 @@ struct Inbox {
     std::vector<bool> rejoin;   // a hello since the lockstep started
     std::vector<int> ready_status;
     std::int64_t step = -1;  // the step whose commands are awaited
+    bool realtime = false;   // commands of earlier steps are kept too (the newest)
     std::vector<fcswarm_command_t> cmd;
     std::vector<bool> got;
+    std::vector<fcswarm_command_t> latest;  // realtime: the newest command of each UAV
+    std::vector<bool> have_any;
     std::vector<fcswarm_telemetry_t> tel;  // with --log: telemetry(step) of each UAV
+    long tel_late = 0;  // realtime: telemetry that came after its step had ended
     std::vector<bool> got_tel;
     long ignored = 0;  // commands of unknown ids or other steps
 
@@ -199,6 +207,7 @@ extern "C" void on_telemetry(const lcm_recv_buf_t*, const char*, const fcswarm_t
 {
     Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
+    if (i >= 0 && m->step < in.step) ++in.tel_late;
     if (i < 0 || m->step != in.step) return;
     in.tel[static_cast<std::size_t>(i)] = *m;
     in.got_tel[static_cast<std::size_t>(i)] = true;
@@ -208,12 +217,18 @@ extern "C" void on_command(const lcm_recv_buf_t*, const char*, const fcswarm_com
 {
     Inbox& in = *static_cast<Inbox*>(u);
     const long i = in.find(m->id);
-    if (i < 0 || m->step != in.step) {
+    if (i < 0 || m->step > in.step || (m->step != in.step && !in.realtime)) {
         ++in.ignored;
         return;
     }
-    in.cmd[static_cast<std::size_t>(i)] = *m;
-    in.got[static_cast<std::size_t>(i)] = true;
+    const std::size_t x = static_cast<std::size_t>(i);
+    if (in.realtime) {  // the newest command of a step <= the current one
+        if (!in.have_any[x] || m->step > in.latest[x].step) in.latest[x] = *m;
+        in.have_any[x] = true;
+        if (m->step != in.step) return;
+    }
+    in.cmd[x] = *m;
+    in.got[x] = true;
 }
 
 class PlantProcess {
@@ -307,6 +322,7 @@ void PlantProcess::send_config(std::size_t i, std::int64_t start_step)
     ss_.config(i, cm, start_step);
     char ch[64];
     fc_bus_channel(ch, sizeof ch, FC_CH_CONFIG, ss_.id(i));
+    cm.msg.realtime = args_.realtime ? 1 : 0;
     fcswarm_node_config_t_publish(inbound_[i], ch, &cm.msg);
 }
 
@@ -459,6 +475,9 @@ int PlantProcess::run()
     in_.ready_status.assign(n, 0);
     in_.cmd.assign(n, fcswarm_command_t{});
     in_.got.assign(n, false);
+    in_.realtime = args_.realtime;
+    in_.latest.assign(n, fcswarm_command_t{});
+    in_.have_any.assign(n, false);
     in_.tel.assign(n, fcswarm_telemetry_t{});
     in_.got_tel.assign(n, false);
     if (!args_.log.empty()) {
@@ -526,6 +545,7 @@ int PlantProcess::run()
     std::vector<std::int64_t> first_held(n, -1), lost_since(n, -1);
     std::vector<bool> down(n, false);
     std::ostringstream events;  // unscheduled rejoins, for the END status
+    std::vector<long> late(n, 0), absent(n, 0);  // realtime: commands of an earlier step / none
     fcswarm_target_t target{};
     TruthMsg truth;
     char ch[64];
@@ -533,8 +553,9 @@ int PlantProcess::run()
     progress_.start();
 
     const double t_run0 = now_s();
+    const double rate = args_.max_rtf > 0 ? args_.max_rtf : 1.0;  // realtime: wall-clock rate
     for (std::int64_t k = 0; k < n_steps; ++k) {
-        if (args_.max_rtf > 0) {  // pacing: step k starts no earlier than k dt / R after step 0
+        if (args_.max_rtf > 0 && !args_.realtime) {  // pacing: step k starts no earlier than k dt / R after step 0
             const double due = t_run0 + static_cast<double>(k) * dt / args_.max_rtf;
             while (now_s() < due)
                 if (pump(due) < 0) return g_signal ? interrupted() : bus_error();
@@ -584,6 +605,24 @@ int PlantProcess::run()
             ss_.sensors(*plant_, i, sensors[i]);
             send_inputs(i);
         }
+        if (args_.realtime) {
+            // no lockstep: step k ends at (k + 1) dt / rate of wall clock, whatever came
+            const double end = t_run0 + static_cast<double>(k + 1) * dt / rate;
+            while (now_s() < end)  // the plant keeps the wall-clock rate
+                if (pump(end) < 0) return g_signal ? interrupted() : bus_error();
+            for (std::size_t i = 0; i < n; ++i) {
+                held[i] = !in_.got[i];
+                if (down[i]) continue;
+                if (in_.got[i]) {
+                    commands[i] = SwarmStep::command(in_.cmd[i]);
+                } else if (in_.have_any[i]) {
+                    ++late[i];
+                    commands[i] = SwarmStep::command(in_.latest[i]);
+                } else {
+                    ++absent[i];  // nothing yet: the plant's initial command (zero)
+                }
+            }
+        } else {
         // wait for every command(k) (hold: not for the UAVs already found silent)
         deadline = now_s() + timeout;
         std::vector<bool> skip(n);
@@ -607,7 +646,10 @@ int PlantProcess::run()
                 }
                 break;
             }
-            if (now_s() >= resend) {  // lost by the kernel? the node answers a repeat with its outputs
+            // lost by the kernel? the node answers a repeat with its outputs. Only when the
+            // plant writes the log: a logger would record a re-sent telemetry or command
+            // twice, and without kernel loss a late command is slow, not lost
+            if (log_ && now_s() >= resend) {
                 for (int id : miss) send_inputs(in_.index[id]);
                 resend = now_s() + FC_RESEND_S;
             }
@@ -628,6 +670,7 @@ int PlantProcess::run()
                 if (first_held[i] < 0) first_held[i] = k;
             }
         }
+        }  // lockstep
         try {
             ss_.truth(plant_->step(commands), held, truth);
         } catch (const PlantDiverged& e) {
@@ -640,11 +683,12 @@ int PlantProcess::run()
         }
         fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
         if (log_) {  // in the batch's order: telemetry and command of each UAV, then truth
-            for (std::size_t i = 0; i < n; ++i)
-                if (in_.got[i]) {
+            for (std::size_t i = 0; i < n; ++i) {  // (realtime: what came in time)
+                if (in_.got_tel[i] && !down[i])
                     log_->write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &in_.tel[i]), sensors[i].utime);
+                if (in_.got[i])
                     log_->write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &in_.cmd[i]), sensors[i].utime);
-                }
+            }
             log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
         }
         steps_ = k + 1;
@@ -662,6 +706,15 @@ int PlantProcess::run()
             total_held += held_count[i];
         }
     if (total_held > 0) status += "; held " + std::to_string(total_held) + " commands (" + h.str() + ")";
+    if (args_.realtime) {
+        long nl = 0, na = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            nl += late[i];
+            na += absent[i];
+        }
+        status += "; realtime: " + std::to_string(nl) + " commands late (an earlier step's applied), " +
+                  std::to_string(na) + " missing, " + std::to_string(in_.tel_late) + " telemetry late";
+    }
     status += events.str();
     std::vector<int> gone;
     for (std::size_t i = 0; i < n; ++i)

@@ -247,3 +247,47 @@ except socket.timeout:
     pass
 print(n, got)
 '''
+
+
+# ------------------------------------------------------------------ real time
+
+def test_realtime_run_under_kernel_loss(tmp_path, binaries):
+    """`--realtime --kernel-loss 10%`: no lockstep, nothing recovered: the kernel's losses
+    are the radio's. The run completes at wall-clock rate and the loss measured from the
+    run matches the setting: of the telemetry messages the nodes published (each node
+    says how many steps it computed), the plant received (in time, or late, which it
+    counts) 1 - P within 5 binomial standard deviations. (Telemetry is one datagram; a
+    node that is descheduled past its step skips steps, which is lateness, not loss, so
+    the count starts from what was published.) The formation stays bounded: every UAV
+    within 50 m of where the lossless batch has it (10 % loss for 4 s moves a UAV by a few
+    metres; a diverging one leaves by hundreds)."""
+    from fcswarm.lcmlog import read_log
+    assert os.geteuid() == 0, "--kernel-loss needs root (ip netns, tc): run the e2e tests as root"
+    p_loss = 0.1
+    scenario = tmp_path / "cubic_4s.toml"
+    scenario.write_text(scenario_text(4.0, CUBIC))
+    out = tmp_path / "rt"
+    # half real time: 20 ms of wall clock per step
+    r = fcswarm("run", scenario, "--out", out, "--quiet", "--realtime", "0.5", "--kernel-loss", "10%",
+                timeout=180)
+    assert r.returncode == 0, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
+    log = read_log(out / "run.lcmlog")
+    st = re.search(r"realtime: (\d+) commands late \(an earlier step's applied\), (\d+) missing, "
+                   r"(\d+) telemetry late", log.status)
+    assert st, log.status
+    assert len(log.truth.step) == 400
+    computed = 0
+    for i in log.ids:
+        text = (out / "logs" / f"node-{int(i)}.log").read_text()
+        m = re.search(r"realtime: computed (\d+) steps, skipped (\d+)", text)
+        assert m, text
+        computed += int(m.group(1))
+    received = int(log.telemetry.present.sum()) + int(st.group(3))
+    measured = 1.0 - received / computed
+    sigma = (p_loss * (1 - p_loss) / computed) ** 0.5
+    assert abs(measured - p_loss) < 5 * sigma, (measured, p_loss, sigma, received, computed)
+    b = fcswarm("batch", scenario, "--out", tmp_path / "b", "--quiet", timeout=120)
+    assert b.returncode == 0, b.stderr
+    ref = read_log(tmp_path / "b" / "run.lcmlog")
+    dist = np.linalg.norm(log.truth.p - ref.truth.p, axis=-1)
+    assert np.nanmax(dist) < 50.0, np.nanmax(dist)

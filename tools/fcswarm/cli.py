@@ -107,6 +107,10 @@ def _launch_args(s, batch=False):
                         "host; needs --bus)")
     s.add_argument("--node-timeout", type=float, default=None, metavar="S",
                    help="passed to each fcswarm-node as --timeout")
+    s.add_argument("--realtime", nargs="?", type=float, const=1.0, default=None, metavar="RATE",
+                   help="no lockstep: the plant runs at RATE x wall-clock rate (default 1) and applies the newest "
+                        "command it has (late and missing ones are counted), each node computes "
+                        "when its sensors arrive with whatever neighbour messages have arrived")
     s.add_argument("--kernel-loss", metavar="P", default=None,
                    help="run the swarm in a network namespace of its own whose loopback drops "
                         "every datagram with probability P (e.g. 0.05 or 5%%; an eBPF tc filter; "

@@ -876,6 +876,8 @@ class Launch:
             return self._watch_nodes_only(nodes, deadline, deadline_s)
 
         plant_log = ["--log", str(self.log_path)] if self.netns is not None else []
+        if getattr(a, "realtime", None) is not None:
+            plant_log += ["--realtime", "--max-rtf", f"{a.realtime:g}"]
         plant = self.kids.start(Child(
             "plant", self._in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                      "--progress-every", str(self.progress_every(info))] + plant_log),
