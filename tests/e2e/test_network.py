@@ -291,3 +291,86 @@ def test_realtime_run_under_kernel_loss(tmp_path, binaries):
     ref = read_log(tmp_path / "b" / "run.lcmlog")
     dist = np.linalg.norm(log.truth.p - ref.truth.p, axis=-1)
     assert np.nanmax(dist) < 50.0, np.nanmax(dist)
+
+
+# ------------------------------------------------------------------ two hosts (veth)
+
+class TwoHosts:
+    """Two network namespaces joined by a veth pair stand in for two hosts: A (plant and
+    UAVs 1-6) and B (UAVs 7-12), multicast routed over the veth (ttl = 1)."""
+
+    def __init__(self, tag, loss=None, work=None):
+        import subprocess
+        self.sub = subprocess
+        self.a, self.b = f"fcs-vethA-{os.getpid()}-{tag}", f"fcs-vethB-{os.getpid()}-{tag}"
+        self.cmds = [
+            ["ip", "netns", "add", self.a], ["ip", "netns", "add", self.b],
+            ["ip", "link", "add", "fcsvA", "netns", self.a, "type", "veth", "peer", "name", "fcsvB",
+             "netns", self.b]]
+        for ns, dev, ip in ((self.a, "fcsvA", "10.77.0.1/24"), (self.b, "fcsvB", "10.77.0.2/24")):
+            x = ["ip", "netns", "exec", ns]
+            self.cmds += [x + ["ip", "link", "set", "lo", "up"],
+                          x + ["ip", "addr", "add", ip, "dev", dev],
+                          x + ["ip", "link", "set", dev, "up"],
+                          x + ["ip", "route", "add", "224.0.0.0/4", "dev", dev]]
+            if loss is not None:
+                from fcswarm import kernelloss
+                obj = kernelloss.KernelLoss(loss, work)._build()
+                self.cmds += [x + ["tc", "qdisc", "add", "dev", dev, "clsact"],
+                              x + ["tc", "filter", "add", "dev", dev, "ingress", "bpf", "direct-action",
+                                   "obj", str(obj), "sec", "classifier"]]
+
+    def __enter__(self):
+        try:
+            for c in self.cmds:
+                r = self.sub.run(c, capture_output=True, text=True, timeout=30)
+                assert r.returncode == 0, f"{' '.join(c)}: {r.stderr}"
+        except BaseException:
+            self.__exit__()
+            raise
+        return self
+
+    def __exit__(self, *exc):
+        for ns in (self.a, self.b):
+            self.sub.run(["ip", "netns", "del", ns], capture_output=True, timeout=30)
+
+    def run(self, ns, *args):
+        import subprocess
+        import sys
+        from e2e_support import env
+        return subprocess.Popen(["ip", "netns", "exec", ns, sys.executable, "-m", "fcswarm", *map(str, args)],
+                                env=env(), cwd=REPO, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("loss", [None, 0.05], ids=["lossless", "5%-loss-on-the-veth"])
+def test_two_hosts_over_a_veth_bit_identical(loss, batch_3s, tmp_path):
+    """The LAN recipe (--bus ...?ttl=1, --nodes, --no-plant) across two real network
+    stacks: the run completes and equals the batch bit for bit; with 5 % loss on the veth
+    (both directions) too, the plant writing the log (--plant-log) and recovering."""
+    assert os.geteuid() == 0, "the veth test needs root (ip netns): run the e2e tests as root"
+    scenario, batch = batch_3s
+    url = "udpm://239.255.77.1:7667?ttl=1"
+    with TwoHosts("l" if loss else "n", loss, tmp_path) as hosts:
+        b = hosts.run(hosts.b, "run", scenario, "--out", tmp_path / "B", "--bus", url, "--no-plant",
+                      "--nodes", "7-12", "--quiet")
+        extra = ["--plant-log"] if loss else []
+        a = hosts.run(hosts.a, "run", scenario, "--out", tmp_path / "A", "--bus", url, "--nodes", "1-6",
+                      "--quiet", *extra)
+        so_a, se_a = a.communicate(timeout=240)
+        so_b, se_b = b.communicate(timeout=60)
+    assert a.returncode == 0, f"host A: exit {a.returncode}\n{so_a}\n{se_a}"
+    assert b.returncode == 0, f"host B: exit {b.returncode}\n{so_b}\n{se_b}"
+    rec = payloads(tmp_path / "A" / "run.lcmlog")
+    assert_same_records(rec["truth"], batch["truth"], "truth_t", "two hosts")
+    assert_same_records(rec["telemetry"], batch["telemetry"], "telemetry_t", "two hosts")
+
+
+@pytest.fixture(scope="module")
+def batch_3s(tmp_path_factory, binaries):
+    d = tmp_path_factory.mktemp("batch3")
+    scenario = d / "cubic_3s.toml"
+    scenario.write_text(scenario_text(3.0, CUBIC))
+    r = fcswarm("batch", scenario, "--out", d / "out", "--quiet", timeout=120)
+    assert r.returncode == 0, r.stderr
+    return scenario, payloads(d / "out" / "run.lcmlog")

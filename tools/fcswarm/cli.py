@@ -107,6 +107,9 @@ def _launch_args(s, batch=False):
                         "host; needs --bus)")
     s.add_argument("--node-timeout", type=float, default=None, metavar="S",
                    help="passed to each fcswarm-node as --timeout")
+    s.add_argument("--plant-log", action="store_true",
+                   help="no logger: the plant writes the log itself and recovers lost lockstep "
+                        "datagrams (implied by --kernel-loss; e.g. across lossy hosts)")
     s.add_argument("--realtime", nargs="?", type=float, const=1.0, default=None, metavar="RATE",
                    help="no lockstep: the plant runs at RATE x wall-clock rate (default 1) and applies the newest "
                         "command it has (late and missing ones are counted), each node computes "

@@ -802,7 +802,7 @@ class Launch:
         deadline_s = self.timeout_s(info)
         self.manifest = {"mode": "run", "bus": str(bus), "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
-        what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None else
+        what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None or getattr(a, "plant_log", False) else
                 [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.info(f"{self.summary}")
         self.info(f"bus {bus}; {len(local)} node process(es)"
@@ -823,7 +823,9 @@ class Launch:
                       f"{self.netns.name} (eBPF drop filter, tc clsact ingress); the plant "
                       "writes the log")
 
-        if not a.no_plant and self.netns is None:
+        # the plant writes the log itself (and recovers lost datagrams): no logger
+        plant_writes_log = self.netns is not None or getattr(a, "plant_log", False)
+        if not a.no_plant and not plant_writes_log:
             logger_url = (str(bus) if "recv_buf_size" in bus.options
                           else bus.with_options(recv_buf_size=LOGGER_RCVBUF))
             logger = self.kids.start(Child(
@@ -875,7 +877,7 @@ class Launch:
         if a.no_plant:
             return self._watch_nodes_only(nodes, deadline, deadline_s)
 
-        plant_log = ["--log", str(self.log_path)] if self.netns is not None else []
+        plant_log = ["--log", str(self.log_path)] if plant_writes_log else []
         if getattr(a, "realtime", None) is not None:
             plant_log += ["--realtime", "--max-rtf", f"{a.realtime:g}"]
         plant = self.kids.start(Child(
