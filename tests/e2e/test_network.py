@@ -88,6 +88,8 @@ def test_the_launcher_killed_and_restarted_the_crashed_node(lossy_runs):
     assert procs["node 5"]["returncode"] == -signal.SIGKILL
     assert procs["node 5 (restart 1)"]["returncode"] == 0
     assert procs["node 5 (restart 1)"]["pid"] != procs["node 5"]["pid"]
+    # the 50 steps UAV 5 was down are not counted as telemetry the logger lost
+    assert m["log_check"]["missing_telemetry"] == 0 and m["log_check"]["missing_truth"] == 0, m["log_check"]
     assert_no_children(out)
 
 

@@ -932,7 +932,8 @@ class Launch:
             self.say(f"{self.log_path}: the logger recorded nothing; see "
                      f"{logger.log_path if logger is not None else self.logs / 'plant.log'}")
             return EXIT_ERROR
-        self._check_log(len(ids))
+        if getattr(self.args, "realtime", None) is None:  # in real time a record may be lost
+            self._check_log(len(ids))
         self._finish_line(plant)
         return EXIT_OK
 
