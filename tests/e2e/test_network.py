@@ -376,3 +376,18 @@ def batch_3s(tmp_path_factory, binaries):
     r = fcswarm("batch", scenario, "--out", d / "out", "--quiet", timeout=120)
     assert r.returncode == 0, r.stderr
     return scenario, payloads(d / "out" / "run.lcmlog")
+
+
+def test_a_crashed_uav_is_back_in_formation_within_20_s(tmp_path, binaries):
+    """Issue 9's target: a UAV whose flight computer was down for 5 s (cubic_crash.toml,
+    UAV 5 at 100-105 s) is back under 5 m formation error within 20 s of its restart,
+    and the swarm's formation over 150-200 s is no worse than 2x the loss-free 2.53 m."""
+    from fcswarm.analysis import analyze
+    scenario = REPO / "sitl" / "scenarios" / "cubic_crash.toml"
+    r = fcswarm("batch", scenario, "--out", tmp_path, "--quiet", timeout=120)
+    assert r.returncode == 0, r.stderr
+    m = analyze(tmp_path / "run.lcmlog", tmp_path, plots=False)
+    (c,) = m["network"]["crash_recovery"]
+    assert c["uav"] == 5 and c["first_below_after_restart_s"] is not None, c
+    assert c["first_below_after_restart_s"] <= 20.0, c
+    assert m["windows"]["150-200"]["leader_formation_err_max_m"] <= 2 * 2.53, m["windows"]["150-200"]
