@@ -10,6 +10,13 @@
  * Exit codes: 0 on the plant's shutdown, 4 on a timeout (the message names what it
  * waited for), 2 bad arguments or a refused configuration, 1 other errors, 130 signal.
  *
+ * The configuration also brings the [network] model (fc_netmodel.h: which neighbour
+ * messages the controller gets, and when), start_step (a process started for a restart
+ * or a rejoin initialises its controller from sensors(start_step)) and realtime (no
+ * lockstep: compute on every sensors, wait for no neighbour). Lost lockstep datagrams are
+ * recovered (PROTOCOL.md, "Lost datagrams"): a missing neighbour message is asked for
+ * again (resend_t), outputs are published again when the plant repeats the sensors.
+ *
  * --timeout S: how long to wait for the configuration (default 30 s). The lockstep waits
  * use the scenario's bus.timeout_s from the configuration: neighbours timeout_s (with
  * on_timeout = "hold": timeout_s / 2, then the node goes on without the silent

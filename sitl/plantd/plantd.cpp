@@ -8,6 +8,12 @@
 // truth(k) on the control group. At the end (and on every error after start-up that can
 // still write it) run_info END with the status, then shutdown so the nodes exit 0.
 //
+// [[network.crash]]: `event crash|restart uav=ID step=K t=T` on stdout (the launcher kills
+// and restarts the node), the crashed UAV's last command held, the new process joined
+// through hello -> config (start_step) -> ready; a hello during the run is a rejoin. With
+// --log the plant writes the log and re-sends sensors until it has every command and
+// telemetry (lost datagrams); --realtime drops the lockstep (PROTOCOL.md, "Real time").
+//
 // stdout: `progress step=N t=T rtf=R` every N steps, `done status=WORD steps=N t=T wall=W`.
 // Exit codes: 0 ok; 2 bad arguments or refused scenario (`file:key: message` on stderr);
 // 3 plant diverged (the PlantDiverged message); 4 timeout (`timeout after 5.0 s waiting
