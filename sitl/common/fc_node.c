@@ -5,9 +5,31 @@
 
 fc_status fc_node_init(fc_node *n, const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0)
 {
+    int j;
     memset(n, 0, sizeof *n);
     n->id = (int32_t)p->id;
+    fc_netmodel_ideal(&n->net);
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        n->link[j].step = -1;
+    }
     return fc_controller_init(&n->ctl, p, p0, q0);
+}
+
+void fc_node_set_network(fc_node *n, const fc_netmodel *net)
+{
+    n->net = *net;
+}
+
+fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
+{
+    const fc_controller_params p = n->ctl.p;
+    fc_sensors sens;
+    fc_sensors_from_msgs(s, NULL, &sens);
+    /* the same controller state whatever ran before (a fresh process or the batch) */
+    memset(&n->ctl, 0, sizeof n->ctl);
+    memset(n->have_latest, 0, sizeof n->have_latest);
+    n->start_step = (int64_t)s->step;
+    return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
 }
 
 int fc_node_slot(const fc_node *n, int32_t sender)
@@ -35,16 +57,34 @@ int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
 {
     int slot = fc_node_slot(n, m->id);
     int h;
+    int64_t due = -1;
+    fc_net_fate fate;
     if (slot < 0) {
         return -1;
     }
-    h = hist_index((uint32_t)m->step);
-    /* never replace a newer message by an older one of the same ring slot */
-    if (n->have[slot][h] && fc_step_after(n->hist[slot][h].step, (uint32_t)m->step)) {
+    /* a message of a step before the last restart (serial numbers: steps wrap) */
+    if (fc_step_after((uint32_t)n->start_step, (uint32_t)m->step)) {
         return slot;
     }
+    h = hist_index((uint32_t)m->step);
+    /* never replace a newer message by an older one of the same ring slot, nor decide
+     * twice about one message */
+    if (n->have[slot][h] && !fc_step_after((uint32_t)m->step, n->hist[slot][h].step)) {
+        return slot;
+    }
+    /* the model's decision is a function of the step as sent; its due step is compared
+     * with k only through the latency due - step (fc_node_compute), so it wraps too */
+    fate = fc_net_decide(&n->net, &n->link[slot], m->id, n->id, (int64_t)(uint32_t)m->step, &due);
     fc_neighbour_from_msg(m, &n->hist[slot][h]);
     n->have[slot][h] = true;
+    n->due[slot][h] = fate == FC_NET_DELIVERED ? due : -1;
+    ++n->stats[slot].received;
+    switch (fate) {
+    case FC_NET_LOST_RANDOM: ++n->stats[slot].lost_random; break;
+    case FC_NET_LOST_OUTAGE: ++n->stats[slot].lost_outage; break;
+    case FC_NET_LOST_CRASH: ++n->stats[slot].lost_crash; break;
+    case FC_NET_DELIVERED: break;
+    }
     return slot;
 }
 
@@ -69,19 +109,22 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     int j, h, m = 0;
 
     fc_sensors_from_msgs(s, t, &sens);
-    /* per neighbour, in the order of the list: its newest message of a step before k
-     * (serial numbers: the smallest age k - step modulo 2^32 in 1 .. 2^31 - 1) */
+    /* per neighbour, in the order of the list: its newest message delivered by step k:
+     * of a step before k (serial numbers: its age k - step modulo 2^32 in 1 .. 2^31 - 1)
+     * and at least as old as the latency the model gave it (due - step) */
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
-        int best = -1;
         for (h = 0; h < FC_NODE_HISTORY; ++h) {
-            uint32_t age = k - n->hist[j][h].step;
-            if (n->have[j][h] && age - 1u < 0x7fffffffu &&
-                (best < 0 || age < k - n->hist[j][best].step)) {
-                best = h;
+            const uint32_t age = k - n->hist[j][h].step;
+            if (n->have[j][h] && n->due[j][h] >= 0 && age - 1u < 0x7fffffffu &&
+                (int64_t)age >= n->due[j][h] - (int64_t)n->hist[j][h].step &&
+                !fc_step_after((uint32_t)n->start_step, n->hist[j][h].step) &&
+                (!n->have_latest[j] || fc_step_after(n->hist[j][h].step, n->latest[j].step))) {
+                n->latest[j] = n->hist[j][h];
+                n->have_latest[j] = true;
             }
         }
-        if (best >= 0) {
-            in[m++] = n->hist[j][best];
+        if (n->have_latest[j]) {
+            in[m++] = n->latest[j];
         }
     }
     memset(&tel, 0, sizeof tel);

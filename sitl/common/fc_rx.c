@@ -11,6 +11,7 @@
 #include "fcswarm_hello_t.h"
 #include "fcswarm_neighbour_t.h"
 #include "fcswarm_node_config_t.h"
+#include "fcswarm_resend_t.h"
 #include "fcswarm_ready_t.h"
 #include "fcswarm_run_info_t.h"
 #include "fcswarm_sensors_t.h"
@@ -52,12 +53,15 @@ static const field t_run_info[] = {
 static const field t_shutdown[] = {F('l', 1), F('i', 1), F('s', 1), END};
 static const field t_config[] = {
     F('l', 1), F('i', 2), F('b', 1), F('f', 1), F('i', 1), F('i', 1) /* 5: n_slots */,
-    V('i', 5), V('f', 5), F('l', 1), F('b', 1), F('f', 8), F('b', 1), F('f', 4), F('i', 1),
-    F('f', 4), F('i', 3), F('f', 14), F('f', 13), F('i', 2), F('f', 2), F('f', 6), F('d', 1),
-    F('b', 1), END};
+    V('i', 5), V('f', 5), F('i', 1) /* 8: n_reals */, V('f', 8), F('i', 1) /* 10: n_integers */,
+    V('l', 10), F('f', 6), F('d', 1), F('b', 1), F('l', 1) /* start_step */, F('b', 1) /* realtime */,
+    F('l', 1) /* net_seed */, F('d', 4), F('i', 1) /* 19: net_n_outages */, V('i', 19), V('i', 19),
+    V('l', 19), V('l', 19), F('i', 1) /* 24: net_n_crashes */, V('i', 24), V('l', 24), V('l', 24),
+    END};
 static const field t_sensors[] = {F('l', 1), F('i', 2), F('d', 1), F('f', 9), END};
 static const field t_target[] = {F('l', 1), F('i', 1), F('d', 1), F('f', 6), END};
-static const field t_neighbour[] = {F('l', 1), F('i', 2), F('f', 18), END};
+static const field t_neighbour[] = {F('l', 1), F('i', 2), F('b', 1), F('f', 18), END};
+static const field t_resend[] = {F('l', 1), F('i', 2), END};
 
 typedef struct {
     const char *name;
@@ -82,6 +86,7 @@ static const type_info k_types[FC_MSG_COUNT] = {
     /* the firmware never publishes a non-finite message (fc_controller_message of a
      * state it keeps finite), so a NaN here is never a neighbour's */
     [FC_MSG_NEIGHBOUR] = {"neighbour_t", t_neighbour, __fcswarm_neighbour_t_get_hash, 1},
+    [FC_MSG_RESEND] = {"resend_t", t_resend, __fcswarm_resend_t_get_hash, 0},
 };
 
 static const char *const k_reasons[FC_RX_REASONS] = {
@@ -253,6 +258,7 @@ static int decode(fc_msg_type type, const void *buf, int len, void *out)
     case FC_MSG_SENSORS: return fcswarm_sensors_t_decode(buf, 0, len, (fcswarm_sensors_t *)out);
     case FC_MSG_TARGET: return fcswarm_target_t_decode(buf, 0, len, (fcswarm_target_t *)out);
     case FC_MSG_NEIGHBOUR: return fcswarm_neighbour_t_decode(buf, 0, len, (fcswarm_neighbour_t *)out);
+    case FC_MSG_RESEND: return fcswarm_resend_t_decode(buf, 0, len, (fcswarm_resend_t *)out);
     case FC_MSG_COUNT: break;
     }
     return -1;
@@ -350,7 +356,8 @@ int fc_rx_type_of_channel(const char *channel)
       prefixed[] = {{FC_CH_CONFIG, FC_MSG_CONFIG},
                     {FC_CH_SENSORS, FC_MSG_SENSORS},
                     {FC_CH_TARGET, FC_MSG_TARGET},
-                    {FC_CH_NBR, FC_MSG_NEIGHBOUR}};
+                    {FC_CH_NBR, FC_MSG_NEIGHBOUR},
+                    {FC_CH_RESEND, FC_MSG_RESEND}};
     size_t i;
     if (channel == NULL) {
         return -1;

@@ -43,6 +43,7 @@ typedef enum {
     FC_MSG_SENSORS,
     FC_MSG_TARGET,
     FC_MSG_NEIGHBOUR,
+    FC_MSG_RESEND,
     FC_MSG_COUNT
 } fc_msg_type;
 

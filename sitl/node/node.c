@@ -10,6 +10,13 @@
  * Exit codes: 0 on the plant's shutdown, 4 on a timeout (the message names what it
  * waited for), 2 bad arguments or a refused configuration, 1 other errors, 130 signal.
  *
+ * The configuration also brings the [network] model (fc_netmodel.h: which neighbour
+ * messages the controller gets, and when), start_step (a process started for a restart
+ * or a rejoin initialises its controller from sensors(start_step)) and realtime (no
+ * lockstep: compute on every sensors, wait for no neighbour). Lost lockstep datagrams are
+ * recovered (PROTOCOL.md, "Lost datagrams"): a missing neighbour message is asked for
+ * again (resend_t), outputs are published again when the plant repeats the sensors.
+ *
  * --timeout S: how long to wait for the configuration (default 30 s). The lockstep waits
  * use the scenario's bus.timeout_s from the configuration: neighbours timeout_s (with
  * on_timeout = "hold": timeout_s / 2, then the node goes on without the silent
@@ -29,6 +36,7 @@
 
 #include "fc_bus.h"
 #include "fc_msgmap.h"
+#include "fc_netmodel.h"
 #include "fc_node.h"
 #include "fc_rx.h"
 
@@ -37,6 +45,7 @@
 #include "fcswarm_neighbour_t.h"
 #include "fcswarm_node_config_t.h"
 #include "fcswarm_ready_t.h"
+#include "fcswarm_resend_t.h"
 #include "fcswarm_sensors_t.h"
 #include "fcswarm_shutdown_t.h"
 #include "fcswarm_target_t.h"
@@ -47,6 +56,9 @@ enum { EXIT_OK = 0, EXIT_ERR = 1, EXIT_USAGE = 2, EXIT_TIMEOUT = 4, EXIT_SIGNAL 
 #define URL_LEN 256
 #define CH_LEN 64
 #define HELLO_PERIOD_S 0.1
+/* neighbour messages kept to be sent again: a receiver asks for step k - 1 while this
+ * node may already be at step k + 1 (it waits for nobody's step k + 1 sensors) */
+#define SENT_KEPT 4
 
 static volatile sig_atomic_t g_signal = 0;
 
@@ -73,7 +85,16 @@ typedef struct {
     lcm_t *nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); NULL in single-group mode */
     int n_nbr_lcm;
 
-    char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN];
+    char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN], ch_resend[CH_LEN];
+    lcm_t *ask[FC_MAX_NEIGHBOURS]; /* neighbours' inbound groups, to ask for a lost message */
+
+    /* the last step's outputs, published again when the datagrams were lost: the plant
+     * sends sensors(k) again (telemetry, command), a neighbour asks (neighbour) */
+    int have_last;
+    fcswarm_neighbour_t sent_nb[SENT_KEPT]; /* neighbour(s) in slot s % SENT_KEPT */
+    fcswarm_telemetry_t last_tel;
+    fcswarm_command_t last_cmd;
+    int resend_outputs; /* sensors of the last step came again */
 
     /* received */
     int have_config;
@@ -88,6 +109,11 @@ typedef struct {
 
     /* after the configuration */
     fc_node node;
+    int64_t start_step;            /* the step this process starts at (a restart: > 0) */
+    int realtime;                  /* no lockstep (node_config_t.realtime) */
+    long skipped;                  /* realtime: steps whose sensors came too late or never */
+    long computed;                 /* steps computed and published */
+    double last_step_end;          /* monotonic time the last step was published */
     fc_bus_policy policy;
     int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
     sigset_t wait_mask;            /* signal mask while waiting: SIGINT, SIGTERM open */
@@ -119,10 +145,18 @@ static void on_config(node_ctx *c, const fcswarm_node_config_t *msg)
  * this node computes step k nothing but k (and, for a node that fell behind and reads
  * its queue, k + 1) can be the plant's. A message of another step would take the place
  * of the real one (the newest step is kept). */
+#define FC_REJOIN_MAX_STEPS 1048576u /* 2^20 steps, 2.9 h at 100 Hz */
 static int plausible_plant_step(const node_ctx *c, int32_t step)
 {
-    /* k or k + 1 as serial numbers: steps wrap (fc_step_after) */
-    return (uint32_t)step - c->step <= 1u;
+    /* k or k + 1 as serial numbers (steps wrap: fc_step_after); where the plant may go on
+     * without this node (on_timeout = "hold", real time) also a later step, bounded: the
+     * node rejoins there (wait_sensors) */
+    const uint32_t ahead = (uint32_t)step - c->step;
+    if (ahead <= 1u) {
+        return 1;
+    }
+    return (c->policy.on_timeout == FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD || c->realtime) &&
+           ahead < FC_REJOIN_MAX_STEPS;
 }
 
 static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
@@ -138,6 +172,8 @@ static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
     if (!c->have_sensors || fc_step_after((uint32_t)msg->step, (uint32_t)c->sensors.step)) {
         c->sensors = *msg;
         c->have_sensors = 1;
+    } else if (c->have_last && msg->step == c->last_cmd.step) {
+        c->resend_outputs = 1; /* the plant lacks our command or telemetry of that step */
     }
 }
 
@@ -180,6 +216,15 @@ static void on_neighbour(node_ctx *c, const char *channel, const fcswarm_neighbo
     }
 }
 
+/* A neighbour asks for our message of a step again (the kernel lost it, PROTOCOL.md). */
+static void on_resend(node_ctx *c, const fcswarm_resend_t *msg)
+{
+    const fcswarm_neighbour_t *m = &c->sent_nb[(uint32_t)msg->step % SENT_KEPT];
+    if (c->have_last && m->step == msg->step && c->outbound != NULL) {
+        (void)fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, m);
+    }
+}
+
 static void on_shutdown(node_ctx *c, const fcswarm_shutdown_t *msg)
 {
     c->shutdown = 1;
@@ -207,6 +252,7 @@ RX_HANDLER(rx_sensors, FC_MSG_SENSORS, fcswarm_sensors_t, on_sensors(c, &m), 0)
 RX_HANDLER(rx_target, FC_MSG_TARGET, fcswarm_target_t, on_target(c, &m), 0)
 RX_HANDLER(rx_neighbour, FC_MSG_NEIGHBOUR, fcswarm_neighbour_t, on_neighbour(c, channel, &m), 0)
 RX_HANDLER(rx_shutdown, FC_MSG_SHUTDOWN, fcswarm_shutdown_t, on_shutdown(c, &m), 1)
+RX_HANDLER(rx_resend, FC_MSG_RESEND, fcswarm_resend_t, on_resend(c, &m), 0)
 
 /* Subscribes a raw receiver with the deep queue of fc_rx.h; 0 or -1. */
 static int subscribe(lcm_t *l, const char *channel, lcm_msg_handler_t h, node_ctx *c)
@@ -329,6 +375,18 @@ static int configure(node_ctx *c)
         publish_ready(c, st);
         return EXIT_USAGE;
     }
+    {
+        static fc_netmodel net; /* large: not on the stack */
+        if (fc_netmodel_from_msg(c->config, &net, err, sizeof err) != 0 || c->config->start_step < 0) {
+            fprintf(stderr, "uav %d: %s\n", c->id,
+                    c->config->start_step < 0 ? "configuration has a negative start_step" : err);
+            publish_ready(c, FC_ERR_NULL);
+            return EXIT_USAGE;
+        }
+        fc_node_set_network(&c->node, &net);
+        c->start_step = c->config->start_step;
+        c->realtime = c->config->realtime != 0;
+    }
     /* join each neighbour's group before saying ready: nothing it sends is missed */
     c->n_nbr_lcm = 0;
     for (j = 0; j < p.n_neighbours; ++j) {
@@ -387,30 +445,96 @@ static int wait_config(node_ctx *c)
     return EXIT_OK;
 }
 
-/* Waits for sensors(k) and, if the UAV hears the target, target(k). */
-static int wait_sensors(node_ctx *c, uint32_t k)
+/* Handles whatever arrives within `seconds` (0: only what is there already, bounded).
+ * Used when this process may not have run for a while (SIGSTOP, descheduled): LCM's
+ * receive thread, stopped with it, needs a moment to hand over what the kernel kept. */
+static int drain(node_ctx *c, double seconds)
+{
+    const double until = now_s() + seconds;
+    int rc = 1, i;
+    for (i = 0; i < 100000 && rc >= 0 && (rc > 0 || now_s() < until); ++i) {
+        rc = pump(c, seconds > 0.0 ? until : 0.0);
+    }
+    return rc < 0 ? -1 : 0;
+}
+
+/* A wait that ends more than LATE_S after its deadline did not run meanwhile (a
+ * stopped process): it first takes DRAIN_S to handle what came, then decides. Normal
+ * waits end at their deadline and never spend that time (it would hold the plant up). */
+#define LATE_S 0.1
+#define DRAIN_S 0.5
+static int woke_late(double deadline)
+{
+    return now_s() - deadline > LATE_S;
+}
+
+/* Waits for sensors(*k) and, if the UAV hears the target, target(*k). A node that finds
+ * the plant already further on (it was stopped, or too slow, and the plant held its
+ * command, on_timeout = "hold") cannot catch up with its old state: it rejoins at the
+ * plant's step, its controller started again from those sensors (fc_node_restart), *k
+ * moved on. */
+static int wait_sensors(node_ctx *c, uint32_t *k)
 {
     const int hears = c->node.ctl.p.hears_target;
     const double limit = 2.0 * c->policy.timeout_s + 1.0;
     const double deadline = now_s() + limit;
+    if (c->last_step_end > 0.0 && now_s() - c->last_step_end > 0.5 * c->policy.timeout_s) {
+        /* a long gap (e.g. SIGSTOP): skip the sensors of steps the plant has left behind */
+        if (drain(c, 0.0) < 0) {
+            return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+        }
+    }
+    int drained = 0;
     for (;;) {
-        int got_s = c->have_sensors && (uint32_t)c->sensors.step == k;
-        int got_t = !hears || (c->have_target && (uint32_t)c->target.step == k);
-        int rc;
+        int got_s, got_t, rc;
+        const int ahead = c->have_sensors && fc_step_after((uint32_t)c->sensors.step, *k);
+        if (ahead && c->realtime) {
+            /* realtime: the plant does not wait; go on with the newest sensors */
+            c->skipped += (long)((uint32_t)c->sensors.step - *k);
+            *k = (uint32_t)c->sensors.step;
+        } else if (ahead) {
+            fc_status st;
+            fprintf(stderr,
+                    "uav %d: at step %u, the plant is already at step %u: rejoining there with the "
+                    "controller started again from the current sensors\n",
+                    c->id, (unsigned)*k, (unsigned)c->sensors.step);
+            *k = (uint32_t)c->sensors.step;
+            st = fc_node_restart(&c->node, &c->sensors);
+            if (st != FC_OK) {
+                fprintf(stderr, "uav %d: restart refused: %s (%s)\n", c->id, fc_status_name(st),
+                        fc_status_field(st));
+                return EXIT_ERR;
+            }
+        }
+        c->step = *k;
+        if (c->resend_outputs) {
+            c->resend_outputs = 0;
+            (void)fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &c->last_tel);
+            (void)fcswarm_command_t_publish(c->control, FC_CH_CMD, &c->last_cmd);
+        }
+        got_s = c->have_sensors && (uint32_t)c->sensors.step == *k;
+        got_t = !hears || (c->have_target && (uint32_t)c->target.step == *k);
         if (c->shutdown) {
             return EXIT_OK;
         }
         if (got_s && got_t) {
             return EXIT_OK;
         }
-        if (c->config_repeats > 0 && k == 0) {
+        if (c->config_repeats > 0 && *k == c->start_step) {
             /* the plant did not hear our ready: say it again */
             c->config_repeats = 0;
             publish_ready(c, FC_OK);
         }
+        if (!drained && woke_late(deadline)) {
+            drained = 1;
+            if (drain(c, DRAIN_S) < 0) {
+                return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+            }
+            continue;
+        }
         if (now_s() >= deadline) {
             fprintf(stderr, "uav %d: timeout after %.1f s waiting for %s of step %u\n", c->id, limit,
-                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (unsigned)k);
+                    !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (unsigned)*k);
             return EXIT_TIMEOUT;
         }
         rc = pump(c, deadline);
@@ -420,33 +544,71 @@ static int wait_sensors(node_ctx *c, uint32_t k)
     }
 }
 
+/* A neighbour whose message of step s the transport must bring: not one that is crashed
+ * then ([[network.crash]]: it sends nothing), nor one of a step before this process
+ * started (sent before it joined). */
+static int expected(const node_ctx *c, int j, uint32_t s)
+{
+    return !c->silent[j] && !fc_step_after((uint32_t)c->node.start_step, s) &&
+           !fc_net_down(&c->node.net, (int32_t)c->node.ctl.p.neighbour_ids[j], (int64_t)s) &&
+           !fc_node_has_neighbour(&c->node, j, s);
+}
+
 /* Waits for neighbour(k-1) of every neighbour that is not silent. */
+/* Asks neighbour slot j to publish its message of step s again (the kernel lost it). */
+static void ask_again(node_ctx *c, int j, uint32_t s)
+{
+    fcswarm_resend_t r;
+    char ch[CH_LEN];
+    const int nid = (int)c->node.ctl.p.neighbour_ids[j];
+    if (c->ask[j] == NULL) {
+        c->ask[j] = c->bus.single ? c->inbound : open_bus(c, FC_BUS_INBOUND, nid);
+        if (c->ask[j] == NULL) {
+            return; /* said by open_bus; the wait's timeout names the neighbour */
+        }
+    }
+    memset(&r, 0, sizeof r);
+    r.requester = c->id;
+    r.step = (int32_t)s;
+    r.utime = c->sensors.utime;
+    fc_bus_channel(ch, sizeof ch, FC_CH_RESEND, nid);
+    (void)fcswarm_resend_t_publish(c->ask[j], ch, &r);
+}
+
 static int wait_neighbours(node_ctx *c, uint32_t k)
 {
     const int hold = c->policy.on_timeout == FCSWARM_NODE_CONFIG_T_ON_TIMEOUT_HOLD;
     const double limit = hold ? 0.5 * c->policy.timeout_s : c->policy.timeout_s;
     const double deadline = now_s() + limit;
     const int n = c->node.ctl.p.n_neighbours;
-    int j;
-    if (k == 0) {
+    double next_ask = now_s() + FC_RESEND_S;
+    int j, drained = 0;
+    if (k == 0 || c->realtime) { /* realtime: whatever has arrived is used */
         return EXIT_OK;
     }
     for (;;) {
         int missing = 0, rc;
         for (j = 0; j < n; ++j) {
-            if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+            if (expected(c, j, k - 1)) {
                 ++missing;
             }
         }
         if (c->shutdown || missing == 0) {
             return EXIT_OK;
         }
+        if (!drained && woke_late(deadline)) {
+            drained = 1;
+            if (drain(c, DRAIN_S) < 0) {
+                return g_signal ? EXIT_SIGNAL : EXIT_ERR;
+            }
+            continue;
+        }
         if (now_s() >= deadline) {
             char ids[128];
             size_t len = 0;
             ids[0] = '\0';
             for (j = 0; j < n; ++j) {
-                if (!c->silent[j] && !fc_node_has_neighbour(&c->node, j, k - 1)) {
+                if (expected(c, j, k - 1)) {
                     int w = snprintf(ids + len, sizeof ids - len, "%s%d", len ? ", " : "",
                                      (int)c->node.ctl.p.neighbour_ids[j]);
                     if (w > 0 && (size_t)w < sizeof ids - len) {
@@ -468,7 +630,15 @@ static int wait_neighbours(node_ctx *c, uint32_t k)
                     limit, ids, (unsigned)(k - 1u));
             return EXIT_TIMEOUT;
         }
-        rc = pump(c, deadline);
+        if (now_s() >= next_ask) { /* lost by the kernel? ask again, every FC_RESEND_S */
+            for (j = 0; j < n; ++j) {
+                if (expected(c, j, k - 1)) {
+                    ask_again(c, j, k - 1);
+                }
+            }
+            next_ask = now_s() + FC_RESEND_S;
+        }
+        rc = pump(c, deadline < next_ask ? deadline : next_ask);
         if (rc < 0) {
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
@@ -483,6 +653,7 @@ static int run(node_ctx *c)
     fc_bus_channel(c->ch_sensors, sizeof c->ch_sensors, FC_CH_SENSORS, c->id);
     fc_bus_channel(c->ch_target, sizeof c->ch_target, FC_CH_TARGET, c->id);
     fc_bus_channel(c->ch_nbr_out, sizeof c->ch_nbr_out, FC_CH_NBR, c->id);
+    fc_bus_channel(c->ch_resend, sizeof c->ch_resend, FC_CH_RESEND, c->id);
 
     c->inbound = open_bus(c, FC_BUS_INBOUND, c->id);
     if (c->inbound == NULL) {
@@ -496,7 +667,8 @@ static int run(node_ctx *c)
     if (subscribe(c->inbound, c->ch_config, rx_config, c) != 0 ||
         subscribe(c->inbound, c->ch_sensors, rx_sensors, c) != 0 ||
         subscribe(c->inbound, c->ch_target, rx_target, c) != 0 ||
-        subscribe(c->inbound, FC_CH_SHUTDOWN, rx_shutdown, c) != 0) {
+        subscribe(c->inbound, FC_CH_SHUTDOWN, rx_shutdown, c) != 0 ||
+        subscribe(c->inbound, c->ch_resend, rx_resend, c) != 0) {
         fprintf(stderr, "uav %d: cannot subscribe on the inbound group\n", c->id);
         return EXIT_ERR;
     }
@@ -510,14 +682,23 @@ static int run(node_ctx *c)
     if (rc != EXIT_OK) {
         return rc;
     }
-    for (k = 0;; ++k) {
+    for (k = (uint32_t)c->start_step;; ++k) {
         fcswarm_neighbour_t nb;
         fcswarm_telemetry_t tel;
         fcswarm_command_t cmd;
         c->step = k;
-        rc = wait_sensors(c, k);
+        rc = wait_sensors(c, &k); /* k moves on when the node rejoins further on */
         if (rc != EXIT_OK || c->shutdown) {
             return rc;
+        }
+        if (k == c->start_step && k > 0 && c->node.start_step != k) {
+            /* a restarted UAV (start_step > 0): the controller starts from sensors(k) */
+            fc_status st = fc_node_restart(&c->node, &c->sensors);
+            if (st != FC_OK) {
+                fprintf(stderr, "uav %d: restart refused: %s (%s)\n", c->id, fc_status_name(st),
+                        fc_status_field(st));
+                return EXIT_ERR;
+            }
         }
         rc = wait_neighbours(c, k);
         if (rc != EXIT_OK || c->shutdown) {
@@ -532,6 +713,12 @@ static int run(node_ctx *c)
             fprintf(stderr, "uav %d: publishing step %u failed\n", c->id, (unsigned)k);
             return EXIT_ERR;
         }
+        c->sent_nb[(uint32_t)k % SENT_KEPT] = nb;
+        c->last_tel = tel;
+        c->last_cmd = cmd;
+        c->have_last = 1;
+        ++c->computed;
+        c->last_step_end = now_s();
     }
 }
 
@@ -625,6 +812,10 @@ int main(int argc, char **argv)
     sigdelset(&old, SIGTERM);
     c->wait_mask = old;
     rc = run(c);
+    if (c->realtime) {
+        fprintf(stderr, "uav %d: realtime: computed %ld steps, skipped %ld\n", c->id, c->computed,
+                c->skipped);
+    }
     if (rc == EXIT_SIGNAL || g_signal) {
         fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
         rc = EXIT_SIGNAL;

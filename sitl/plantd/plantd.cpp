@@ -8,6 +8,12 @@
 // truth(k) on the control group. At the end (and on every error after start-up that can
 // still write it) run_info END with the status, then shutdown so the nodes exit 0.
 //
+// [[network.crash]]: `event crash|restart uav=ID step=K t=T` on stdout (the launcher kills
+// and restarts the node), the crashed UAV's last command held, the new process joined
+// through hello -> config (start_step) -> ready; a hello during the run is a rejoin. With
+// --log the plant writes the log and re-sends sensors until it has every command and
+// telemetry (lost datagrams); --realtime drops the lockstep (PROTOCOL.md, "Real time").
+//
 // stdout: `progress step=N t=T rtf=R` every N steps, `done status=WORD steps=N t=T wall=W`.
 // Exit codes: 0 ok; 2 bad arguments or refused scenario (`file:key: message` on stderr);
 // 3 plant diverged (the PlantDiverged message); 4 timeout (`timeout after 5.0 s waiting
@@ -42,6 +48,7 @@
 #include "fcswarm_sensors_t.h"
 #include "fcswarm_shutdown_t.h"
 #include "fcswarm_target_t.h"
+#include "fcswarm_telemetry_t.h"
 #include "fcswarm_truth_t.h"
 #include "run_io.hpp"
 #include "swarm_step.hpp"
@@ -51,6 +58,7 @@ using namespace fcswarm;
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
+constexpr int kShutdownRepeats = 5;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
 double now_s()
@@ -61,19 +69,24 @@ double now_s()
 const char* kUsage =
     "usage: fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]\n"
     "                     [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]\n"
+    "                     [--log FILE] [--realtime]\n"
     "  The plant process of a multi-process run; URL: udpm://GROUP:PORT[?options], the\n"
     "  base URL (sitl/common/PROTOCOL.md). Start lcm-logger on URL and one fcswarm-node per\n"
     "  UAV with the same URL. --duration overrides the scenario's; --startup-timeout is the\n"
     "  wait for hello/ready (default max(10 s, bus.timeout_s)); --max-rtf paces the run to\n"
     "  at most R times real time (1: real time); --single-group puts every\n"
     "  class on URL itself (benchmark comparison); --print-layout prints the groups as JSON\n"
-    "  and exits.\n";
+    "  and exits. --log FILE: the plant writes the run's log itself (the records a batch\n"
+    "  writes), waiting for every telemetry too, so that no lost datagram is missing from it\n"
+    "  (fcswarm run --kernel-loss); then no logger is needed. --realtime: no lockstep; step k\n"
+    "  starts at k dt / R of wall clock (R = --max-rtf, default 1), the plant applies the\n"
+    "  newest command it has and counts the late and the missing ones.\n";
 
 struct Args {
-    std::string scenario, bus;
+    std::string scenario, bus, log;
     long progress_every = 500;
     double duration = -1.0, startup_timeout = -1.0, max_rtf = -1.0;
-    bool single = false, print_layout = false;
+    bool single = false, print_layout = false, realtime = false;
 };
 
 
@@ -112,6 +125,12 @@ int parse_args(int argc, char** argv, Args& a)
                 return kExitUsage;
             }
             (arg == "--duration" ? a.duration : arg == "--max-rtf" ? a.max_rtf : a.startup_timeout) = d;
+        } else if (arg == "--log") {
+            const char* v = value("--log");
+            if (!v) return kExitUsage;
+            a.log = v;
+        } else if (arg == "--realtime") {
+            a.realtime = true;
         } else if (arg == "--single-group") {
             a.single = true;
         } else if (arg == "--print-layout") {
@@ -152,11 +171,19 @@ std::string seconds(double s)
 struct Inbox {
     std::map<int, std::size_t> index;  // id -> UAV index
     std::vector<bool> hello, ready;
+    bool started = false;       // the lockstep runs: a hello now is a UAV (re)joining
+    std::vector<bool> rejoin;   // a hello since the lockstep started
     std::vector<int> ready_status;
     std::int64_t step = -1;  // the step whose commands are awaited
+    bool realtime = false;   // commands of earlier steps are kept too (the newest)
     std::vector<fcswarm_command_t> cmd;
     std::vector<bool> got;
-    long ignored = 0;  // commands of earlier steps (a UAV that fell behind, hold mode)
+    std::vector<fcswarm_command_t> latest;  // realtime: the newest command of each UAV
+    std::vector<bool> have_any;
+    std::vector<fcswarm_telemetry_t> tel;  // with --log: telemetry(step) of each UAV
+    long tel_late = 0;  // realtime: telemetry that came after its step had ended
+    std::vector<bool> got_tel;
+    long ignored = 0;   // commands of earlier steps (a UAV that fell behind, hold mode)
     fc_rx_counts rx{};  // every datagram handed to a handler (fc_rx.h)
 
     long find(int id) const
@@ -174,6 +201,7 @@ void on_hello(Inbox& in, const fcswarm_hello_t* m)
     const long i = in.find(m->id);
     if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
     in.hello[static_cast<std::size_t>(i)] = true;
+    if (in.started) in.rejoin[static_cast<std::size_t>(i)] = true;
 }
 
 void on_ready(Inbox& in, const fcswarm_ready_t* m)
@@ -184,17 +212,33 @@ void on_ready(Inbox& in, const fcswarm_ready_t* m)
     in.ready_status[static_cast<std::size_t>(i)] = m->status;
 }
 
+void on_telemetry(Inbox& in, const fcswarm_telemetry_t* m)
+{
+    const long i = in.find(m->id);
+    if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
+    if (m->step < in.step) ++in.tel_late;
+    if (m->step != in.step) return;
+    in.tel[static_cast<std::size_t>(i)] = *m;
+    in.got_tel[static_cast<std::size_t>(i)] = true;
+}
+
 void on_command(Inbox& in, const fcswarm_command_t* m)
 {
     const long i = in.find(m->id);
     if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
     if (m->step > in.step) return fc_rx_reject(&in.rx, FC_RX_STEP);
-    if (m->step != in.step) {
+    if (m->step != in.step && !in.realtime) {
         ++in.ignored;
         return;
     }
-    in.cmd[static_cast<std::size_t>(i)] = *m;
-    in.got[static_cast<std::size_t>(i)] = true;
+    const std::size_t x = static_cast<std::size_t>(i);
+    if (in.realtime) {  // the newest command of a step <= the current one
+        if (!in.have_any[x] || m->step > in.latest[x].step) in.latest[x] = *m;
+        in.have_any[x] = true;
+        if (m->step != in.step) return;
+    }
+    in.cmd[x] = *m;
+    in.got[x] = true;
 }
 
 // LCM hands the raw datagram here: only what fc_rx_decode accepts reaches a handler.
@@ -217,6 +261,10 @@ extern "C" void rx_ready(const lcm_recv_buf_t* b, const char* c, void* u)
 extern "C" void rx_command(const lcm_recv_buf_t* b, const char* c, void* u)
 {
     rx<fcswarm_command_t, FC_MSG_COMMAND, on_command>(b, c, u);
+}
+extern "C" void rx_telemetry(const lcm_recv_buf_t* b, const char* c, void* u)
+{
+    rx<fcswarm_telemetry_t, FC_MSG_TELEMETRY, on_telemetry>(b, c, u);
 }
 
 std::string rx_summary(const fc_rx_counts& c)
@@ -244,7 +292,17 @@ private:
     {
         lcm_publish(l, ch, b.data(), static_cast<unsigned int>(b.size()));
     }
-    void send_config(std::size_t i);
+    void send_config(std::size_t i, std::int64_t start_step = 0);
+    // A UAV process (re)joins at step k: hello (unless already heard), its configuration
+    // with start_step k, ready. 0 when it is ready, else the reason it is not.
+    std::string rejoin(std::size_t i, std::int64_t k, double timeout, int& rc);
+    // `event WHAT uav=ID step=K t=T` on stdout: the launcher acts on crash and restart.
+    void event(const char* what, std::size_t i, std::int64_t k) const
+    {
+        std::printf("event %s uav=%d step=%lld t=%.17g\n", what, ss_.id(i), static_cast<long long>(k),
+                    static_cast<double>(k) * sc_.dt_s);
+        std::fflush(stdout);
+    }
     void ensure_start();
     int finish(const std::string& status, const std::string& word, int code, const std::string& err);
     std::vector<int> missing(const std::vector<bool>& have, const std::vector<bool>* skip = nullptr) const;
@@ -258,6 +316,7 @@ private:
     lcm_t* control_ = nullptr;
     std::vector<lcm_t*> inbound_;
     Inbox in_;
+    std::unique_ptr<EventLogWriter> log_;  // --log
     sigset_t wait_mask_{};
     bool started_ = false;
     std::int64_t steps_ = 0;
@@ -300,13 +359,46 @@ std::vector<int> PlantProcess::missing(const std::vector<bool>& have, const std:
     return ids;
 }
 
-void PlantProcess::send_config(std::size_t i)
+void PlantProcess::send_config(std::size_t i, std::int64_t start_step)
 {
     fc_config_msg cm;
-    ss_.config(i, cm);
+    ss_.config(i, cm, start_step);
     char ch[64];
     fc_bus_channel(ch, sizeof ch, FC_CH_CONFIG, ss_.id(i));
+    cm.msg.realtime = args_.realtime ? 1 : 0;
     fcswarm_node_config_t_publish(inbound_[i], ch, &cm.msg);
+}
+
+std::string PlantProcess::rejoin(std::size_t i, std::int64_t k, double timeout, int& rc)
+{
+    rc = 0;
+    const double deadline = now_s() + timeout;
+    while (!in_.hello[i]) {
+        if (now_s() >= deadline)
+            return "timeout after " + seconds(timeout) + " s waiting for hello from UAV " + std::to_string(ss_.id(i)) +
+                   " to restart at step " + std::to_string(k);
+        if ((rc = pump(deadline)) < 0) return "";
+    }
+    in_.ready[i] = false;
+    double resend = 0.0;
+    while (!in_.ready[i]) {
+        const double t = now_s();
+        if (t >= deadline)
+            return "timeout after " + seconds(timeout) + " s waiting for ready from UAV " + std::to_string(ss_.id(i)) +
+                   " restarting at step " + std::to_string(k);
+        if (t >= resend) {  // a config or a ready was lost: send again
+            send_config(i, k);
+            resend = t + 0.5;
+        }
+        if ((rc = pump(std::min(deadline, resend))) < 0) return "";
+    }
+    in_.rejoin[i] = false;
+    if (in_.ready_status[i] != FC_OK) {
+        const fc_status st = static_cast<fc_status>(in_.ready_status[i]);
+        return "UAV " + std::to_string(ss_.id(i)) + " refused its configuration at its restart: " +
+               fc_status_name(st) + " (" + fc_status_field(st) + ")";
+    }
+    return "";
 }
 
 void PlantProcess::ensure_start()
@@ -316,6 +408,20 @@ void PlantProcess::ensure_start()
     RunInfoMsg ri;
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
     fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+    if (log_) {  // the records the batch writes before step 0
+        log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), 0);
+        for (std::size_t i = 0; i < ss_.size(); ++i) {
+            fcswarm_hello_t h{};
+            h.id = ss_.id(i);
+            log_->write(FC_CH_HELLO, FCS_ENCODE(fcswarm_hello_t, &h), 0);
+        }
+        for (std::size_t i = 0; i < ss_.size(); ++i) {
+            fcswarm_ready_t r{};
+            r.id = ss_.id(i);
+            r.status = FC_OK;
+            log_->write(FC_CH_READY, FCS_ENCODE(fcswarm_ready_t, &r), 0);
+        }
+    }
 }
 
 // END record, shutdown to the log and every node, the done line, the error line.
@@ -332,9 +438,18 @@ int PlantProcess::finish(const std::string& status_in, const std::string& word, 
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
     fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
     const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps_, status);
+    if (log_) {
+        log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), t_end);
+        log_->write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
+        log_->close();
+    }
     fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
-    if (!bus_.single)
+    // a lost shutdown would leave a node waiting for its timeout: sent to the nodes'
+    // groups kShutdownRepeats times, 10 ms apart (all lost: P^5, 3e-7 at 5 % loss)
+    for (int r = 0; r < kShutdownRepeats && !bus_.single; ++r) {
+        if (r > 0) pump(now_s() + 0.01);
         for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+    }
     if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
     progress_.done(word, steps_);
     return code;
@@ -403,12 +518,23 @@ int PlantProcess::run()
     for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
     for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
     in_.hello.assign(n, false);
+    in_.rejoin.assign(n, false);
     in_.ready.assign(n, false);
     in_.ready_status.assign(n, 0);
     in_.cmd.assign(n, fcswarm_command_t{});
     in_.got.assign(n, false);
-    for (auto [ch, h] : {std::pair<const char*, lcm_msg_handler_t>{FC_CH_HELLO, rx_hello},
-                          {FC_CH_READY, rx_ready}, {FC_CH_CMD, rx_command}})
+    in_.realtime = args_.realtime;
+    in_.latest.assign(n, fcswarm_command_t{});
+    in_.have_any.assign(n, false);
+    in_.tel.assign(n, fcswarm_telemetry_t{});
+    in_.got_tel.assign(n, false);
+    std::vector<std::pair<const char*, lcm_msg_handler_t>> subs = {
+        {FC_CH_HELLO, rx_hello}, {FC_CH_READY, rx_ready}, {FC_CH_CMD, rx_command}};
+    if (!args_.log.empty()) {  // the plant writes the log: it takes the telemetry too
+        log_ = std::make_unique<EventLogWriter>(args_.log);
+        subs.push_back({FC_CH_TEL, rx_telemetry});
+    }
+    for (auto [ch, h] : subs)
         if (lcm_subscription_t* sub = lcm_subscribe(control_, ch, h, &in_))
             lcm_subscription_set_queue_capacity(sub, std::max(FC_RX_QUEUE, static_cast<int>(4 * n + 64)));
         else
@@ -460,45 +586,102 @@ int PlantProcess::run()
             return finish("error: " + m, "error", kExitError, m);
         }
     ensure_start();
+    in_.started = true;
 
     // --- the lockstep
     std::vector<Eigen::Vector3d> commands(n, Eigen::Vector3d::Zero());
     std::vector<bool> have_last(n, false), lost(n, false), held(n, false);
     std::vector<long> held_count(n, 0);
-    std::vector<std::int64_t> first_held(n, -1);
+    std::vector<std::int64_t> first_held(n, -1), lost_since(n, -1);
+    std::vector<bool> down(n, false);
+    std::ostringstream events;  // unscheduled rejoins, for the END status
+    std::vector<long> late(n, 0), absent(n, 0);  // realtime: commands of an earlier step / none
     fcswarm_target_t target{};
-    fcswarm_sensors_t sens{};
     TruthMsg truth;
     char ch[64];
     const bool any_target = ss_.any_hears_target();
     progress_.start();
 
     const double t_run0 = now_s();
+    const double rate = args_.max_rtf > 0 ? args_.max_rtf : 1.0;  // realtime: wall-clock rate
     for (std::int64_t k = 0; k < n_steps; ++k) {
-        if (args_.max_rtf > 0) {  // pacing: step k starts no earlier than k dt / R after step 0
+        if (args_.max_rtf > 0 && !args_.realtime) {  // pacing: step k starts no earlier than k dt / R after step 0
             const double due = t_run0 + static_cast<double>(k) * dt / args_.max_rtf;
             while (now_s() < due)
                 if (pump(due) < 0) return g_signal ? interrupted() : bus_error();
         }
         in_.step = k;
         std::fill(in_.got.begin(), in_.got.end(), false);
-        if (any_target) {
-            ss_.target(*plant_, target);
-            for (std::size_t i = 0; i < n; ++i)
-                if (ss_.hears_target(i)) {
-                    fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
-                    fcswarm_target_t_publish(inbound_[i], ch, &target);
-                }
-        }
+        std::fill(in_.got_tel.begin(), in_.got_tel.end(), !log_);
+        // [[network.crash]]: the launcher kills the process at the crash and starts a
+        // new one at the restart, which joins through hello -> config -> ready
         for (std::size_t i = 0; i < n; ++i) {
-            ss_.sensors(*plant_, i, sens);
-            fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
-            fcswarm_sensors_t_publish(inbound_[i], ch, &sens);
+            const bool was_down = down[i];
+            down[i] = ss_.down(i, k);
+            if (down[i] && !was_down) {
+                event("crash", i, k);
+                in_.hello[i] = false;
+                in_.rejoin[i] = false;
+            } else if (!down[i] && was_down) {
+                event("restart", i, k);
+                int rc = 0;
+                const std::string m = rejoin(i, k, startup, rc);
+                if (rc < 0) return g_signal ? interrupted() : bus_error();
+                if (!m.empty()) return finish("timeout: " + m, "timeout", kExitTimeout, m);
+                lost[i] = false;
+            } else if (!down[i] && in_.rejoin[i]) {  // a process started again after it died
+                int rc = 0;
+                const std::string m = rejoin(i, k, startup, rc);
+                if (rc < 0) return g_signal ? interrupted() : bus_error();
+                if (!m.empty()) return finish("timeout: " + m, "timeout", kExitTimeout, m);
+                event("rejoin", i, k);
+                std::fprintf(stderr, "UAV %d: a new process joined at step %lld\n", ss_.id(i),
+                             static_cast<long long>(k));
+                events << "; UAV " << ss_.id(i) << " rejoined at step " << k;
+            }
         }
+        if (any_target) ss_.target(*plant_, target);
+        std::vector<fcswarm_sensors_t> sensors(n);
+        auto send_inputs = [&](std::size_t i) {  // target(k) (if it hears it) and sensors(k)
+            if (ss_.hears_target(i)) {
+                fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
+                fcswarm_target_t_publish(inbound_[i], ch, &target);
+            }
+            fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
+            fcswarm_sensors_t_publish(inbound_[i], ch, &sensors[i]);
+        };
+        for (std::size_t i = 0; i < n; ++i) {
+            if (down[i]) continue;
+            ss_.sensors(*plant_, i, sensors[i]);
+            send_inputs(i);
+        }
+        if (args_.realtime) {
+            // no lockstep: step k ends at (k + 1) dt / rate of wall clock, whatever came
+            const double end = t_run0 + static_cast<double>(k + 1) * dt / rate;
+            while (now_s() < end)  // the plant keeps the wall-clock rate
+                if (pump(end) < 0) return g_signal ? interrupted() : bus_error();
+            for (std::size_t i = 0; i < n; ++i) {
+                held[i] = !in_.got[i];
+                if (down[i]) continue;
+                if (in_.got[i]) {
+                    commands[i] = SwarmStep::command(in_.cmd[i]);
+                } else if (in_.have_any[i]) {
+                    ++late[i];
+                    commands[i] = SwarmStep::command(in_.latest[i]);
+                } else {
+                    ++absent[i];  // nothing yet: the plant's initial command (zero)
+                }
+            }
+        } else {
         // wait for every command(k) (hold: not for the UAVs already found silent)
         deadline = now_s() + timeout;
+        std::vector<bool> skip(n);
+        for (std::size_t i = 0; i < n; ++i) skip[i] = lost[i] || down[i];
+        double resend = now_s() + FC_RESEND_S;
         for (;;) {
-            const std::vector<int> miss = missing(in_.got, &lost);
+            std::vector<bool> have(n);
+            for (std::size_t i = 0; i < n; ++i) have[i] = in_.got[i] && in_.got_tel[i];
+            const std::vector<int> miss = missing(have, &skip);
             if (miss.empty()) break;
             if (now_s() >= deadline) {
                 const std::string m = "timeout after " + seconds(timeout) + " s waiting for command of step " +
@@ -507,17 +690,29 @@ int PlantProcess::run()
                 for (int id : miss) can_hold = can_hold && have_last[in_.index[id]];
                 if (!can_hold) return finish("timeout: " + m, "timeout", kExitTimeout, m);
                 std::fprintf(stderr, "%s; holding their last command (on_timeout = hold)\n", m.c_str());
-                for (int id : miss) lost[in_.index[id]] = true;
+                for (int id : miss) {
+                    lost[in_.index[id]] = true;
+                    if (lost_since[in_.index[id]] < 0) lost_since[in_.index[id]] = k;
+                }
                 break;
             }
-            const int rc = pump(deadline);
+            // lost by the kernel? the node answers a repeat with its outputs. Only when the
+            // plant writes the log: a logger would record a re-sent telemetry or command
+            // twice, and without kernel loss a late command is slow, not lost
+            if (log_ && now_s() >= resend) {
+                for (int id : miss) send_inputs(in_.index[id]);
+                resend = now_s() + FC_RESEND_S;
+            }
+            const int rc = pump(std::min(deadline, resend));
             if (rc < 0) return g_signal ? interrupted() : bus_error();
         }
         for (std::size_t i = 0; i < n; ++i) {
             held[i] = !in_.got[i];
+            if (down[i]) continue;  // its failsafe: the last command held (docs/interpretations.md)
             if (in_.got[i]) {
                 if (lost[i]) std::fprintf(stderr, "UAV %d is back at step %lld\n", ss_.id(i), static_cast<long long>(k));
                 lost[i] = false;
+                lost_since[i] = -1;
                 commands[i] = SwarmStep::command(in_.cmd[i]);
                 have_last[i] = true;
             } else {
@@ -525,6 +720,7 @@ int PlantProcess::run()
                 if (first_held[i] < 0) first_held[i] = k;
             }
         }
+        }  // lockstep
         try {
             ss_.truth(plant_->step(commands), held, truth);
         } catch (const PlantDiverged& e) {
@@ -536,6 +732,15 @@ int PlantProcess::run()
             return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
         }
         fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+        if (log_) {  // in the batch's order: telemetry and command of each UAV, then truth
+            for (std::size_t i = 0; i < n; ++i) {  // (realtime: what came in time)
+                if (in_.got_tel[i] && !down[i])
+                    log_->write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &in_.tel[i]), sensors[i].utime);
+                if (in_.got[i])
+                    log_->write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &in_.cmd[i]), sensors[i].utime);
+            }
+            log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        }
         steps_ = k + 1;
         progress_.step_done(k);
         if (g_signal) return interrupted();
@@ -551,6 +756,20 @@ int PlantProcess::run()
             total_held += held_count[i];
         }
     if (total_held > 0) status += "; held " + std::to_string(total_held) + " commands (" + h.str() + ")";
+    if (args_.realtime) {
+        long nl = 0, na = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            nl += late[i];
+            na += absent[i];
+        }
+        status += "; realtime: " + std::to_string(nl) + " commands late (an earlier step's applied), " +
+                  std::to_string(na) + " missing, " + std::to_string(in_.tel_late) + " telemetry late";
+    }
+    status += events.str();
+    std::vector<int> gone;
+    for (std::size_t i = 0; i < n; ++i)
+        if (lost[i]) gone.push_back(ss_.id(i));
+    if (!gone.empty()) status += "; never came back: UAV " + id_list(gone);
     return finish(status, "ok", kExitOk, "");
 }
 

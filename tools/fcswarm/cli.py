@@ -68,7 +68,12 @@ def _analyze(args):
     print(f"{args.log}: {m['scenario'] or '?'} status={m['status']} steps={m['steps']} "
           f"convergence={'never' if conv is None else f'{conv:g} s'}; window {last}: "
           f"formation max {fmt(w[last]['leader_formation_err_max_m'])} m, "
-          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m")
+          f"hull max {fmt(w[last]['follower_hull_dist_max_m'])} m, "
+          f"formation rms {fmt(w[last]['leader_formation_err_rms_m'])} m")
+    for c in m.get("network", {}).get("crash_recovery", []):
+        print(f"  crash of UAV {c['uav']} ({c['at_s']:g}-{c['restart_s']:g} s): {c.get('error', '?')} "
+              f"error under {c['threshold_m']:g} m {fmt(c.get('first_below_after_restart_s'))} s "
+              f"after the restart (stays under after {fmt(c.get('stays_below_after_restart_s'))} s)")
     print(f"  wrote {len(m['files'])} files to {args.out}: " + ", ".join(m["files"]))
     if args.html:
         from .html import run_html
@@ -223,6 +228,17 @@ def _launch_args(s, batch=False):
                         "host; needs --bus)")
     s.add_argument("--node-timeout", type=_number("--node-timeout", 0, True), default=None, metavar="S",
                    help="passed to each fcswarm-node as --timeout")
+    s.add_argument("--plant-log", action="store_true",
+                   help="no logger: the plant writes the log itself and recovers lost lockstep "
+                        "datagrams (implied by --kernel-loss; e.g. across lossy hosts)")
+    s.add_argument("--realtime", nargs="?", type=float, const=1.0, default=None, metavar="RATE",
+                   help="no lockstep: the plant runs at RATE x wall-clock rate (default 1) and applies the newest "
+                        "command it has (late and missing ones are counted), each node computes "
+                        "when its sensors arrive with whatever neighbour messages have arrived")
+    s.add_argument("--kernel-loss", metavar="P", default=None,
+                   help="run the swarm in a network namespace of its own whose loopback drops "
+                        "every datagram with probability P (e.g. 0.05 or 5%%; an eBPF tc filter; "
+                        "needs root and clang); the plant writes the log")
 
 
 def _pending(name):

@@ -15,6 +15,7 @@ Suite *protocol_suite(void); /* test_protocol.cpp: plant + nodes as real process
 Suite *eventlog_suite(void); /* test_eventlog.cpp: the batch's event-log writer against LCM's */
 Suite *run_summary_suite(void); /* test_run_summary.cpp: the batch's hull distance */
 Suite *rx_suite(void);       /* test_rx.c: the checked-decode layer, every malformed class */
+Suite *netmodel_suite(void); /* test_netmodel.c: the [network] model and fc_node's use of it */
 
 #ifdef __cplusplus
 }

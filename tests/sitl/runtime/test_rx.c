@@ -18,6 +18,7 @@
 #include "fcswarm_neighbour_t.h"
 #include "fcswarm_node_config_t.h"
 #include "fcswarm_ready_t.h"
+#include "fcswarm_resend_t.h"
 #include "fcswarm_run_info_t.h"
 #include "fcswarm_sensors_t.h"
 #include "fcswarm_shutdown_t.h"
@@ -42,10 +43,15 @@ typedef struct {
     fcswarm_shutdown_t shutdown;
     int32_t nbr_ids[FC_MAX_NEIGHBOURS];
     float nbr_w[FC_MAX_NEIGHBOURS];
+    float reals[8];
+    int64_t integers[4];
+    int32_t outage_uav[2], outage_peer[2], crash_uav[1];
+    int64_t outage_from[2], outage_to[2], crash_at[1], crash_restart[1];
     fcswarm_node_config_t config;
     fcswarm_sensors_t sensors;
     fcswarm_target_t target;
     fcswarm_neighbour_t neighbour;
+    fcswarm_resend_t resend;
 } samples;
 
 static char k_status[] = "ok", k_name[] = "cubic", k_toml[] = "[run]\nname = \"cubic\"\n";
@@ -123,13 +129,39 @@ static void make_samples(samples *s)
     s->config.n_slots = FC_MAX_NEIGHBOURS;
     s->config.neighbour_ids = s->nbr_ids;
     s->config.neighbour_weights = s->nbr_w;
-    s->config.dt = 0.01f;
-    s->config.alloc_mass = 4.5f;
+    /* the parameter arrays (in table order in a real config; any values here) and the
+     * network model's arrays: every variable-length field of node_config_t in use */
+    fill(s->reals, 8, 0.01f);
+    s->config.n_reals = 8;
+    s->config.reals = s->reals;
+    s->integers[0] = 1;
+    s->integers[3] = -7;
+    s->config.n_integers = 4;
+    s->config.integers = s->integers;
+    s->config.net_loss_prob = 0.2;
+    s->config.net_n_outages = 2;
+    s->outage_uav[0] = 3;
+    s->outage_peer[1] = 4;
+    s->outage_from[0] = 100;
+    s->outage_to[1] = 900;
+    s->config.net_outage_uav = s->outage_uav;
+    s->config.net_outage_peer = s->outage_peer;
+    s->config.net_outage_from_step = s->outage_from;
+    s->config.net_outage_to_step = s->outage_to;
+    s->config.net_n_crashes = 1;
+    s->crash_uav[0] = 5;
+    s->crash_at[0] = 1000;
+    s->crash_restart[0] = 1500;
+    s->config.net_crash_uav = s->crash_uav;
+    s->config.net_crash_at_step = s->crash_at;
+    s->config.net_crash_restart_step = s->crash_restart;
     fill(s->config.q0, 3, 20.0f);
     s->config.timeout_s = 5.0;
     s->sensors = (fcswarm_sensors_t){70000, 3, 7, 0.07, {1, 2, 3}, {20, 0, 1}, 19.5f, 0.01f, 0.2f};
     s->target = (fcswarm_target_t){70000, 7, 0.07, {0, 100, 0}, {20, 0, 0}};
+    s->resend = (fcswarm_resend_t){60000, 3, 5};
     s->neighbour.id = 2;
+    s->neighbour.valid = 1;
     s->neighbour.step = 6;
     fill(s->neighbour.p_est, 3, 5.0f);
     fill(s->neighbour.e_q, 3, -0.125f);
@@ -150,6 +182,7 @@ static int encode_msg(fc_msg_type t, const void *m, uint8_t *buf)
     case FC_MSG_SENSORS: return fcswarm_sensors_t_encode(buf, 0, MAXBUF, m);
     case FC_MSG_TARGET: return fcswarm_target_t_encode(buf, 0, MAXBUF, m);
     case FC_MSG_NEIGHBOUR: return fcswarm_neighbour_t_encode(buf, 0, MAXBUF, m);
+    case FC_MSG_RESEND: return fcswarm_resend_t_encode(buf, 0, MAXBUF, m);
     case FC_MSG_COUNT: break;
     }
     return -1;
@@ -160,7 +193,7 @@ static size_t encode(const samples *s, fc_msg_type t, uint8_t *buf)
 {
     const void *m[FC_MSG_COUNT] = {&s->hello,    &s->ready,    &s->command,   &s->telemetry,
                                    &s->truth,    &s->run_info, &s->shutdown,  &s->config,
-                                   &s->sensors,  &s->target,   &s->neighbour};
+                                   &s->sensors,  &s->target,   &s->neighbour, &s->resend};
     const int n = encode_msg(t, m[t], buf);
     ck_assert_int_gt(n, 8);
     return (size_t)n;
@@ -179,6 +212,7 @@ typedef union {
     fcswarm_sensors_t sensors;
     fcswarm_target_t target;
     fcswarm_neighbour_t neighbour;
+    fcswarm_resend_t resend;
 } any_msg;
 
 static void put_be32(uint8_t *p, uint32_t v)
@@ -328,11 +362,11 @@ START_TEST(nonfinite_values_are_refused_where_they_are_acted_upon)
         DBL(FC_MSG_TARGET, s.target.t);
         FLT(FC_MSG_CONFIG, s.config.target_weight);
         FLT(FC_MSG_CONFIG, s.nbr_w[FC_MAX_NEIGHBOURS - 1]);
-        FLT(FC_MSG_CONFIG, s.config.dt);
-        FLT(FC_MSG_CONFIG, s.config.switching_sta_k[3]);
-        FLT(FC_MSG_CONFIG, s.config.alloc_mass);
+        FLT(FC_MSG_CONFIG, s.reals[0]);
+        FLT(FC_MSG_CONFIG, s.reals[7]);
         FLT(FC_MSG_CONFIG, s.config.q0[2]);
         DBL(FC_MSG_CONFIG, s.config.timeout_s);
+        DBL(FC_MSG_CONFIG, s.config.net_loss_prob);
         ck_assert_int_le(n, 64);
         for (i = 0; i < n; ++i) {
             size_t len;
