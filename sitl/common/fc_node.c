@@ -62,8 +62,9 @@ int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
     if (slot < 0) {
         return -1;
     }
-    /* a message of a step before the last restart (serial numbers: steps wrap) */
-    if (fc_step_after((uint32_t)n->start_step, (uint32_t)m->step)) {
+    /* a message of a step before the last restart (serial numbers: steps wrap; a node
+     * never restarted, start_step 0, takes every step) */
+    if (n->start_step > 0 && fc_step_after((uint32_t)n->start_step, (uint32_t)m->step)) {
         return slot;
     }
     h = hist_index((uint32_t)m->step);
@@ -117,7 +118,7 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
             const uint32_t age = k - n->hist[j][h].step;
             if (n->have[j][h] && n->due[j][h] >= 0 && age - 1u < 0x7fffffffu &&
                 (int64_t)age >= n->due[j][h] - (int64_t)n->hist[j][h].step &&
-                !fc_step_after((uint32_t)n->start_step, n->hist[j][h].step) &&
+                !(n->start_step > 0 && fc_step_after((uint32_t)n->start_step, n->hist[j][h].step)) &&
                 (!n->have_latest[j] || fc_step_after(n->hist[j][h].step, n->latest[j].step))) {
                 n->latest[j] = n->hist[j][h];
                 n->have_latest[j] = true;

@@ -165,6 +165,15 @@ static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
         fc_rx_reject(&c->rx, FC_RX_ID);
         return;
     }
+    if (c->have_last && msg->step == c->last_cmd.step) {
+        /* sensors of the step we computed last, again: the plant lacks our command or
+         * telemetry of it (the kernel lost them; PROTOCOL.md "Lost datagrams"). Not used as
+         * sensors (counted as a step rejection); until the bus is authenticated a stranger
+         * can trigger this re-send, which the plant ignores as a command of an old step. */
+        c->resend_outputs = 1;
+        fc_rx_reject(&c->rx, FC_RX_STEP);
+        return;
+    }
     if (!plausible_plant_step(c, msg->step)) {
         fc_rx_reject(&c->rx, FC_RX_STEP);
         return;
@@ -172,8 +181,6 @@ static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
     if (!c->have_sensors || fc_step_after((uint32_t)msg->step, (uint32_t)c->sensors.step)) {
         c->sensors = *msg;
         c->have_sensors = 1;
-    } else if (c->have_last && msg->step == c->last_cmd.step) {
-        c->resend_outputs = 1; /* the plant lacks our command or telemetry of that step */
     }
 }
 
@@ -204,7 +211,9 @@ static void on_neighbour(node_ctx *c, const char *channel, const fcswarm_neighbo
         fc_rx_reject(&c->rx, FC_RX_ID);
         return;
     }
-    if (fc_step_after((uint32_t)msg->step, c->step + 1u)) { /* beyond k + 1, wrap-safe */
+    /* steps k + 1 - FC_NODE_HISTORY .. k + 1 only (serial numbers): a later one is not
+     * the neighbour's yet, an older one has left the history ring unused */
+    if (c->step + 1u - (uint32_t)msg->step >= (uint32_t)FC_NODE_HISTORY) {
         fc_rx_reject(&c->rx, FC_RX_STEP);
         return;
     }
@@ -549,7 +558,7 @@ static int wait_sensors(node_ctx *c, uint32_t *k)
  * started (sent before it joined). */
 static int expected(const node_ctx *c, int j, uint32_t s)
 {
-    return !c->silent[j] && !fc_step_after((uint32_t)c->node.start_step, s) &&
+    return !c->silent[j] && !(c->node.start_step > 0 && fc_step_after((uint32_t)c->node.start_step, s)) &&
            !fc_net_down(&c->node.net, (int32_t)c->node.ctl.p.neighbour_ids[j], (int64_t)s) &&
            !fc_node_has_neighbour(&c->node, j, s);
 }

@@ -219,7 +219,7 @@ class Peer:
             m.neighbour_ids = list(range(1, 9))
             m.neighbour_weights = [1.0] * 8
             m.timeout_s = 5.0
-            m.dt = 0.01
+            m.n_reals, m.reals = 1, [0.01]  # a parameter array (fc_msgmap) with one value
         if tname == "truth_t":
             m.n = 1
             m.uav = [self.types["uav_truth_t"]()]

@@ -252,6 +252,7 @@ static fcswarm_neighbour_t nbr_msg(int32_t id, int32_t step)
     memset(&m, 0, sizeof m);
     m.id = id;
     m.step = step;
+    m.valid = 1;              /* a sender's regular message (fc_neighbour_msg.valid) */
     m.p_est[0] = (float)step; /* tells the messages apart */
     return m;
 }
