@@ -8,23 +8,37 @@
  * so the path-frame demand is u_m = R'^T (u - g_y) (R' from the measured angles).
  *
  * FC_ALLOC_ARCTAN (default, SPEC E4): eq (13)'s arctan branch in a non-singular form:
- *   phi = arctan(u_m3 / u_m2) in (-90, 90) deg, F = m (u_m2 cos phi + u_m3 sin phi)
+ *   phi* = arctan(u_m3 / u_m2) in [-90, 90] deg, F = m (u_m2 cos phi + u_m3 sin phi)
  *   (negative for a dive: negative lift, wings nearly level),
  *   a = (F/(qS) - CL0)/CLa, T = m u_m1 + D(a).
  * With iterations > 0 the pair (T, a) is then refined by Newton steps on a so
  * that the exact model above (T cos a, T sin a of eq (2); drag of eq (4)) is
  * inverted, not only its small-angle form; iterations = 0 inverts the
  * small-angle model (cos a = 1, T sin a = 0) exactly.
- * FC_ALLOC_ATAN2 (literal option, SPEC E20): phi = atan2(u_m3, u_m2), F >= 0.
- *   A dive request then banks past 90 deg and, clipped to phi_max, pulls up.
+ * FC_ALLOC_ATAN2 (literal option, SPEC E20): phi* = atan2(u_m3, u_m2), F = m |(u_m2, u_m3)|
+ *   >= 0. A dive request then banks past 90 deg and, clipped to phi_max, pulls up.
  * FC_ALLOC_EQ13 (literal option): eq (13) as printed: a from m u_m3 / (qS sin phi)
- *   and the linearised drag of (11); at |sin phi| < 1e-6, where (13) is singular,
- *   its limit (the ARCTAN form) is used so that the output stays finite.
+ *   and the linearised drag of (11); where (13) is singular (|sin phi| < 1e-6) or the
+ *   bank is not phi* (below), its limit, the ARCTAN projection, is used.
  *
- * Saturation: T in [T_min, T_max], |a| <= a_max, |phi| <= phi_max, each clipped;
- * any input (huge, NaN, inf) yields a command inside the limits. The result also
- * carries u_ach, the virtual control the saturated command achieves in this
- * model (for the anti-windup of SPEC E17); u_ach = u while nothing saturates.
+ * Continuity: phi* jumps by 2 phi_max (after clipping) where its branch changes: at zero g
+ * (u_m2 = 0) in ARCTAN and EQ13, on the dive axis (u_m2 < 0, u_m3 = 0) in ATAN2, and at the
+ * origin. The bank commanded is phi = clip(phi*, +-phi_max) w, with the ramp
+ *   w = min(1, |u_m2| / RAMP)                 (ARCTAN, EQ13)
+ *   w = min(1, (|u_m3| + max(u_m2, 0)) / RAMP) (ATAN2),  RAMP = FC_ALLOC_BANK_RAMP,
+ * which is 0 on those sets, so phi is continuous everywhere and Lipschitz in u:
+ *   |phi(u) - phi(u')| <= L |u - u'|, L = (1 + phi_max)/RAMP (ARCTAN, EQ13),
+ *   sqrt(2) (1 + phi_max)/RAMP (ATAN2)
+ * (2.05 and 2.89 rad per m/s^2 at phi_max = 60 deg; derivation in docs/interpretations.md).
+ * Away from those sets (|u_m2| >= RAMP: any demand but a near free fall) w = 1 and the
+ * inversion is exact; inside, the bank is faded and FC_SAT_PHI is set.
+ *
+ * Saturation: a in [-a_max, a_max] is clipped first and T is computed for the clipped a
+ * (the angle the aircraft flies), then T in [T_min, T_max]; |phi| <= phi_max by the
+ * ramp. A non-finite input, or finite inputs so large that an intermediate overflows,
+ * give the safe command (the last valid one, initially trim) with FC_SAT_INVALID, never
+ * a limit. The result also carries u_ach, the virtual control the command achieves in
+ * this model (for the anti-windup of SPEC E17); u_ach = u while nothing saturates.
  *
  * Value ranges: T in [0, 25] N, a in [-0.21, 0.21] rad, phi in [-1.05, 1.05] rad;
  * qS in [0.5 rho Vmin^2 S, ~50] N.
@@ -78,7 +92,11 @@ typedef struct {
 #define FC_SAT_THRUST 0x1u
 #define FC_SAT_ALPHA 0x2u
 #define FC_SAT_PHI 0x4u
-#define FC_SAT_INVALID 0x8u /* non-finite input: the safe command was used */
+#define FC_SAT_INVALID 0x8u /* non-finite input or intermediate: the safe command was used */
+#define FC_SAT_OVERFLOW 0x10u /* with FC_SAT_INVALID: finite inputs overflowed an intermediate */
+
+/* Width of the bank ramp, m/s^2 (see "Continuity" above). */
+#define FC_ALLOC_BANK_RAMP 1.0f
 
 typedef struct {
     fc_command cmd;       /* saturated, always finite and inside the limits */

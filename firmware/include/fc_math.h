@@ -1,17 +1,27 @@
 /*
  * fc_math: the module's only numerical shim.
  *
- * Every transcendental call of the controller goes through the fc_* wrappers
- * below (fc_powf, fc_sqrtf, fc_sinf, fc_cosf, fc_atanf, fc_atan2f, fc_expf), so a
- * fixed-point or CMSIS-DSP back end replaces them in this one place
- * (firmware/src/fc_math.c). Everything is single precision (float), nothing 64-bit.
+ * Every transcendental function of the controller is here: the step's own sin/cos
+ * (fc_sincosf), its fast |x|^a (fc_powabsf), and thin wrappers of the few libm calls
+ * left (sqrtf, atanf, atan2f, expf, and powf for init-time constants), so a fixed-point
+ * or CMSIS-DSP back end replaces them in this one place (firmware/src/fc_math.c).
+ * Everything is single precision (float), nothing 64-bit floating point.
  *
  * Value ranges (seen in the canonical runs; see docs/firmware.md for the full table):
  * positions |p| < 1e4 m, velocities |q| < 60 m/s, accelerations |u| < 100 m/s^2;
  * sig^a is only ever called with a in [0, 1] on such values.
+ *
+ * The vector helpers are static inline: each is a handful of FPU instructions, and a call
+ * (with its fc_vec3 passed and returned through memory) cost more than its body.
  */
 #ifndef FC_MATH_H
 #define FC_MATH_H
+
+/* fc_isfinite tests x - x == x - x, which -ffinite-math-only (part of -ffast-math) folds to
+ * "true": every NaN guard of the module would vanish silently. */
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "fc_math.h: built with -ffinite-math-only (or -ffast-math): fc_isfinite and every NaN guard of the module would be folded away; build the module without it"
+#endif
 
 #include <stdbool.h>
 
@@ -27,40 +37,98 @@ typedef struct {
 #define FC_PI 3.14159265358979323846f
 #define FC_DEG2RAD (FC_PI / 180.0f)
 
-/* --- transcendental shim (the only libm calls of the module) --- */
-float fc_powf(float x, float y);
-float fc_sqrtf(float x);
+/* --- transcendental functions --- */
+/* sin and cos of x at once, newlib-free: Taylor polynomials on [-pi/4, pi/4] after a
+ * reduction by pi/2 (Cody-Waite in float for |x| < 200, exact integer reduction with 256
+ * bits of 2/pi beyond, so any finite x is reduced correctly). |error| <= 2 ulp of 1 over
+ * the whole float range (tests/firmware/test_math.c); NaN/inf give NaN. */
+void fc_sincosf(float x, float *s, float *c);
 float fc_sinf(float x);
 float fc_cosf(float x);
+/* |x|^a for a in [0, 1] (the exponents of sig^a): a = 1/2 and 3/4 by sqrtf (correctly
+ * rounded square roots), other a by a log2/exp2 evaluation (exponent in integer fixed
+ * point, mantissa polynomials in float). Error bound over the whole domain (0, denormals,
+ * FLT_MAX) in tests/firmware/test_math.c and docs/firmware.md. 0^a = 0 (a > 0), x^0 = 1,
+ * inf^a = inf, NaN gives NaN. */
+float fc_powabsf(float x, float a);
+/* libm: powf only for init-time constants (never in the step) */
+float fc_powf(float x, float y);
+float fc_sqrtf(float x);
 float fc_atanf(float x);
 float fc_atan2f(float y, float x);
 float fc_expf(float x);
 
 /* --- scalar helpers --- */
-bool fc_isfinite(float x);
-float fc_absf(float x);
-float fc_minf(float a, float b);
-float fc_maxf(float a, float b);
-/* Clamp x to [lo, hi]; a NaN x gives lo (so a NaN never leaves a saturation). */
-float fc_satf(float x, float lo, float hi);
+static inline bool fc_isfinite(float x)
+{
+    /* x - x is 0 for finite x and NaN for inf/NaN; no libm call, no 64-bit float. */
+    float d = x - x;
+    return d == d;
+}
+static inline float fc_absf(float x) { return x < 0.0f ? -x : x; }
+static inline float fc_minf(float a, float b) { return a < b ? a : b; }
+static inline float fc_maxf(float a, float b) { return a > b ? a : b; }
+/* Clamp x to [lo, hi]. A NaN x is returned as NaN: a saturation does not hide a
+ * non-finite value from the caller's finiteness check (it used to become lo, a limit). */
+static inline float fc_satf(float x, float lo, float hi)
+{
+    if (x < lo) {
+        return lo;
+    }
+    return x > hi ? hi : x;
+}
 /* sign(x) with sign(0) = 0. */
-float fc_sgnf(float x);
+static inline float fc_sgnf(float x)
+{
+    if (x > 0.0f) {
+        return 1.0f;
+    }
+    return x < 0.0f ? -1.0f : 0.0f;
+}
 /* sig^a(x) = sgn(x)|x|^a (Table 1); a = 0 gives sgn(x). Odd, continuous for a > 0. */
 float fc_sigf(float x, float a);
 
 /* --- vec3 helpers --- */
-fc_vec3 fc_v3(float x, float y, float z);
-fc_vec3 fc_v3_zero(void);
-fc_vec3 fc_v3_add(fc_vec3 a, fc_vec3 b);
-fc_vec3 fc_v3_sub(fc_vec3 a, fc_vec3 b);
-fc_vec3 fc_v3_scale(fc_vec3 a, float k);
+static inline fc_vec3 fc_v3(float x, float y, float z)
+{
+    fc_vec3 r;
+    r.v[0] = x;
+    r.v[1] = y;
+    r.v[2] = z;
+    return r;
+}
+static inline fc_vec3 fc_v3_zero(void) { return fc_v3(0.0f, 0.0f, 0.0f); }
+static inline fc_vec3 fc_v3_add(fc_vec3 a, fc_vec3 b)
+{
+    return fc_v3(a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2]);
+}
+static inline fc_vec3 fc_v3_sub(fc_vec3 a, fc_vec3 b)
+{
+    return fc_v3(a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]);
+}
+static inline fc_vec3 fc_v3_scale(fc_vec3 a, float k)
+{
+    return fc_v3(a.v[0] * k, a.v[1] * k, a.v[2] * k);
+}
 /* a + k*b */
-fc_vec3 fc_v3_axpy(fc_vec3 a, float k, fc_vec3 b);
-float fc_v3_dot(fc_vec3 a, fc_vec3 b);
-float fc_v3_norm(fc_vec3 a);
+static inline fc_vec3 fc_v3_axpy(fc_vec3 a, float k, fc_vec3 b)
+{
+    return fc_v3(a.v[0] + k * b.v[0], a.v[1] + k * b.v[1], a.v[2] + k * b.v[2]);
+}
+static inline float fc_v3_dot(fc_vec3 a, fc_vec3 b)
+{
+    return a.v[0] * b.v[0] + a.v[1] * b.v[1] + a.v[2] * b.v[2];
+}
+static inline float fc_v3_norm(fc_vec3 a) { return fc_sqrtf(fc_v3_dot(a, a)); }
 /* Element-wise sig^a. */
-fc_vec3 fc_v3_sig(fc_vec3 x, float a);
-bool fc_v3_isfinite(fc_vec3 a);
+static inline fc_vec3 fc_v3_sig(fc_vec3 x, float a)
+{
+    return fc_v3(fc_sigf(x.v[0], a), fc_sigf(x.v[1], a), fc_sigf(x.v[2], a));
+}
+static inline bool fc_v3_isfinite(fc_vec3 a)
+{
+    return fc_isfinite(a.v[0]) && fc_isfinite(a.v[1]) && fc_isfinite(a.v[2]);
+}
 
 /* Path-frame rotation R(theta, psi) of eq (12): columns are the flight-path
  * direction, the path normal in the vertical plane and the horizontal normal. */
@@ -69,8 +137,18 @@ typedef struct {
 } fc_mat3;
 
 fc_mat3 fc_path_rotation(float theta, float psi);
-fc_vec3 fc_m3_mul(const fc_mat3 *r, fc_vec3 x);   /* R x   */
-fc_vec3 fc_m3_tmul(const fc_mat3 *r, fc_vec3 x);  /* R^T x */
+static inline fc_vec3 fc_m3_mul(const fc_mat3 *r, fc_vec3 x) /* R x */
+{
+    return fc_v3(r->m[0][0] * x.v[0] + r->m[0][1] * x.v[1] + r->m[0][2] * x.v[2],
+                 r->m[1][0] * x.v[0] + r->m[1][1] * x.v[1] + r->m[1][2] * x.v[2],
+                 r->m[2][0] * x.v[0] + r->m[2][1] * x.v[1] + r->m[2][2] * x.v[2]);
+}
+static inline fc_vec3 fc_m3_tmul(const fc_mat3 *r, fc_vec3 x) /* R^T x */
+{
+    return fc_v3(r->m[0][0] * x.v[0] + r->m[1][0] * x.v[1] + r->m[2][0] * x.v[2],
+                 r->m[0][1] * x.v[0] + r->m[1][1] * x.v[1] + r->m[2][1] * x.v[2],
+                 r->m[0][2] * x.v[0] + r->m[1][2] * x.v[1] + r->m[2][2] * x.v[2]);
+}
 
 #ifdef __cplusplus
 }

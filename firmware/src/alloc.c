@@ -95,48 +95,38 @@ static bool exact_model(const fc_alloc_state *st)
     return st->p.mode != FC_ALLOC_EQ13 && st->p.iterations > 0;
 }
 
-fc_vec3 fc_alloc_forward(const fc_alloc_state *st, fc_command c, float theta_m, float psi_m,
-                         float airspeed)
+/* The forward model with the trigonometry already at hand (R, and sin/cos of alpha, phi). */
+static fc_vec3 forward_model(const fc_alloc_state *st, const fc_mat3 *r, float qs, float thrust,
+                             float alpha, float ca, float sa, float cphi, float sphi)
 {
     const fc_alloc_params *p = &st->p;
-    float qs = dynamic_pressure_area(st, airspeed);
-    float lift = (p->cl0 + p->cl_alpha * c.alpha) * qs;
+    float lift = (p->cl0 + p->cl_alpha * alpha) * qs;
     float axial, normal;
-    fc_mat3 r = fc_path_rotation(theta_m, psi_m);
-    fc_vec3 um, u;
+    fc_vec3 u;
     if (exact_model(st)) {
-        axial = c.thrust * fc_cosf(c.alpha) - fc_alloc_drag(st, c.alpha, qs);
-        normal = lift + c.thrust * fc_sinf(c.alpha);
+        axial = thrust * ca - fc_alloc_drag(st, alpha, qs);
+        normal = lift + thrust * sa;
     } else if (p->mode == FC_ALLOC_EQ13) {
-        axial = c.thrust - linear_drag(st, c.alpha, qs);
+        axial = thrust - linear_drag(st, alpha, qs);
         normal = lift;
     } else {
-        axial = c.thrust - fc_alloc_drag(st, c.alpha, qs);
+        axial = thrust - fc_alloc_drag(st, alpha, qs);
         normal = lift;
     }
-    um = fc_v3(axial / p->mass, normal * fc_cosf(c.phi) / p->mass,
-               normal * fc_sinf(c.phi) / p->mass);
-    u = fc_m3_mul(&r, um);
+    u = fc_m3_mul(r, fc_v3(axial / p->mass, normal * cphi / p->mass, normal * sphi / p->mass));
     u.v[1] -= p->gravity; /* + g_y */
     return u;
 }
 
-static fc_command saturate(const fc_alloc_params *p, fc_command c, uint32_t *flags)
+fc_vec3 fc_alloc_forward(const fc_alloc_state *st, fc_command c, float theta_m, float psi_m,
+                         float airspeed)
 {
-    fc_command s;
-    s.thrust = fc_satf(c.thrust, p->thrust_min, p->thrust_max);
-    s.alpha = fc_satf(c.alpha, -p->alpha_max, p->alpha_max);
-    s.phi = fc_satf(c.phi, -p->phi_max, p->phi_max);
-    if (s.thrust != c.thrust) {
-        *flags |= FC_SAT_THRUST;
-    }
-    if (s.alpha != c.alpha) {
-        *flags |= FC_SAT_ALPHA;
-    }
-    if (s.phi != c.phi) {
-        *flags |= FC_SAT_PHI;
-    }
-    return s;
+    fc_mat3 r = fc_path_rotation(theta_m, psi_m);
+    float ca, sa, cphi, sphi;
+    fc_sincosf(c.alpha, &sa, &ca);
+    fc_sincosf(c.phi, &sphi, &cphi);
+    return forward_model(st, &r, dynamic_pressure_area(st, airspeed), c.thrust, c.alpha, ca, sa,
+                         cphi, sphi);
 }
 
 fc_alloc_result fc_alloc_hold(const fc_alloc_state *st)
@@ -150,14 +140,40 @@ fc_alloc_result fc_alloc_hold(const fc_alloc_state *st)
     return res;
 }
 
+/* Bank angle: phi* (the mode's exact bank for u_m2, u_m3) clipped to phi_max and faded by
+ * the ramp w in [0, 1] near the points where phi* jumps (see fc_alloc.h), so phi is
+ * continuous (Lipschitz) in u. *exact is cleared where phi differs from phi*. */
+static float bank_angle(const fc_alloc_params *p, float um2, float um3, float *phi_star,
+                        bool *exact)
+{
+    float ps, w, phi;
+    if (p->mode == FC_ALLOC_ATAN2) {
+        ps = fc_atan2f(um3, um2);
+        /* jumps at the dive axis (u_m2 < 0, u_m3 = 0) and at the origin */
+        w = fc_absf(um3) + fc_maxf(um2, 0.0f);
+    } else {
+        /* arctan branch, |phi*| <= 90 deg, written with atan2 so that u_m2 = 0 is defined;
+         * jumps at zero g (u_m2 = 0) */
+        ps = fc_atan2f(um2 < 0.0f ? -um3 : um3, fc_absf(um2));
+        w = fc_absf(um2);
+    }
+    w = fc_minf(w / FC_ALLOC_BANK_RAMP, 1.0f);
+    phi = fc_satf(ps, -p->phi_max, p->phi_max) * w;
+    *phi_star = ps;
+    *exact = phi == ps;
+    return phi;
+}
+
 fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, float psi_m,
                               float airspeed)
 {
     const fc_alloc_params *p = &st->p;
     fc_alloc_result res;
     fc_command c;
+    fc_mat3 r;
     fc_vec3 um;
-    float qs, normal, cphi, sphi;
+    float qs, normal, cphi, sphi, ca, sa, alpha_raw;
+    bool bank_exact;
     int k;
 
     res.saturated = 0u;
@@ -171,62 +187,82 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     }
 
     qs = dynamic_pressure_area(st, airspeed);
+    r = fc_path_rotation(theta_m, psi_m);
     {
-        fc_mat3 r = fc_path_rotation(theta_m, psi_m);
         fc_vec3 ug = u;
         ug.v[1] += p->gravity; /* u - g_y */
         um = fc_m3_tmul(&r, ug); /* u_m = R'^T (u - g_y) */
     }
 
+    c.phi = bank_angle(p, um.v[1], um.v[2], &res.unsat.phi, &bank_exact);
+    fc_sincosf(c.phi, &sphi, &cphi);
     if (p->mode == FC_ALLOC_ATAN2) {
-        c.phi = fc_atan2f(um.v[2], um.v[1]);
-    } else if (um.v[1] != 0.0f) {
-        c.phi = fc_atanf(um.v[2] / um.v[1]); /* arctan branch, |phi| < 90 deg */
+        /* literal: F = m |(u_m2, u_m3)| >= 0 whatever the bank */
+        normal = p->mass * fc_sqrtf(um.v[1] * um.v[1] + um.v[2] * um.v[2]);
+    } else if (p->mode == FC_ALLOC_EQ13 && bank_exact && fc_absf(sphi) > 1.0e-6f) {
+        normal = p->mass * um.v[2] / sphi; /* eq (13) as printed (= the projection here) */
     } else {
-        c.phi = um.v[2] > 0.0f ? 0.5f * FC_PI : (um.v[2] < 0.0f ? -0.5f * FC_PI : 0.0f);
+        /* signed normal force F = L + T sin a (SPEC E4): the demand projected on the bank
+         * direction (exactly m sgn(u_m2) |(u_m2, u_m3)| where the bank is exact) */
+        normal = p->mass * (um.v[1] * cphi + um.v[2] * sphi);
     }
-    cphi = fc_cosf(c.phi);
-    sphi = fc_sinf(c.phi);
-    /* signed normal force F = L + T sin a (SPEC E4) */
-    normal = p->mass * (um.v[1] * cphi + um.v[2] * sphi);
-    if (p->mode == FC_ALLOC_EQ13 && fc_absf(sphi) > 1.0e-6f) {
-        normal = p->mass * um.v[2] / sphi; /* eq (13) as printed */
-    }
-    c.alpha = (normal / qs - p->cl0) / p->cl_alpha;
-    if (p->mode == FC_ALLOC_EQ13) {
-        c.thrust = p->mass * um.v[0] + linear_drag(st, c.alpha, qs);
-    } else {
-        c.thrust = p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs);
-    }
+    alpha_raw = (normal / qs - p->cl0) / p->cl_alpha;
     if (exact_model(st)) {
         /* Newton refinement on the exact model: with T = (m u_m1 + D(a))/cos a,
          * g(a) = L(a) + (m u_m1 + D(a)) tan a - F = 0 (eq (2) with T cos a, T sin a).
          * Starts from the E4 closed form; converges quadratically (g' ~ CLa qS). */
         float axial = p->mass * um.v[0];
         for (k = 0; k < p->iterations; ++k) {
-            float ca = fc_cosf(c.alpha), sa = fc_sinf(c.alpha), ta = sa / ca;
-            float cl = p->cl0 + p->cl_alpha * c.alpha;
-            float drag = (p->cd0 + st->induced_k * cl * cl) * qs;
-            float g = cl * qs + (axial + drag) * ta - normal;
-            float dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +
-                       (axial + drag) / (ca * ca);
-            if (!(dg > 0.5f * p->cl_alpha * qs)) {
-                dg = p->cl_alpha * qs; /* keep the step well posed far from trim */
-            }
-            /* stay in the branch |a| < 69 deg (saturation clips to alpha_max later) */
-            c.alpha = fc_satf(c.alpha - g / dg, -1.2f, 1.2f);
+            float ta, cl, drag, g, dg;
+            fc_sincosf(alpha_raw, &sa, &ca);
+            ta = sa / ca;
+            cl = p->cl0 + p->cl_alpha * alpha_raw;
+            drag = (p->cd0 + st->induced_k * cl * cl) * qs;
+            g = cl * qs + (axial + drag) * ta - normal;
+            dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +
+                 (axial + drag) / (ca * ca);
+            /* keep the step well posed far from trim; max, not a switch, so the result
+             * stays continuous in u */
+            dg = fc_maxf(dg, 0.5f * p->cl_alpha * qs);
+            /* stay in the branch |a| < 69 deg (saturation clips to alpha_max below) */
+            alpha_raw = fc_satf(alpha_raw - g / dg, -1.2f, 1.2f);
         }
-        c.thrust = (axial + fc_alloc_drag(st, c.alpha, qs)) / fc_cosf(c.alpha);
     }
-    res.unsat = c;
-    res.cmd = saturate(p, c, &res.saturated);
-    if (!fc_isfinite(res.cmd.thrust) || !fc_isfinite(res.cmd.alpha) ||
-        !fc_isfinite(res.cmd.phi)) {
-        /* unreachable with finite inputs (fc_satf maps NaN to the lower limit); kept as a guard */
+    /* the thrust for the angle of attack the aircraft will fly: the clipped one */
+    c.alpha = fc_satf(alpha_raw, -p->alpha_max, p->alpha_max);
+    fc_sincosf(c.alpha, &sa, &ca);
+    if (exact_model(st)) {
+        c.thrust = (p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs)) / ca;
+    } else if (p->mode == FC_ALLOC_EQ13) {
+        c.thrust = p->mass * um.v[0] + linear_drag(st, c.alpha, qs);
+    } else {
+        c.thrust = p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs);
+    }
+    res.unsat.alpha = alpha_raw;
+    res.unsat.thrust = c.thrust;
+    if (!fc_isfinite(c.thrust) || !fc_isfinite(alpha_raw) || !fc_isfinite(c.phi)) {
+        /* a finite but huge request overflowed an intermediate: the safe command, never a
+         * limit (fc_satf passes the NaN through to this check) */
         res.cmd = st->last;
-        res.saturated |= FC_SAT_INVALID;
+        res.saturated = FC_SAT_INVALID | FC_SAT_OVERFLOW;
+        res.u_ach = fc_alloc_forward(st, st->last, theta_m, psi_m, airspeed);
+        return res;
+    }
+    res.cmd.alpha = c.alpha;
+    res.cmd.phi = c.phi;
+    res.cmd.thrust = fc_satf(c.thrust, p->thrust_min, p->thrust_max);
+    if (res.cmd.thrust != c.thrust) {
+        res.saturated |= FC_SAT_THRUST;
+    }
+    if (c.alpha != alpha_raw) {
+        res.saturated |= FC_SAT_ALPHA;
+    }
+    if (!bank_exact) {
+        res.saturated |= FC_SAT_PHI;
     }
     st->last = res.cmd;
-    res.u_ach = res.saturated == 0u ? u : fc_alloc_forward(st, res.cmd, theta_m, psi_m, airspeed);
+    res.u_ach = res.saturated == 0u ? u
+                                    : forward_model(st, &r, qs, res.cmd.thrust, c.alpha, ca, sa,
+                                                    cphi, sphi);
     return res;
 }

@@ -1,5 +1,7 @@
 /* fc_math: sig^a, saturation, the path rotation of eq (12). */
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "fc_test.h"
 
@@ -40,9 +42,11 @@ START_TEST(sig_with_zero_exponent_is_sign)
 }
 END_TEST
 
-START_TEST(saturation_never_lets_nan_or_inf_out)
+START_TEST(saturation_clamps_and_passes_nan_to_the_caller)
 {
-    ck_assert_float_eq(fc_satf(NAN, -1.0f, 2.0f), -1.0f);
+    /* a NaN is not turned into a limit (issue 8: it became the lower bound, a push-over and
+     * a hard bank); the caller's finiteness check sees it */
+    ck_assert(isnan(fc_satf(NAN, -1.0f, 2.0f)));
     ck_assert_float_eq(fc_satf(INFINITY, -1.0f, 2.0f), 2.0f);
     ck_assert_float_eq(fc_satf(-INFINITY, -1.0f, 2.0f), -1.0f);
     ck_assert_float_eq(fc_satf(0.5f, -1.0f, 2.0f), 0.5f);
@@ -74,6 +78,87 @@ START_TEST(path_rotation_is_orthonormal_and_first_column_is_velocity_direction)
 }
 END_TEST
 
+/* error of got against the double reference ref in ulps of ref's float (denormal ulp 2^-149) */
+static double ulp_error(float got, double ref)
+{
+    int e;
+    double ulp;
+    frexp(fabs(ref), &e);
+    ulp = ldexp(1.0, e - 24);
+    if (ulp < ldexp(1.0, -149)) {
+        ulp = ldexp(1.0, -149);
+    }
+    return fabs((double)got - ref) / ulp;
+}
+
+/* Every float from 0 through the denormals to FLT_MAX in a stride (plus the edges), so the
+ * whole domain, each binade and each of the 16 log2 table intervals is visited. */
+#define POW_STRIDE 509u
+
+START_TEST(fast_power_is_within_its_bound_over_the_whole_domain)
+{
+    /* fc_powabsf(x, a) = |x|^a, a in [0, 1]: <= 1.5 ulp against pow() in double over every
+     * x >= 0 (0, denormals, FLT_MAX); the exponents of the module (0.4, 0.6, 0.7, 0.5, 0.75,
+     * the FTESO's (kappa + 1)/2) and the ends of the domain */
+    static const float as[] = {0.05f, 0.25f, 0.4f, 0.5f, 0.6f, 0.7f, 0.75f, 0.95f, 0.999f};
+    static const float edges[] = {0.0f, 1.4e-45f, 1.1754942e-38f, 1.1754944e-38f, 1e-6f, 1.0f,
+                                  1e4f, 3.4028235e38f};
+    unsigned i, k;
+    for (i = 0; i < sizeof as / sizeof as[0]; ++i) {
+        double worst = 0.0, worst_x = 0.0;
+        uint32_t b;
+        for (b = 0; b < 0x7F800000u; b += POW_STRIDE) {
+            float x;
+            double e;
+            memcpy(&x, &b, sizeof x);
+            e = ulp_error(fc_powabsf(x, as[i]), pow((double)x, (double)as[i]));
+            if (e > worst) {
+                worst = e;
+                worst_x = x;
+            }
+        }
+        for (k = 0; k < sizeof edges / sizeof edges[0]; ++k) {
+            double e = ulp_error(fc_powabsf(edges[k], as[i]), pow((double)edges[k], (double)as[i]));
+            ck_assert_msg(e <= 1.5, "a = %g, x = %g: %.3f ulp", (double)as[i], (double)edges[k], e);
+            ck_assert(fc_powabsf(-edges[k], as[i]) == fc_powabsf(edges[k], as[i]));
+        }
+        ck_assert_msg(worst <= 1.5, "a = %g: %.3f ulp at x = %g", (double)as[i], worst, worst_x);
+    }
+    ck_assert(isnan(fc_powabsf(NAN, 0.6f)));
+    ck_assert(isinf(fc_powabsf(INFINITY, 0.6f)));
+    ck_assert(fc_powabsf(0.0f, 0.6f) == 0.0f && fc_powabsf(7.0f, 0.0f) == 1.0f);
+}
+END_TEST
+
+START_TEST(own_sin_cos_are_within_their_bound_over_the_whole_range)
+{
+    /* fc_sincosf against sin/cos in double: |error| <= 1.5 2^-23 for every float x of both
+     * signs, up to FLT_MAX (the exact large-argument reduction), and NaN for inf/NaN */
+    const double bound = 1.5 * ldexp(1.0, -23);
+    double worst = 0.0, worst_x = 0.0;
+    uint32_t b;
+    int sg;
+    float s, c;
+    for (b = 0; b < 0x7F800000u; b += POW_STRIDE) {
+        for (sg = 0; sg < 2; ++sg) {
+            float x;
+            double e;
+            memcpy(&x, &b, sizeof x);
+            x = sg ? -x : x;
+            fc_sincosf(x, &s, &c);
+            e = fmax(fabs((double)s - sin((double)x)), fabs((double)c - cos((double)x)));
+            if (e > worst) {
+                worst = e;
+                worst_x = x;
+            }
+        }
+    }
+    ck_assert_msg(worst <= bound, "%.3g at x = %g", worst, worst_x);
+    fc_sincosf(INFINITY, &s, &c);
+    ck_assert(isnan(s) && isnan(c));
+}
+END_TEST
+
 Suite *math_suite(void)
 {
     Suite *s = suite_create("math");
@@ -81,7 +166,10 @@ Suite *math_suite(void)
     tcase_add_test(tc, sig_is_odd_and_has_the_right_magnitude);
     tcase_add_test(tc, sig_is_continuous_at_zero);
     tcase_add_test(tc, sig_with_zero_exponent_is_sign);
-    tcase_add_test(tc, saturation_never_lets_nan_or_inf_out);
+    tcase_add_test(tc, saturation_clamps_and_passes_nan_to_the_caller);
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, fast_power_is_within_its_bound_over_the_whole_domain);
+    tcase_add_test(tc, own_sin_cos_are_within_their_bound_over_the_whole_range);
     tcase_add_test(tc, path_rotation_is_orthonormal_and_first_column_is_velocity_direction);
     suite_add_tcase(s, tc);
     return s;
