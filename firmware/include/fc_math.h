@@ -86,7 +86,16 @@ static inline float fc_sgnf(float x)
     return x < 0.0f ? -1.0f : 0.0f;
 }
 /* sig^a(x) = sgn(x)|x|^a (Table 1); a = 0 gives sgn(x). Odd, continuous for a > 0. */
-float fc_sigf(float x, float a);
+static inline float fc_sigf(float x, float a)
+{
+    if (a == 0.0f) {
+        return fc_sgnf(x);
+    }
+    if (a == 1.0f || x == 0.0f) {
+        return x;
+    }
+    return x > 0.0f ? fc_powabsf(x, a) : -fc_powabsf(-x, a);
+}
 
 /* --- vec3 helpers --- */
 static inline fc_vec3 fc_v3(float x, float y, float z)

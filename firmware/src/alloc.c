@@ -152,9 +152,14 @@ static float bank_angle(const fc_alloc_params *p, float um2, float um3, float *p
         /* jumps at the dive axis (u_m2 < 0, u_m3 = 0) and at the origin */
         w = fc_absf(um3) + fc_maxf(um2, 0.0f);
     } else {
-        /* arctan branch, |phi*| <= 90 deg, written with atan2 so that u_m2 = 0 is defined;
-         * jumps at zero g (u_m2 = 0) */
-        ps = fc_atan2f(um2 < 0.0f ? -um3 : um3, fc_absf(um2));
+        /* arctan branch, |phi*| <= 90 deg (its limit at u_m2 = 0, where w = 0 anyway);
+         * jumps at zero g (u_m2 = 0). atanf, not atan2f: newlib's atan2f calls atanf
+         * itself, which the replay's libm tape (tests/target/libm_tape.c) cannot match */
+        if (um2 != 0.0f) {
+            ps = fc_atanf(um3 / um2);
+        } else {
+            ps = um3 > 0.0f ? 0.5f * FC_PI : (um3 < 0.0f ? -0.5f * FC_PI : 0.0f);
+        }
         w = fc_absf(um2);
     }
     w = fc_minf(w / FC_ALLOC_BANK_RAMP, 1.0f);

@@ -271,22 +271,6 @@ float fc_powabsf(float x, float a)
     return exp2_small(g) * exp2_int(n);
 }
 
-float fc_sigf(float x, float a)
-{
-    float ax;
-    if (a == 0.0f) {
-        return fc_sgnf(x);
-    }
-    if (a == 1.0f) {
-        return x;
-    }
-    ax = fc_absf(x);
-    if (ax == 0.0f) {
-        return 0.0f;
-    }
-    return x > 0.0f ? fc_powabsf(ax, a) : -fc_powabsf(ax, a);
-}
-
 fc_mat3 fc_path_rotation(float theta, float psi)
 {
     /* eq (12) */

@@ -72,9 +72,10 @@ cp "$arm_build"/m4/firmware/*.su "$arm_build"/m4/firmware/*.ci "$dyn"/
 sed -i 's/\(fc_nitsm_equivalent\t[0-9]*\t\)static/\1dynamic,bounded/' "$dyn/nitsm.su"
 expect_fail "stack: a dynamic frame" "dynamic" \
   "$PYTHON3" tests/target/stack_report.py --budgets tests/target/budgets.txt "m4=$dyn:$STACK_LOG_M4"
-grep -v 'stack-callee powf' "$STACK_LOG_M4" > "$work/no_powf.log"
-expect_fail "stack: a callee without a figure" "powf .*no measured stack" \
-  "$PYTHON3" tests/target/stack_report.py --budgets tests/target/budgets.txt "m4=$arm_build/m4/firmware:$work/no_powf.log"
+# (atan2f: a libm callee the step still has; powf, sinf and cosf are no longer called)
+grep -v 'stack-callee atan2f' "$STACK_LOG_M4" > "$work/no_atan2f.log"
+expect_fail "stack: a callee without a figure" "atan2f .*no measured stack" \
+  "$PYTHON3" tests/target/stack_report.py --budgets tests/target/budgets.txt "m4=$arm_build/m4/firmware:$work/no_atan2f.log"
 
 # --- replay: one flipped bit in the reference ---
 expect_fail "replay (host): a flipped bit in the reference" "FAIL" \

@@ -43,6 +43,12 @@ NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"( shape : ellipse)
 EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
 
 
+def function_name(title):
+    """GCC titles a file-local (static) function "path/file.c:name" in the .ci graph but
+    names it "name" in the .su frames: one name for both."""
+    return title.rsplit(":", 1)[-1]
+
+
 def parse_ci(directory):
     defined = {}  # stem -> set of functions defined there
     edges = {}  # (stem, function) -> [callee names]
@@ -53,12 +59,13 @@ def parse_ci(directory):
             for line in f:
                 m = NODE.match(line)
                 if m and not m.group(3):
-                    defined[stem].add(m.group(1))
-                    edges.setdefault((stem, m.group(1)), [])
+                    defined[stem].add(function_name(m.group(1)))
+                    edges.setdefault((stem, function_name(m.group(1))), [])
                     continue
                 m = EDGE.match(line)
                 if m:
-                    edges.setdefault((stem, m.group(1)), []).append(m.group(2))
+                    edges.setdefault((stem, function_name(m.group(1))), []).append(
+                        function_name(m.group(2)))
     return defined, edges
 
 
