@@ -244,22 +244,31 @@ float fc_powabsf(float x, float a)
     s = r / (2.0f + r);
     s2 = s * s;
     s = s * (2.8853900817779268f + s2 * (9.6179669392597560e-1f + s2 * 5.7707801635558536e-1f));
-    /* y = a (e + log2(32/I_j)) + a log2(1 + r) in Q30 fixed point (|y| <= 150 needs 39 bits):
+    /* y = a (e + log2(32/I_j)) + a log2(1 + r) in Q32 fixed point (|y| <= 150 needs 41 bits):
      * a e exactly, so the size of the exponent costs no precision */
     ab = bits_of(a);
-    ea = (int32_t)(ab >> 23);
-    ma = ab & 0x7FFFFFu;
-    if (ea == 0) {
-        ea = -149; /* denormal a */
+    if (a >= 3.90625e-3f) {
+        /* a in [2^-8, 1): a 2^32 = Ma 2^(E - 118) (E the biased exponent) is an exact uint32 */
+        uint32_t a32 = ((ab & 0x7FFFFFu) | 0x800000u) << ((ab >> 23) - 118u);
+        y = (int64_t)e * (int64_t)a32 +
+            (int64_t)(((uint64_t)(uint32_t)log2_tab_q30[j] * a32) >> 30);
     } else {
-        ma |= 0x800000u;
-        ea -= 150;
+        /* small a: the product in full, a = Ma 2^ea */
+        ea = (int32_t)(ab >> 23);
+        ma = ab & 0x7FFFFFu;
+        if (ea == 0) {
+            ea = -149; /* denormal a */
+        } else {
+            ma |= 0x800000u;
+            ea -= 150;
+        }
+        y = 4 * mul_pow2((int64_t)e * ((int64_t)1 << 30) + log2_tab_q30[j], ma, ea);
     }
-    y = mul_pow2((int64_t)e * ((int64_t)1 << 30) + log2_tab_q30[j], ma, ea);
-    y += (int64_t)(int32_t)(a * s * 1073741824.0f); /* |a log2(1 + r)| < 0.06 */
-    /* y = n + g, n integer, |g| <= 1/2 */
-    n = (int32_t)((y + ((int64_t)1 << 29)) >> 30);
-    g = (float)(int32_t)(y - (int64_t)n * ((int64_t)1 << 30)) * 9.31322574615478515625e-10f;
+    y += (int64_t)(int32_t)(a * s * 4294967296.0f); /* |a log2(1 + r)| < 0.06 */
+    /* y = n + g, n integer, |g| <= 1/2; the bias 2^8 keeps the shifted value non-negative
+     * (y > -151) so the floor is a logical shift */
+    n = (int32_t)((uint64_t)(y + ((int64_t)1 << 31) + ((int64_t)256 << 32)) >> 32) - 256;
+    g = (float)(int32_t)(y - (int64_t)n * ((int64_t)1 << 32)) * 2.3283064365386963e-10f;
     if (n > 127) {
         /* only for a > 1 (outside the domain) or at the top of the range: scale in two steps */
         return n > 129 ? 3.40282347e38f * 2.0f : exp2_small(g) * exp2_int(n - 2) * 4.0f;

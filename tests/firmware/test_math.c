@@ -99,8 +99,9 @@ START_TEST(fast_power_is_within_its_bound_over_the_whole_domain)
 {
     /* fc_powabsf(x, a) = |x|^a, a in [0, 1]: <= 1.5 ulp against pow() in double over every
      * x >= 0 (0, denormals, FLT_MAX); the exponents of the module (0.4, 0.6, 0.7, 0.5, 0.75,
-     * the FTESO's (kappa + 1)/2) and the ends of the domain */
-    static const float as[] = {0.05f, 0.25f, 0.4f, 0.5f, 0.6f, 0.7f, 0.75f, 0.95f, 0.999f};
+     * the FTESO's (kappa + 1)/2), the ends of the domain and a = 0.001 (below 2^-8: the
+     * other fixed-point path) */
+    static const float as[] = {0.001f, 0.05f, 0.25f, 0.4f, 0.5f, 0.6f, 0.7f, 0.75f, 0.95f, 0.999f};
     static const float edges[] = {0.0f, 1.4e-45f, 1.1754942e-38f, 1.1754944e-38f, 1e-6f, 1.0f,
                                   1e4f, 3.4028235e38f};
     unsigned i, k;
