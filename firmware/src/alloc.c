@@ -169,6 +169,21 @@ static float bank_angle(const fc_alloc_params *p, float um2, float um3, float *p
     return phi;
 }
 
+/* (sin, cos) of a + d from those of a: the rotation by d with its Taylor polynomials for
+ * |d| <= 0.1 (truncation < 3e-11), else sin/cos of the new angle afresh. */
+static void rotate_sincos(float d, float angle, float *s, float *c)
+{
+    float d2 = d * d, sd, cd, s0 = *s, c0 = *c;
+    if (!(fc_absf(d) <= 0.1f)) {
+        fc_sincosf(angle, s, c);
+        return;
+    }
+    sd = d * (1.0f + d2 * (-1.6666666666666667e-1f + d2 * 8.3333333333333333e-3f));
+    cd = 1.0f + d2 * (-0.5f + d2 * (4.1666666666666667e-2f + d2 * -1.3888888888888889e-3f));
+    *s = s0 * cd + c0 * sd;
+    *c = c0 * cd - s0 * sd;
+}
+
 fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, float psi_m,
                               float airspeed)
 {
@@ -178,7 +193,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     fc_mat3 r;
     fc_vec3 um;
     float qs, normal, cphi, sphi, ca, sa, alpha_raw;
-    bool bank_exact;
+    bool bank_exact, sincos_valid;
     int k;
 
     res.saturated = 0u;
@@ -212,30 +227,37 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
         normal = p->mass * (um.v[1] * cphi + um.v[2] * sphi);
     }
     alpha_raw = (normal / qs - p->cl0) / p->cl_alpha;
+    sincos_valid = false;
     if (exact_model(st)) {
         /* Newton refinement on the exact model: with T = (m u_m1 + D(a))/cos a,
          * g(a) = L(a) + (m u_m1 + D(a)) tan a - F = 0 (eq (2) with T cos a, T sin a).
-         * Starts from the E4 closed form; converges quadratically (g' ~ CLa qS). */
+         * Starts from the E4 closed form; converges quadratically (g' ~ CLa qS).
+         * sin/cos of a are computed once and then rotated by each small step. */
         float axial = p->mass * um.v[0];
+        fc_sincosf(alpha_raw, &sa, &ca);
         for (k = 0; k < p->iterations; ++k) {
-            float ta, cl, drag, g, dg;
-            fc_sincosf(alpha_raw, &sa, &ca);
-            ta = sa / ca;
-            cl = p->cl0 + p->cl_alpha * alpha_raw;
-            drag = (p->cd0 + st->induced_k * cl * cl) * qs;
-            g = cl * qs + (axial + drag) * ta - normal;
-            dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +
-                 (axial + drag) / (ca * ca);
+            float inv_c = 1.0f / ca, ta = sa * inv_c;
+            float cl = p->cl0 + p->cl_alpha * alpha_raw;
+            float drag = (p->cd0 + st->induced_k * cl * cl) * qs;
+            float g = cl * qs + (axial + drag) * ta - normal;
+            float dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +
+                       (axial + drag) * inv_c * inv_c;
+            float next;
             /* keep the step well posed far from trim; max, not a switch, so the result
              * stays continuous in u */
             dg = fc_maxf(dg, 0.5f * p->cl_alpha * qs);
             /* stay in the branch |a| < 69 deg (saturation clips to alpha_max below) */
-            alpha_raw = fc_satf(alpha_raw - g / dg, -1.2f, 1.2f);
+            next = fc_satf(alpha_raw - g / dg, -1.2f, 1.2f);
+            rotate_sincos(next - alpha_raw, next, &sa, &ca);
+            alpha_raw = next;
         }
+        sincos_valid = true;
     }
     /* the thrust for the angle of attack the aircraft will fly: the clipped one */
     c.alpha = fc_satf(alpha_raw, -p->alpha_max, p->alpha_max);
-    fc_sincosf(c.alpha, &sa, &ca);
+    if (!sincos_valid || c.alpha != alpha_raw) {
+        fc_sincosf(c.alpha, &sa, &ca);
+    }
     if (exact_model(st)) {
         c.thrust = (p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs)) / ca;
     } else if (p->mode == FC_ALLOC_EQ13) {

@@ -247,13 +247,13 @@ float fc_powabsf(float x, float a)
     /* y = a (e + log2(32/I_j)) + a log2(1 + r) in Q32 fixed point (|y| <= 150 needs 41 bits):
      * a e exactly, so the size of the exponent costs no precision */
     ab = bits_of(a);
-    if (a >= 3.90625e-3f) {
+    if (a >= 3.90625e-3f && a < 1.0f) {
         /* a in [2^-8, 1): a 2^32 = Ma 2^(E - 118) (E the biased exponent) is an exact uint32 */
         uint32_t a32 = ((ab & 0x7FFFFFu) | 0x800000u) << ((ab >> 23) - 118u);
         y = (int64_t)e * (int64_t)a32 +
             (int64_t)(((uint64_t)(uint32_t)log2_tab_q30[j] * a32) >> 30);
     } else {
-        /* small a: the product in full, a = Ma 2^ea */
+        /* small a (or a > 1, outside the domain): the product in full, a = Ma 2^ea */
         ea = (int32_t)(ab >> 23);
         ma = ab & 0x7FFFFFu;
         if (ea == 0) {

@@ -22,6 +22,27 @@ START_TEST(sig_is_odd_and_has_the_right_magnitude)
 }
 END_TEST
 
+START_TEST(vector_sig_equals_the_scalar_sig_bit_for_bit)
+{
+    /* each element of fc_v3_sig is fc_sigf's, bit for bit (0, -0, NaN, inf included) */
+    static const float as[] = {0.0f, 0.25f, 0.5f, 0.6f, 0.75f, 1.0f};
+    static const float xs[] = {0.0f, -0.0f, 1e-40f, -3e-7f, 0.3f, -2.5f, 7e5f, -3.4e38f, NAN, -INFINITY};
+    unsigned i, j;
+    for (i = 0; i < sizeof as / sizeof as[0]; ++i) {
+        for (j = 0; j + 2 < sizeof xs / sizeof xs[0]; ++j) {
+            fc_vec3 v = fc_v3_sig(fc_v3(xs[j], xs[j + 1], xs[j + 2]), as[i]);
+            unsigned k;
+            for (k = 0; k < 3; ++k) {
+                float s = fc_sigf(xs[j + k], as[i]);
+                ck_assert_msg(memcmp(&v.v[k], &s, sizeof s) == 0 || (isnan(s) && isnan(v.v[k])),
+                              "a = %g, x = %g: %g vs %g", (double)as[i], (double)xs[j + k],
+                              (double)v.v[k], (double)s);
+            }
+        }
+    }
+}
+END_TEST
+
 START_TEST(sig_is_continuous_at_zero)
 {
     /* for a > 0: sig(x) -> 0 as x -> 0, and sig(0) = 0 */
@@ -165,6 +186,7 @@ Suite *math_suite(void)
     Suite *s = suite_create("math");
     TCase *tc = tcase_create("core");
     tcase_add_test(tc, sig_is_odd_and_has_the_right_magnitude);
+    tcase_add_test(tc, vector_sig_equals_the_scalar_sig_bit_for_bit);
     tcase_add_test(tc, sig_is_continuous_at_zero);
     tcase_add_test(tc, sig_with_zero_exponent_is_sign);
     tcase_add_test(tc, saturation_clamps_and_passes_nan_to_the_caller);

@@ -109,7 +109,7 @@ START_TEST(batch_literal_preset_diverges_and_says_so)
     const std::size_t at = r.out.find("done status=diverged steps=");
     ck_assert_msg(at != std::string::npos, "%s", r.out.c_str());
     ck_assert_int_eq(std::sscanf(r.out.c_str() + at, "done status=diverged steps=%d t=%lf", &steps, &t), 2);
-    // 7.88 s since issue 8 (continuous ATAN2 bank, own sin/cos and power); 6.72 s before
+    // 7.87 s since issue 8 (continuous ATAN2 bank, own sin/cos and power); 6.72 s before
     ck_assert_msg(t > 6.0 && t < 9.0, "diverged at t = %.2f s (reference: ~7.9 s)", t);
     const rt::LogSummary s = rt::read_log(r.log);
     // every step taken has its truth, the last valid state included; the END record says how it ended
