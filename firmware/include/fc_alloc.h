@@ -14,7 +14,8 @@
  * With iterations > 0 the pair (T, a) is then refined by Newton steps on a so
  * that the exact model above (T cos a, T sin a of eq (2); drag of eq (4)) is
  * inverted, not only its small-angle form; iterations = 0 inverts the
- * small-angle model (cos a = 1, T sin a = 0) exactly.
+ * small-angle model (cos a = 1, T sin a = 0) exactly. sin/cos of a are evaluated once
+ * and rotated by each Newton step.
  * FC_ALLOC_ATAN2 (literal option, SPEC E20): phi* = atan2(u_m3, u_m2), F = m |(u_m2, u_m3)|
  *   >= 0. A dive request then banks past 90 deg and, clipped to phi_max, pulls up.
  * FC_ALLOC_EQ13 (literal option): eq (13) as printed: a from m u_m3 / (qS sin phi)
