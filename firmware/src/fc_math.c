@@ -202,10 +202,8 @@ float fc_powabsf(float x, float a)
     uint32_t b, ab, mant, ma;
     int32_t e, n, j, ea;
     int64_t y;
-    if (!(ax > 0.0f) || !(ax <= 3.40282347e38f)) {
-        /* 0, inf, NaN: 0^a = 0, inf^a = inf (a > 0); x^0 = 1 */
-        return a == 0.0f ? 1.0f : ax;
-    }
+    /* a = 1/2 and 3/4 first (most calls of the module): the square roots map 0, inf and NaN
+     * to themselves, so they need no test of x */
     if (a == 0.5f) {
         return fc_sqrtf(ax);
     }
@@ -221,6 +219,10 @@ float fc_powabsf(float x, float a)
             return fc_sqrtf(ax * fc_sqrtf(ax)) * 2.1175824e-22f; /* 2^-72 */
         }
         return fc_sqrtf(ax * fc_sqrtf(ax));
+    }
+    if (!(ax > 0.0f) || !(ax <= 3.40282347e38f)) {
+        /* 0, inf, NaN: 0^a = 0, inf^a = inf (a > 0); x^0 = 1 */
+        return a == 0.0f ? 1.0f : ax;
     }
     if (a == 1.0f) {
         return ax;
