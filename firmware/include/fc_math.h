@@ -85,16 +85,14 @@ static inline float fc_sgnf(float x)
     }
     return x < 0.0f ? -1.0f : 0.0f;
 }
-/* sig^a(x) = sgn(x)|x|^a (Table 1); a = 0 gives sgn(x). Odd, continuous for a > 0. */
+/* sig^a(x) = sgn(x)|x|^a (Table 1); a = 0 gives sgn(x) (|x|^0 = 1), a = 1 gives x, 0 stays
+ * 0 and NaN stays NaN. Odd, continuous for a > 0. */
 static inline float fc_sigf(float x, float a)
 {
-    if (a == 0.0f) {
-        return fc_sgnf(x);
+    if (x > 0.0f) {
+        return fc_powabsf(x, a);
     }
-    if (a == 1.0f || x == 0.0f) {
-        return x;
-    }
-    return x > 0.0f ? fc_powabsf(x, a) : -fc_powabsf(-x, a);
+    return x < 0.0f ? -fc_powabsf(-x, a) : x;
 }
 
 /* --- vec3 helpers --- */

@@ -60,6 +60,8 @@ START_TEST(sig_with_zero_exponent_is_sign)
     ck_assert_float_eq(fc_sigf(-2.0f, 0.0f), -1.0f);
     ck_assert_float_eq(fc_sigf(0.0f, 0.0f), 0.0f);
     ck_assert_float_eq(fc_sigf(-5.0f, 1.0f), -5.0f);
+    ck_assert_float_eq(fc_sigf(-INFINITY, 0.0f), -1.0f);
+    ck_assert(isnan(fc_sigf(NAN, 0.0f)) && isnan(fc_sigf(NAN, 0.6f))); /* NaN is not hidden */
 }
 END_TEST
 
