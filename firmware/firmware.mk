@@ -19,3 +19,13 @@ $(FW_LIB): $(FW_OBJS)
 firmware-symbols: $(FW_LIB)
 	@bash tests/firmware/check_symbols.sh nm $(FW_LIB)
 TEST_TARGETS += firmware-symbols
+
+# make bench-auth: host cost of the neighbour-link authentication (sign, verify)
+BENCH_AUTH := $(BUILD)/bench/bench_auth
+$(BENCH_AUTH): bench/bench_auth.c $(FW_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=199309L -Ifirmware/include $< $(FW_LIB) -o $@
+.PHONY: bench-auth
+bench-auth: $(BENCH_AUTH)
+	@$(BENCH_AUTH)
+BENCH_TARGETS += bench-auth

@@ -1,0 +1,44 @@
+/*
+ * blake2s: the BLAKE2s hash of RFC 7693, with its keyed mode (RFC 7693 sec 2.9: a MAC
+ * and PRF), for the message authentication of the neighbour link (fc_auth.h).
+ * 32-bit arithmetic only (the Cortex-M4's word), no heap, no tables beyond sigma and
+ * the IV; checked against RFC 7693's test vector, its Appendix E self-test and
+ * CPython's hashlib.blake2s (tests/firmware/test_auth.c).
+ */
+#ifndef FC_BLAKE2S_H
+#define FC_BLAKE2S_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FC_BLAKE2S_BLOCK 64
+#define FC_BLAKE2S_MAX_OUT 32
+#define FC_BLAKE2S_MAX_KEY 32
+
+typedef struct {
+    uint32_t h[8];                  /* chained state */
+    uint32_t t[2];                  /* bytes compressed, 64-bit counter */
+    uint8_t buf[FC_BLAKE2S_BLOCK];  /* the block being filled */
+    size_t used;                    /* bytes in buf */
+    size_t outlen;
+} fc_blake2s_state;
+
+/* outlen 1..32, keylen 0..32 (key may be NULL when keylen is 0). Returns 0, or -1 for
+ * lengths out of range (the state is then unusable). */
+int fc_blake2s_init(fc_blake2s_state *s, size_t outlen, const uint8_t *key, size_t keylen);
+void fc_blake2s_update(fc_blake2s_state *s, const uint8_t *in, size_t n);
+/* Writes s->outlen bytes and wipes the state. */
+void fc_blake2s_final(fc_blake2s_state *s, uint8_t *out);
+
+/* One call: out = BLAKE2s-outlen_key(in). Returns 0 or -1 as fc_blake2s_init. */
+int fc_blake2s_hash(uint8_t *out, size_t outlen, const uint8_t *key, size_t keylen, const uint8_t *in, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FC_BLAKE2S_H */

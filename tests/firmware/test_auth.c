@@ -1,0 +1,308 @@
+/* blake2s and auth: BLAKE2s against RFC 7693 (Appendix B vector, Appendix E self-test),
+ * the neighbour-link tags against every single-bit change, and the replay window
+ * against replays, reordering, reboots of either end and the step wrap. */
+#include <stdio.h>
+#include <string.h>
+
+#include "fc_auth.h"
+#include "fc_blake2s.h"
+#include "fc_test.h"
+
+static void hex_eq(const uint8_t *got, const char *want_hex, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        unsigned byte;
+        ck_assert(sscanf(want_hex + 2 * i, "%2x", &byte) == 1);
+        ck_assert_msg(got[i] == (uint8_t)byte, "byte %zu: got %02x want %02x", i, got[i], byte);
+    }
+}
+
+START_TEST(blake2s_matches_rfc7693_appendix_b)
+{
+    uint8_t md[32];
+    ck_assert_int_eq(fc_blake2s_hash(md, 32, NULL, 0, (const uint8_t *)"abc", 3), 0);
+    hex_eq(md, "508c5e8c327c14e2e1a72ba34eeb452f37458b209ed63a294d999b4c86675982", 32);
+}
+END_TEST
+
+/* RFC 7693 Appendix E: a Fibonacci byte sequence... */
+static void selftest_seq(uint8_t *out, size_t len, uint32_t seed)
+{
+    uint32_t a = 0xDEAD4BADu * seed, b = 1u, t;
+    size_t i;
+    for (i = 0; i < len; ++i) {
+        t = a + b;
+        a = b;
+        b = t;
+        out[i] = (uint8_t)(t >> 24);
+    }
+}
+
+START_TEST(blake2s_passes_the_rfc7693_appendix_e_self_test)
+{
+    /* ...hashed unkeyed and keyed at every digest and input length of the appendix, the
+     * results hashed again; the RFC gives the final 256-bit value */
+    static const size_t md_len[4] = {16, 20, 28, 32};
+    static const size_t in_len[6] = {0, 3, 64, 65, 255, 1024};
+    uint8_t in[1024], md[32], key[32];
+    fc_blake2s_state grand;
+    size_t i, j;
+    ck_assert_int_eq(fc_blake2s_init(&grand, 32, NULL, 0), 0);
+    for (i = 0; i < 4; ++i)
+        for (j = 0; j < 6; ++j) {
+            selftest_seq(in, in_len[j], (uint32_t)in_len[j]);
+            ck_assert_int_eq(fc_blake2s_hash(md, md_len[i], NULL, 0, in, in_len[j]), 0);
+            fc_blake2s_update(&grand, md, md_len[i]);
+            selftest_seq(key, md_len[i], (uint32_t)md_len[i]);
+            ck_assert_int_eq(fc_blake2s_hash(md, md_len[i], key, md_len[i], in, in_len[j]), 0);
+            fc_blake2s_update(&grand, md, md_len[i]);
+        }
+    fc_blake2s_final(&grand, md);
+    hex_eq(md, "6a411f08ce25adcdfb02aba641451cec53c598b24f4fc787fbdc88797f4c1dfe", 32);
+}
+END_TEST
+
+START_TEST(blake2s_incremental_equals_one_shot_and_refuses_bad_lengths)
+{
+    uint8_t in[300], a[32], b[32], key[32];
+    fc_blake2s_state s;
+    size_t cut;
+    selftest_seq(in, sizeof in, 7u);
+    selftest_seq(key, sizeof key, 9u);
+    ck_assert_int_eq(fc_blake2s_hash(a, 32, key, 32, in, sizeof in), 0);
+    for (cut = 0; cut <= sizeof in; cut += 13) { /* every split, across block boundaries */
+        ck_assert_int_eq(fc_blake2s_init(&s, 32, key, 32), 0);
+        fc_blake2s_update(&s, in, cut);
+        fc_blake2s_update(&s, in + cut, sizeof in - cut);
+        fc_blake2s_final(&s, b);
+        ck_assert_mem_eq(a, b, 32);
+    }
+    ck_assert_int_eq(fc_blake2s_init(&s, 0, NULL, 0), -1);
+    ck_assert_int_eq(fc_blake2s_init(&s, 33, NULL, 0), -1);
+    ck_assert_int_eq(fc_blake2s_init(&s, 32, key, 33), -1);
+    ck_assert_int_eq(fc_blake2s_init(&s, 32, NULL, 4), -1);
+}
+END_TEST
+
+/* --- auth ------------------------------------------------------------------------ */
+
+enum { SENDER = 7, RECEIVER = 3 };
+static const int64_t SKEW = 500000; /* 0.5 s */
+
+static void keys(uint8_t master[32], uint8_t k_sender[32], uint8_t k_other[32])
+{
+    selftest_seq(master, 32, 42u);
+    ck_assert_int_eq(fc_auth_derive_key(master, SENDER, k_sender), 0);
+    ck_assert_int_eq(fc_auth_derive_key(master, 9, k_other), 0);
+}
+
+/* a receiver that hears SENDER and UAV 9, and the sender's own fc_auth */
+static void pair(fc_auth *rx, fc_auth *tx, uint32_t sender_epoch)
+{
+    uint8_t master[32], ks[32], k9[32], kr[32];
+    fc_auth_peer peers[2];
+    keys(master, ks, k9);
+    ck_assert_int_eq(fc_auth_derive_key(master, RECEIVER, kr), 0);
+    peers[0].id = SENDER;
+    memcpy(peers[0].key, ks, 32);
+    peers[1].id = 9;
+    memcpy(peers[1].key, k9, 32);
+    ck_assert_int_eq(fc_auth_init(rx, RECEIVER, 1u, kr, peers, 2, SKEW), 0);
+    ck_assert_int_eq(fc_auth_init(tx, SENDER, sender_epoch, ks, NULL, 0, SKEW), 0);
+}
+
+typedef struct {
+    fc_auth_header h;
+    uint8_t payload[80];
+    uint8_t tag[FC_AUTH_TAG_BYTES];
+} msg;
+
+static msg sent(const fc_auth *tx, uint32_t step)
+{
+    msg m;
+    selftest_seq(m.payload, sizeof m.payload, step + 1u);
+    /* sent at 1 s + step us: every test message is fresh at now = 1 s unless a test says */
+    ck_assert_int_eq(fc_auth_sign(tx, step, 1000000 + (int64_t)step, m.payload, sizeof m.payload, m.tag, &m.h), 0);
+    return m;
+}
+
+static fc_auth_result got(fc_auth *rx, const msg *m, int64_t now)
+{
+    return fc_auth_verify(rx, &m->h, m->payload, sizeof m->payload, m->tag, now);
+}
+
+START_TEST(auth_accepts_the_sender_and_rejects_every_single_bit_change)
+{
+    fc_auth rx, tx;
+    msg m, x;
+    size_t byte;
+    int bit;
+    pair(&rx, &tx, 1u);
+    m = sent(&tx, 100u);
+    ck_assert_int_eq(m.h.sender, SENDER);
+    ck_assert_int_eq(m.h.epoch, 1u);
+    for (byte = 0; byte < sizeof m.payload; ++byte) /* the payload, as encoded */
+        for (bit = 0; bit < 8; ++bit) {
+            x = m;
+            x.payload[byte] ^= (uint8_t)(1u << bit);
+            ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+        }
+    for (byte = 0; byte < FC_AUTH_TAG_BYTES; ++byte) { /* the tag */
+        x = m;
+        x.tag[byte] ^= 0x80u;
+        ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+    }
+    x = m, x.h.step ^= 1u; /* every header field is covered */
+    ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+    x = m, x.h.epoch += 1u;
+    ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+    x = m, x.h.time_us += 1;
+    ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+    x = m, x.h.sender = 9; /* claiming to be another UAV the receiver hears */
+    ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_BAD_TAG);
+    x = m, x.h.sender = 11; /* one it does not hear */
+    ck_assert_int_eq(got(&rx, &x, 1000000), FC_AUTH_UNKNOWN_SENDER);
+    ck_assert_int_eq(got(&rx, &m, 1000000), FC_AUTH_OK); /* the genuine one, after all that */
+    ck_assert_uint_eq(rx.rejected[FC_AUTH_BAD_TAG], 8u * sizeof m.payload + FC_AUTH_TAG_BYTES + 4u);
+    ck_assert_uint_eq(rx.rejected[FC_AUTH_UNKNOWN_SENDER], 1u);
+    ck_assert_uint_eq(rx.rejected[FC_AUTH_OK], 1u);
+}
+END_TEST
+
+START_TEST(auth_window_accepts_reordering_once_and_refuses_replays)
+{
+    fc_auth rx, tx;
+    msg m[200];
+    uint32_t k;
+    pair(&rx, &tx, 1u);
+    for (k = 0; k < 200; ++k) m[k] = sent(&tx, k);
+    ck_assert_int_eq(got(&rx, &m[100], 1000000), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &m[100], 1000000), FC_AUTH_REPLAY);          /* the same again */
+    ck_assert_int_eq(got(&rx, &m[98], 1000000), FC_AUTH_OK);               /* late, in the window */
+    ck_assert_int_eq(got(&rx, &m[98], 1000000), FC_AUTH_REPLAY);           /* once */
+    ck_assert_int_eq(got(&rx, &m[100 - FC_AUTH_WINDOW + 1], 1000000), FC_AUTH_OK); /* oldest in it */
+    ck_assert_int_eq(got(&rx, &m[100 - FC_AUTH_WINDOW], 1000000), FC_AUTH_REPLAY); /* just behind it */
+    ck_assert_int_eq(got(&rx, &m[105], 1000000), FC_AUTH_OK);               /* moves the window */
+    ck_assert_int_eq(got(&rx, &m[101], 1000000), FC_AUTH_OK);               /* a gap filled late */
+    ck_assert_int_eq(got(&rx, &m[98], 1000000), FC_AUTH_REPLAY);           /* still remembered */
+    ck_assert_int_eq(got(&rx, &m[199], 1000000), FC_AUTH_OK);               /* a jump past the window */
+    ck_assert_int_eq(got(&rx, &m[105], 1000000), FC_AUTH_REPLAY);          /* now 94 behind: outside */
+}
+END_TEST
+
+START_TEST(auth_window_after_a_jump_admits_unseen_steps_inside_it)
+{
+    fc_auth rx, tx;
+    msg a, b, c;
+    pair(&rx, &tx, 1u);
+    a = sent(&tx, 10u);
+    b = sent(&tx, 100u);
+    c = sent(&tx, 60u);
+    ck_assert_int_eq(got(&rx, &a, 1000000), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &b, 1000000), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &c, 1000000), FC_AUTH_OK); /* 40 behind 100, never accepted */
+    ck_assert_int_eq(got(&rx, &c, 1000000), FC_AUTH_REPLAY);
+    ck_assert_int_eq(got(&rx, &a, 1000000), FC_AUTH_REPLAY); /* 90 behind: outside */
+}
+END_TEST
+
+START_TEST(auth_a_rebooted_sender_is_accepted_and_its_old_boot_is_not)
+{
+    fc_auth rx, tx1, tx2;
+    msg old, fresh;
+    pair(&rx, &tx1, 1u);
+    tx2 = tx1;
+    tx2.epoch = 2u; /* the same UAV after a reboot: boot counter incremented, steps from 0 */
+    old = sent(&tx1, 5000u);
+    fresh = sent(&tx2, 0u);
+    fresh.h.time_us = old.h.time_us + 10000; /* time goes on across the reboot */
+    ck_assert_int_eq(fc_auth_sign(&tx2, 0u, fresh.h.time_us, fresh.payload, sizeof fresh.payload, fresh.tag, NULL), 0);
+    ck_assert_int_eq(got(&rx, &old, old.h.time_us), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &fresh, fresh.h.time_us), FC_AUTH_OK); /* step 0 < 5000, new epoch */
+    ck_assert_int_eq(got(&rx, &old, fresh.h.time_us), FC_AUTH_OLD_EPOCH);
+}
+END_TEST
+
+START_TEST(auth_after_the_receivers_reboot_a_recorded_message_is_too_old)
+{
+    fc_auth rx, tx;
+    msg m;
+    pair(&rx, &tx, 1u);
+    m = sent(&tx, 100u);
+    ck_assert_int_eq(got(&rx, &m, m.h.time_us), FC_AUTH_OK);
+    fc_auth_reset_windows(&rx); /* the receiver reboots: its windows are gone */
+    ck_assert_int_eq(got(&rx, &m, m.h.time_us + SKEW + 1), FC_AUTH_STALE);
+    ck_assert_int_eq(got(&rx, &m, m.h.time_us - SKEW - 1), FC_AUTH_STALE); /* from the future too */
+    ck_assert_int_eq(got(&rx, &m, m.h.time_us + SKEW), FC_AUTH_OK);        /* inside the bound */
+}
+END_TEST
+
+START_TEST(auth_window_works_across_the_step_wrap)
+{
+    fc_auth rx, tx;
+    msg a, b, c;
+    pair(&rx, &tx, 1u);
+    a = sent(&tx, 0xFFFFFFF0u);
+    b = sent(&tx, 5u); /* 21 steps later, across 2^32 */
+    c = sent(&tx, 0xFFFFFFFEu);
+    a.h.time_us = b.h.time_us = c.h.time_us = 0; /* freshness aside */
+    ck_assert_int_eq(fc_auth_sign(&tx, a.h.step, 0, a.payload, sizeof a.payload, a.tag, NULL), 0);
+    ck_assert_int_eq(fc_auth_sign(&tx, b.h.step, 0, b.payload, sizeof b.payload, b.tag, NULL), 0);
+    ck_assert_int_eq(fc_auth_sign(&tx, c.h.step, 0, c.payload, sizeof c.payload, c.tag, NULL), 0);
+    ck_assert_int_eq(got(&rx, &a, 0), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &b, 0), FC_AUTH_OK);
+    ck_assert_int_eq(got(&rx, &c, 0), FC_AUTH_OK); /* 7 behind 5, in the window */
+    ck_assert_int_eq(got(&rx, &a, 0), FC_AUTH_REPLAY);
+}
+END_TEST
+
+START_TEST(auth_keys_are_per_uav_and_init_refuses_bad_arguments)
+{
+    uint8_t master[32], k1[32], k2[32], k1b[32], other[32];
+    fc_auth a;
+    fc_auth_peer dup[2];
+    selftest_seq(master, 32, 1u);
+    ck_assert_int_eq(fc_auth_derive_key(master, 1, k1), 0);
+    ck_assert_int_eq(fc_auth_derive_key(master, 2, k2), 0);
+    ck_assert_int_eq(fc_auth_derive_key(master, 1, k1b), 0);
+    ck_assert_mem_eq(k1, k1b, 32);
+    ck_assert(memcmp(k1, k2, 32) != 0);
+    selftest_seq(other, 32, 2u); /* another master: other keys */
+    ck_assert_int_eq(fc_auth_derive_key(other, 1, k1b), 0);
+    ck_assert(memcmp(k1, k1b, 32) != 0);
+    dup[0].id = dup[1].id = 4;
+    memcpy(dup[0].key, k1, 32);
+    memcpy(dup[1].key, k2, 32);
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, k1, dup, 2, SKEW), -1);       /* a sender twice */
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, k1, dup, -1, SKEW), -1);
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, k1, dup, FC_AUTH_MAX_PEERS + 1, SKEW), -1);
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, NULL, NULL, 0, SKEW), -1);
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, k1, NULL, 0, 0), -1);
+    ck_assert_int_eq(fc_auth_verify(NULL, NULL, NULL, 0, NULL, 0), FC_AUTH_MALFORMED);
+    ck_assert_int_eq(fc_auth_init(&a, 1, 1, k1, dup, 1, SKEW), 0);
+    fc_auth_wipe(&a);
+    ck_assert_int_eq(a.key[0] | a.peer[0].key[0] | a.key[31], 0);
+    ck_assert_str_eq(fc_auth_result_name(FC_AUTH_REPLAY), "replay");
+}
+END_TEST
+
+Suite *auth_suite(void)
+{
+    Suite *s = suite_create("auth");
+    TCase *tc = tcase_create("blake2s");
+    tcase_add_test(tc, blake2s_matches_rfc7693_appendix_b);
+    tcase_add_test(tc, blake2s_passes_the_rfc7693_appendix_e_self_test);
+    tcase_add_test(tc, blake2s_incremental_equals_one_shot_and_refuses_bad_lengths);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("link");
+    tcase_add_test(tc, auth_accepts_the_sender_and_rejects_every_single_bit_change);
+    tcase_add_test(tc, auth_window_accepts_reordering_once_and_refuses_replays);
+    tcase_add_test(tc, auth_window_after_a_jump_admits_unseen_steps_inside_it);
+    tcase_add_test(tc, auth_a_rebooted_sender_is_accepted_and_its_old_boot_is_not);
+    tcase_add_test(tc, auth_after_the_receivers_reboot_a_recorded_message_is_too_old);
+    tcase_add_test(tc, auth_window_works_across_the_step_wrap);
+    tcase_add_test(tc, auth_keys_are_per_uav_and_init_refuses_bad_arguments);
+    suite_add_tcase(s, tc);
+    return s;
+}
