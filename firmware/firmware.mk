@@ -33,3 +33,13 @@ firmware-finite-math-refused:
 	    { echo "$$out"; echo "firmware-finite-math-refused: FAIL: $$src fails with $$flag, but not by fc_math.h's #error"; exit 1; }; \
 	done; done; echo "firmware-finite-math-refused: every source refuses -ffinite-math-only and -ffast-math"
 TEST_TARGETS += firmware-finite-math-refused
+
+# make bench-auth: host cost of the neighbour-link authentication (sign, verify)
+BENCH_AUTH := $(BUILD)/bench/bench_auth
+$(BENCH_AUTH): bench/bench_auth.c $(FW_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=199309L -Ifirmware/include $< $(FW_LIB) -o $@
+.PHONY: bench-auth
+bench-auth: $(BENCH_AUTH)
+	@$(BENCH_AUTH)
+BENCH_TARGETS += bench-auth
