@@ -30,7 +30,7 @@
  * which is 0 on those sets, so phi is continuous everywhere and Lipschitz in u:
  *   |phi(u) - phi(u')| <= L |u - u'|, L = (1 + phi_max)/RAMP (ARCTAN, EQ13),
  *   sqrt(2) (1 + phi_max)/RAMP (ATAN2)
- * (2.05 and 2.89 rad per m/s^2 at phi_max = 60 deg; derivation in docs/interpretations.md).
+ * (205 and 289 rad per m/s^2 at phi_max = 60 deg; derivation in docs/interpretations.md).
  * Away from those sets (|u_m2| >= RAMP: any demand but a near free fall) w = 1 and the
  * inversion is exact; inside, the bank is faded and FC_SAT_PHI is set.
  *
@@ -96,8 +96,10 @@ typedef struct {
 #define FC_SAT_INVALID 0x8u /* non-finite input or intermediate: the safe command was used */
 #define FC_SAT_OVERFLOW 0x10u /* with FC_SAT_INVALID: finite inputs overflowed an intermediate */
 
-/* Width of the bank ramp, m/s^2 (see "Continuity" above). */
-#define FC_ALLOC_BANK_RAMP 1.0f
+/* Width of the bank ramp, m/s^2 (see "Continuity" above): narrow, because a wide ramp
+ * (1 m/s^2) cuts the bank the planar leaders need near zero g (leaders' formation error
+ * 454 m instead of 27 m over 150-200 s); 0.01 m/s^2 leaves both canonical runs as they were. */
+#define FC_ALLOC_BANK_RAMP 0.01f
 
 typedef struct {
     fc_command cmd;       /* saturated, always finite and inside the limits */
