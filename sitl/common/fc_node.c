@@ -114,14 +114,25 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
      * of a step before k (serial numbers: its age k - step modulo 2^32 in 1 .. 2^31 - 1)
      * and at least as old as the latency the model gave it (due - step) */
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
-        for (h = 0; h < FC_NODE_HISTORY; ++h) {
-            const uint32_t age = k - n->hist[j][h].step;
-            if (n->have[j][h] && n->due[j][h] >= 0 && age - 1u < 0x7fffffffu &&
-                (int64_t)age >= n->due[j][h] - (int64_t)n->hist[j][h].step &&
-                !(n->start_step > 0 && fc_step_after((uint32_t)n->start_step, n->hist[j][h].step)) &&
-                (!n->have_latest[j] || fc_step_after(n->hist[j][h].step, n->latest[j].step))) {
-                n->latest[j] = n->hist[j][h];
+        /* newest first, from step k - 1 back to the one already used (or the ring's
+         * depth): the first delivered message found is the newest, and only steps after
+         * the latest can replace it (the ring slot of step s is s mod FC_NODE_HISTORY) */
+        uint32_t back, depth = FC_NODE_HISTORY;
+        if (n->have_latest[j] && k - 1u - n->latest[j].step < depth) {
+            depth = k - 1u - n->latest[j].step;
+        }
+        for (back = 0; back < depth; ++back) {
+            const uint32_t step = k - 1u - back;
+            const fc_neighbour_msg *cand;
+            h = hist_index(step);
+            cand = &n->hist[j][h];
+            if (n->have[j][h] && cand->step == step && n->due[j][h] >= 0 &&
+                (int64_t)(back + 1u) >= n->due[j][h] - (int64_t)cand->step &&
+                !(n->start_step > 0 && fc_step_after((uint32_t)n->start_step, cand->step)) &&
+                (!n->have_latest[j] || fc_step_after(cand->step, n->latest[j].step))) {
+                n->latest[j] = *cand;
                 n->have_latest[j] = true;
+                break;
             }
         }
         if (n->have_latest[j]) {
