@@ -24,11 +24,21 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
 {
     const fc_controller_params p = n->ctl.p;
     fc_sensors sens;
+    int j, h;
     fc_sensors_from_msgs(s, NULL, &sens);
     /* the same controller state whatever ran before (a fresh process or the batch) */
     memset(&n->ctl, 0, sizeof n->ctl);
     memset(n->have_latest, 0, sizeof n->have_latest);
     n->start_step = (int64_t)s->step;
+    /* nothing of a step before the restart is used: drop it from the history (a message
+     * of a later step, which may come before our own sensors, is kept) */
+    for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
+        for (h = 0; h < FC_NODE_HISTORY; ++h) {
+            if (n->have[j][h] && fc_step_after((uint32_t)s->step, n->hist[j][h].step)) {
+                n->have[j][h] = false;
+            }
+        }
+    }
     return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
 }
 
@@ -127,9 +137,7 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
             h = hist_index(step);
             cand = &n->hist[j][h];
             if (n->have[j][h] && cand->step == step && n->due[j][h] >= 0 &&
-                (int64_t)(back + 1u) >= n->due[j][h] - (int64_t)cand->step &&
-                !(n->start_step > 0 && fc_step_after((uint32_t)n->start_step, cand->step)) &&
-                (!n->have_latest[j] || fc_step_after(cand->step, n->latest[j].step))) {
+                (int64_t)(back + 1u) >= n->due[j][h] - (int64_t)cand->step) {
                 n->latest[j] = *cand;
                 n->have_latest[j] = true;
                 break;

@@ -6,7 +6,6 @@ Runs are executed by the in-process batch binary (fcswarm-batch), one process pe
 run, `jobs` at a time; a run whose `summary.json` exists is not redone (resumable).
 """
 
-import concurrent.futures as cf
 import copy
 import functools
 import hashlib
@@ -378,19 +377,6 @@ class Progress:
         else:
             self.stream.write(line + "\n")
         self.stream.flush()
-
-
-def run_many(jobs_list, work, jobs, label):
-    """Runs work(job) for every job, `jobs` in parallel; returns results in order."""
-    results = [None] * len(jobs_list)
-    prog = Progress(len(jobs_list), label)
-    with cf.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
-        futs = {ex.submit(work, j): i for i, j in enumerate(jobs_list)}
-        for fut in cf.as_completed(futs):
-            i = futs[fut]
-            results[i] = fut.result()
-            prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
-    return results
 
 
 def read_json(path):

@@ -230,4 +230,5 @@ def diagnose(work_dir, results, n=5, jobs=None):
                 "full": r["last_quarter_leader_formation_err_max_m"],
                 "err": (out["summary"] or {}).get("last_quarter_leader_formation_err_max_m")}
 
-    return C.run_many(jobs_list, work, jobs or os.cpu_count() or 1, "montecarlo diagnosis")
+    return run_tasks(jobs_list, lambda j: (j,), work, lambda j, res: res, jobs or os.cpu_count() or 1,
+                     "montecarlo diagnosis")
