@@ -14,7 +14,7 @@
 RT_BIN_DIR := $(BUILD)/sitl
 RT_NODE := $(RT_BIN_DIR)/fcswarm-node
 RT_PLANT := $(RT_BIN_DIR)/fcswarm-plant
-# The bus layout constants of fc_bus.h for the launcher (tools/fcswarm/launch.py), next to
+# The bus layout constants of fc_bus.h for the launcher (tools/fcswarm/bus.py), next to
 # the binaries: expanded by the C preprocessor, so the header stays their one place.
 RT_BUS_LAYOUT := $(RT_BIN_DIR)/fc_bus_layout.json
 RT_BATCH := $(RT_BIN_DIR)/fcswarm-batch

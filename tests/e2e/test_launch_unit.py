@@ -10,7 +10,7 @@ import time
 import pytest
 
 from e2e_support import alive
-from fcswarm import launch, procs
+from fcswarm import bus, procs, runmulti, sitlbin, ui
 
 
 def test_stop_sequence_escalates_and_reaps(tmp_path):
@@ -64,37 +64,37 @@ def test_child_log_and_lines(tmp_path):
 
 
 def test_bus_parse():
-    b = launch.Bus("udpm://239.255.76.67:7667?ttl=1")
+    b = bus.Bus("udpm://239.255.76.67:7667?ttl=1")
     assert (b.group, b.port, b.options) == ("239.255.76.67", 7667, {"ttl": "1"})
     assert b.with_options(recv_buf_size=10) == "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=10"
     for bad in ("udp://1.2.3.4:5", "udpm://10.0.0.1:7667", "udpm://239.1.1.1", "udpm://x:1"):
-        with pytest.raises(launch.LaunchError):
-            launch.Bus(bad)
+        with pytest.raises(sitlbin.LaunchError):
+            bus.Bus(bad)
 
 
 def test_private_buses_are_disjoint():
     ids = list(range(1, 13))
-    got = [launch.private_bus(ids, random.Random(7)) for _ in range(6)]  # same seed: collisions
+    got = [bus.private_bus(ids, random.Random(7)) for _ in range(6)]  # same seed: collisions
     try:
-        span = launch.bus_layout()["span"]  # FC_BUS_SPAN: fc_bus_overlap keeps runs that far apart
-        ranges = sorted((b.port, b.port + span - 1) for b, _ in got)
+        span = bus.bus_layout()["span"]  # FC_BUS_SPAN: fc_bus_overlap keeps runs that far apart
+        ranges = sorted((pb.port, pb.port + span - 1) for pb, _ in got)
         for (a0, a1), (b0, b1) in zip(ranges, ranges[1:]):
             assert a1 < b0, ranges
-        lo, hi = launch._ephemeral_range()
+        lo, hi = bus.ephemeral_range()
         for a0, a1 in ranges:
             assert a1 < lo or a0 > hi
-        assert all(b.options == {"ttl": "0"} for b, _ in got)
+        assert all(pb.options == {"ttl": "0"} for pb, _ in got)
     finally:
         for _, r in got:
             r.release()
 
 
 def test_status_lines_and_progress(capsys):
-    assert launch.parse_kv("progress step=50 t=0.5 rtf=3.2") == \
+    assert ui.parse_kv("progress step=50 t=0.5 rtf=3.2") == \
         ("progress", {"step": "50", "t": "0.5", "rtf": "3.2"})
-    assert launch.parse_kv("done status=ok steps=300 t=3 wall=1.5")[0] == "done"
-    assert launch.parse_kv("something else") is None
-    p = launch.Progress("cubic", 10.0)
+    assert ui.parse_kv("done status=ok steps=300 t=3 wall=1.5")[0] == "done"
+    assert ui.parse_kv("something else") is None
+    p = ui.Progress("cubic", 10.0)
     for k in range(1, 101):
         p.feed(f"progress step={k * 10} t={k * 0.1:.1f} rtf=2")
         p.show()
@@ -104,7 +104,7 @@ def test_status_lines_and_progress(capsys):
 
 def test_parse_ids():
     ids = list(range(1, 13))
-    assert launch.parse_ids("all", ids) == ids and launch.parse_ids("none", ids) == []
-    assert launch.parse_ids("1-3,9", ids) == [1, 2, 3, 9]
-    with pytest.raises(launch.LaunchError):
-        launch.parse_ids("13", ids)
+    assert runmulti.parse_ids("all", ids) == ids and runmulti.parse_ids("none", ids) == []
+    assert runmulti.parse_ids("1-3,9", ids) == [1, 2, 3, 9]
+    with pytest.raises(sitlbin.LaunchError):
+        runmulti.parse_ids("13", ids)

@@ -89,8 +89,8 @@ def test_two_runs_at_once(short, batch_run, tmp_path):
         assert rc == 0, f"{o}: fcswarm run failed ({rc}):\n{so}\n{se}"
     buses = [manifest(o)["bus"] for o in outs]
     ports = [int(b.split(":")[2].split("?")[0]) for b in buses]
-    from fcswarm import launch
-    assert abs(ports[0] - ports[1]) >= launch.bus_layout()["span"], buses  # fc_bus_overlap: disjoint
+    from fcswarm import bus
+    assert abs(ports[0] - ports[1]) >= bus.bus_layout()["span"], buses  # fc_bus_overlap: disjoint
     for o in outs:
         assert_no_children(o)
         rec = payloads(o / "run.lcmlog")

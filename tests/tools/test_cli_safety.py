@@ -14,7 +14,7 @@ import lcm
 import numpy as np
 import pytest
 
-from fcswarm import launch
+from fcswarm import logcheck, runbase, sitlbin
 from fcswarm.lcmlog import read_log
 from synthetic import DT, STEPS, SyntheticRun
 
@@ -92,23 +92,23 @@ def test_a_non_empty_out_dir_is_refused_and_force_clears_it(tmp_path):
     (out / "metrics.json").write_text("{}")
     (out / "logs").mkdir()
     (out / "logs" / "old.log").write_text("old")
-    with pytest.raises(launch.LaunchError, match=r"--out .*run: not empty \(logs, metrics.json\); give --force"):
-        launch.prepare_out_dir(out, force=False)
+    with pytest.raises(sitlbin.LaunchError, match=r"--out .*run: not empty \(logs, metrics.json\); give --force"):
+        runbase.prepare_out_dir(out, force=False)
     assert (out / "metrics.json").exists()  # nothing replaced
-    launch.prepare_out_dir(out, force=True)
+    runbase.prepare_out_dir(out, force=True)
     assert out.is_dir() and not os.listdir(out)  # no stale metrics.json beside a new log
-    launch.prepare_out_dir(tmp_path / "new" / "dir", force=False)  # missing: made
+    runbase.prepare_out_dir(tmp_path / "new" / "dir", force=False)  # missing: made
     assert (tmp_path / "new" / "dir").is_dir()
     (tmp_path / "file").write_text("x")
-    with pytest.raises(launch.LaunchError, match="not a directory"):
-        launch.prepare_out_dir(tmp_path / "file", force=True)
+    with pytest.raises(sitlbin.LaunchError, match="not a directory"):
+        runbase.prepare_out_dir(tmp_path / "file", force=True)
 
 
 def test_force_never_clears_the_working_directory(tmp_path, monkeypatch):
     (tmp_path / "keep").write_text("x")
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(launch.LaunchError, match="will not clear"):
-        launch.prepare_out_dir(tmp_path, force=True)
+    with pytest.raises(sitlbin.LaunchError, match="will not clear"):
+        runbase.prepare_out_dir(tmp_path, force=True)
     assert (tmp_path / "keep").exists()
 
 
@@ -203,7 +203,7 @@ def test_a_truncated_record_is_reported_with_its_offset(run, tmp_path, kind, kee
     r = fcswarm("analyze", path, "--out", tmp_path / "a", "--no-plots")
     one_line_error(r, str(path), f"byte {at}", kind, "malformed")
     # the launcher's census reads it too, and says where
-    truth, tel, warns = launch.log_census(path)
+    truth, tel, warns = logcheck.log_census(path)
     assert len(truth) == STEPS and any(f"byte {at}" in w for w in warns)
 
 

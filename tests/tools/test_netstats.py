@@ -3,7 +3,7 @@ synthetic run whose answers are known, and the launcher's --kernel-loss argument
 
 import pytest
 
-from fcswarm import analysis, kernelloss, launch
+from fcswarm import analysis, kernelloss, ui
 from fcswarm.lcmlog import read_log
 from synthetic import STEPS, SyntheticRun
 
@@ -69,5 +69,5 @@ def test_kernel_loss_probability():
 
 
 def test_event_lines():
-    assert launch.parse_kv("event crash uav=5 step=10000 t=100") == \
+    assert ui.parse_kv("event crash uav=5 step=10000 t=100") == \
         ("event", {"what": "crash", "uav": "5", "step": "10000", "t": "100"})

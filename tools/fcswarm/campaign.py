@@ -20,7 +20,7 @@ import tomllib
 import numpy as np
 import tomli_w
 
-from .launch import tool
+from .sitlbin import tool
 
 # --- scenario documents ------------------------------------------------------------
 

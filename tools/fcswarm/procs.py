@@ -329,5 +329,22 @@ def udp_ports_of(pid):
     return ports
 
 
+def wait_bound(child, ports, timeout):
+    """Waits until child has a UDP socket bound to one of ports. True when it has; None
+    when that cannot be seen (no /proc); False on timeout or when the child ended."""
+    deadline = time.monotonic() + timeout
+    while True:
+        if not child.running():
+            return False
+        bound = udp_ports_of(child.pid)
+        if bound is None:
+            return None
+        if bound & set(ports):
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.02)
+
+
 __all__ = ["Child", "Children", "describe_exit", "exit_status", "stop", "tail", "udp_ports_of",
-           "STOP_SEQUENCE"]
+           "wait_bound", "STOP_SEQUENCE"]
