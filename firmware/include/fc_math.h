@@ -23,6 +23,7 @@
 #error "fc_math.h: built with -ffinite-math-only (or -ffast-math): fc_isfinite and every NaN guard of the module would be folded away; build the module without it"
 #endif
 
+#include <math.h>
 #include <stdbool.h>
 
 #ifdef __cplusplus
@@ -51,6 +52,10 @@ float fc_cosf(float x);
  * FLT_MAX) in tests/firmware/test_math.c and docs/firmware.md. 0^a = 0 (a > 0), x^0 = 1,
  * inf^a = inf, NaN gives NaN. */
 float fc_powabsf(float x, float a);
+/* *xa = |x|^a and *xb = |x|^b, bit for bit fc_powabsf(x, a) and fc_powabsf(x, b), with one
+ * logarithm of x for both where both take the log2/exp2 path (the two exponents of the
+ * switching law (27) on the same surface s). */
+void fc_powabsf2(float x, float a, float b, float *xa, float *xb);
 /* libm: powf only for init-time constants (never in the step) */
 float fc_powf(float x, float y);
 float fc_sqrtf(float x);
@@ -65,7 +70,10 @@ static inline bool fc_isfinite(float x)
     float d = x - x;
     return d == d;
 }
-static inline float fc_absf(float x) { return x < 0.0f ? -x : x; }
+/* fabsf: C99, expanded inline by the compiler (one VABS.F32 on the M4, no libm call:
+ * tests/target/check_arm_symbols.sh), where a compare-and-negate took a compare, a flag
+ * transfer and a conditional negate. |-0| = +0, |NaN| is a NaN. */
+static inline float fc_absf(float x) { return fabsf(x); }
 static inline float fc_minf(float a, float b) { return a < b ? a : b; }
 static inline float fc_maxf(float a, float b) { return a > b ? a : b; }
 /* Clamp x to [lo, hi]. A NaN x is returned as NaN: a saturation does not hide a
@@ -93,6 +101,22 @@ static inline float fc_sigf(float x, float a)
         return fc_powabsf(x, a);
     }
     return x < 0.0f ? -fc_powabsf(-x, a) : x;
+}
+
+/* *xa = sig^a(x), *xb = sig^b(x): fc_sigf(x, a), fc_sigf(x, b) bit for bit, with one
+ * logarithm (fc_powabsf2). */
+static inline void fc_sig2f(float x, float a, float b, float *xa, float *xb)
+{
+    if (x > 0.0f) {
+        fc_powabsf2(x, a, b, xa, xb);
+    } else if (x < 0.0f) {
+        fc_powabsf2(-x, a, b, xa, xb);
+        *xa = -*xa;
+        *xb = -*xb;
+    } else {
+        *xa = x; /* 0 stays 0, NaN stays NaN */
+        *xb = x;
+    }
 }
 
 /* --- vec3 helpers --- */

@@ -97,6 +97,9 @@ static fc_status validate_topology(const fc_controller_params *p)
 /* A neighbour's history older than this many steps is forgotten (its next message in
  * the bounds re-seeds it): a neighbour that re-initialised is heard again after it. */
 #define FC_HISTORY_STEPS 100u
+/* The largest speed and rate bound (m/s): 2 * FC_BOUND_CAP (the e_q bound) and
+ * FC_HISTORY_STEPS * dt * FC_BOUND_CAP (the history gate's, dt <= 1) are finite floats. */
+#define FC_BOUND_CAP 1.0e30f
 
 static float max_weight(const fc_controller_params *p)
 {
@@ -120,14 +123,19 @@ static void set_bounds(fc_controller *c)
      * at most FC_MAX_NEIGHBOURS + 1 terms of at most this UAV's largest weight (the swarm
      * shares its gains and weights' scale) */
     float terms = (float)(FC_MAX_NEIGHBOURS + 1) * max_weight(p);
-    c->airspeed_max = fc_sqrtf(dive);
+    /* Each bound is finite (at most FC_BOUND_CAP) for any valid parameters, so that a NaN or
+     * an infinity fails every `|x| <= bound` compare of the gates: those compares are the
+     * gates' finiteness checks too (a huge airframe, e.g. m = FLT_MAX, saturates the bound
+     * instead of making it infinite). */
+    c->airspeed_max = fc_minf(fc_sqrtf(dive), FC_BOUND_CAP);
     /* ground speed: a wind faster than the airframe's top airspeed cannot be flown in */
     c->speed_max = 2.0f * c->airspeed_max;
     /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
-    c->estimate_rate_max =
+    c->estimate_rate_max = fc_minf(
         p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
-        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
+            p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0),
+        FC_BOUND_CAP);
 }
 
 static bool is_initialised(const fc_controller *c)
@@ -246,7 +254,8 @@ static bool msg_finite(const fc_neighbour_msg *m)
            fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q);
 }
 
-/* A neighbour's estimates are states of the same estimator inside the same bounds. */
+/* A neighbour's estimates are states of the same estimator inside the same bounds. False
+ * for a non-finite field too (the bounds are finite: a NaN or inf fails its compare). */
 static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
 {
     float v = c->speed_max;
@@ -281,18 +290,16 @@ static bool sensors_finite(const fc_sensors *s)
            fc_isfinite(s->theta) && fc_isfinite(s->psi);
 }
 
-/* FC_OK, FC_WARN_SENSOR_NONFINITE or FC_WARN_SENSOR_IMPLAUSIBLE */
+/* FC_OK, FC_WARN_SENSOR_NONFINITE or FC_WARN_SENSOR_IMPLAUSIBLE. The bounds are finite,
+ * so a sample inside them is finite: only a rejected one is told apart. */
 static fc_status sensors_gate(const fc_controller *c, const fc_sensors *s)
 {
-    if (!sensors_finite(s)) {
-        return FC_WARN_SENSOR_NONFINITE;
+    if (v3_within(s->p, FC_POSITION_BOUND) && v3_within(s->q, c->speed_max) &&
+        fc_absf(s->airspeed) <= c->airspeed_max && fc_absf(s->theta) <= 0.5f * FC_PI &&
+        fc_absf(s->psi) <= 2.0f * FC_PI) {
+        return FC_OK;
     }
-    if (!v3_within(s->p, FC_POSITION_BOUND) || !v3_within(s->q, c->speed_max) ||
-        fc_absf(s->airspeed) > c->airspeed_max || fc_absf(s->theta) > 0.5f * FC_PI ||
-        fc_absf(s->psi) > 2.0f * FC_PI) {
-        return FC_WARN_SENSOR_IMPLAUSIBLE;
-    }
-    return FC_OK;
+    return sensors_finite(s) ? FC_WARN_SENSOR_IMPLAUSIBLE : FC_WARN_SENSOR_NONFINITE;
 }
 
 static bool target_usable(const fc_controller *c, const fc_sensors *s)
@@ -329,15 +336,23 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
             cnt->stale++;
             continue;
         }
-        if (!msg_finite(m)) {
-            cnt->nonfinite++;
+        /* counted as the first of: non-finite, flagged invalid, implausible (the bounds'
+         * compares reject non-finite fields too, so finiteness is told apart only then) */
+        if (!msg_plausible(c, m)) {
+            if (!msg_finite(m)) {
+                cnt->nonfinite++;
+            } else if (!m->valid) {
+                cnt->invalid++;
+            } else {
+                cnt->implausible++;
+            }
             continue;
         }
         if (!m->valid) {
             cnt->invalid++;
             continue;
         }
-        if (!msg_plausible(c, m) || !msg_fits_history(c, &c->history[slot], m)) {
+        if (!msg_fits_history(c, &c->history[slot], m)) {
             cnt->implausible++;
             continue;
         }
@@ -380,9 +395,27 @@ static void add_counts(fc_neighbour_counts *a, const fc_neighbour_counts *b)
  * step (SPEC E8 as at init); returns true if one was. Each block's init validates its
  * own stored parameters again (they passed at init, so it cannot fail) and assigns them
  * to themselves, an exact overlap that C allows (C99 6.5.16.1p3). */
+static float v3_sum(fc_vec3 a) { return a.v[0] + a.v[1] + a.v[2]; }
+
+/* One add per state value: the sum of finite values is finite unless it overflows, and a
+ * NaN or infinity anywhere makes it non-finite, so a finite sum proves every state finite
+ * (an overflowing sum of finite values only sends the step to the per-block tests). */
+static bool state_surely_finite(const fc_controller *c)
+{
+    float sum = v3_sum(c->dfte.p_est) + v3_sum(c->dfte.q_est) + v3_sum(c->fteso.p_hat) +
+                v3_sum(c->fteso.q_hat) + v3_sum(c->fteso.d_hat) + v3_sum(c->nitsm.integral) +
+                v3_sum(c->nitsm.q_initial) + v3_sum(c->switching.l1) + v3_sum(c->switching.l2) +
+                v3_sum(c->switching.integral) + c->alloc.last.thrust + c->alloc.last.alpha +
+                c->alloc.last.phi;
+    return fc_isfinite(sum);
+}
+
 static bool repair_state(fc_controller *c, const fc_sensors *s)
 {
     bool repaired = false;
+    if (state_surely_finite(c)) {
+        return false;
+    }
     if (!fc_v3_isfinite(c->dfte.p_est) || !fc_v3_isfinite(c->dfte.q_est)) {
         (void)fc_dfte_init(&c->dfte, &c->dfte.p, s->p, s->q);
         repaired = true;
@@ -643,11 +676,19 @@ fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *te
     return FC_OK;
 }
 
+/* The telemetry's command fields of the step (tel may be NULL: no scratch copy of the
+ * telemetry on the stack). */
+static void fill_command_telemetry(fc_telemetry *tel, const fc_alloc_result *a)
+{
+    if (tel != 0) {
+        tel->saturated = a->saturated;
+        tel->cmd = a->cmd;
+    }
+}
+
 fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
                               const fc_neighbour_msg *nbrs, int n, fc_telemetry *tel)
 {
-    fc_telemetry scratch;
-    fc_telemetry *t = tel != 0 ? tel : &scratch;
     fc_alloc_result a;
     fc_vec3 u = fc_v3_zero();
     fc_status st = check_step_args(c, s, nbrs, n);
@@ -662,21 +703,23 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         return z;
     }
     if (st != FC_OK) {
-        t->status = st;
+        if (tel != 0) {
+            tel->status = st;
+        }
         return fc_alloc_hold(&c->alloc).cmd;
     }
-    st = law(c, s, nbrs, n, &u, t);
+    st = law(c, s, nbrs, n, &u, tel);
     if (is_hold(st)) {
         a = fc_alloc_hold(&c->alloc);
-        t->saturated = a.saturated;
-        t->cmd = a.cmd;
-        t->u_ach = a.u_ach;
+        fill_command_telemetry(tel, &a);
+        if (tel != 0) {
+            tel->u_ach = a.u_ach;
+        }
         return a.cmd;
     }
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
-    (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
-    t->saturated = a.saturated;
-    t->cmd = a.cmd;
+    (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, tel);
+    fill_command_telemetry(tel, &a);
     return a.cmd;
 }
 

@@ -196,12 +196,83 @@ static int64_t mul_pow2(int64_t z, uint32_t ma, int32_t sh)
     return p < 0 ? -(int64_t)u : (int64_t)u;
 }
 
+/* log2 of a finite ax > 0 as the parts the power needs: ax = m 2^e with m = M 2^-23 in
+ * [1, 2), j the table interval of m and s ~ log2(1 + r) (see below). */
+typedef struct {
+    int32_t e, j;
+    float s;
+} fc_log2_parts;
+
+static void log2_of(float ax, fc_log2_parts *l)
+{
+    uint32_t b, mant;
+    int32_t e = 0, j;
+    float r, s, s2;
+    if (ax < 1.17549435e-38f) {
+        ax *= 1.8446744e19f; /* denormal: 2^64, exact */
+        e = -64;
+    }
+    b = bits_of(ax);
+    e += (int32_t)(b >> 23) - 127;
+    mant = (b & 0x7FFFFFu) | 0x800000u;
+    j = (int32_t)((mant >> 19) & 15u);
+    r = (float)((int32_t)(mant * log2_inv[j]) - (1 << 28)) * 3.7252902984619141e-9f; /* 2^-28 */
+    /* log2(1 + r) = 2/ln 2 atanh(s), s = r/(2 + r), |s| <= 0.02: series to s^5 (truncation
+     * < 1e-12) */
+    s = r / (2.0f + r);
+    s2 = s * s;
+    l->s = s * (2.8853900817779268f + s2 * (9.6179669392597560e-1f + s2 * 5.7707801635558536e-1f));
+    l->e = e;
+    l->j = j;
+}
+
+/* 2^(a log2 x) from the parts of log2 x, for a > 0 */
+static float exp2_of(const fc_log2_parts *l, float a)
+{
+    uint32_t ab, ma;
+    int32_t n, ea, e = l->e, j = l->j;
+    int64_t y;
+    float g;
+    /* y = a (e + log2(32/I_j)) + a log2(1 + r) in Q32 fixed point (|y| <= 150 needs 41 bits):
+     * a e exactly, so the size of the exponent costs no precision */
+    ab = bits_of(a);
+    if (a >= 3.90625e-3f && a < 1.0f) {
+        /* a in [2^-8, 1): a 2^32 = Ma 2^(E - 118) (E the biased exponent) is an exact uint32 */
+        uint32_t a32 = ((ab & 0x7FFFFFu) | 0x800000u) << ((ab >> 23) - 118u);
+        y = (int64_t)e * (int64_t)a32 +
+            (int64_t)(((uint64_t)(uint32_t)log2_tab_q30[j] * a32) >> 30);
+    } else {
+        /* small a (or a > 1, outside the domain): the product in full, a = Ma 2^ea */
+        ea = (int32_t)(ab >> 23);
+        ma = ab & 0x7FFFFFu;
+        if (ea == 0) {
+            ea = -149; /* denormal a */
+        } else {
+            ma |= 0x800000u;
+            ea -= 150;
+        }
+        y = 4 * mul_pow2((int64_t)e * ((int64_t)1 << 30) + log2_tab_q30[j], ma, ea);
+    }
+    y += (int64_t)(int32_t)(a * l->s * 4294967296.0f); /* |a log2(1 + r)| < 0.06 */
+    /* y = n + g, n integer, |g| <= 1/2; the bias 2^8 keeps the shifted value non-negative
+     * (y > -151) so the floor is a logical shift */
+    n = (int32_t)((uint64_t)(y + ((int64_t)1 << 31) + ((int64_t)256 << 32)) >> 32) - 256;
+    g = (float)(int32_t)(y - (int64_t)n * ((int64_t)1 << 32)) * 2.3283064365386963e-10f;
+    if (n > 127) {
+        /* only for a > 1 (outside the domain) or at the top of the range: scale in two steps */
+        return n > 129 ? 3.40282347e38f * 2.0f : exp2_small(g) * exp2_int(n - 2) * 4.0f;
+    }
+    if (n < -126) {
+        /* denormal result: scale in two exact steps, one rounding at the end */
+        return n < -190 ? 0.0f : exp2_small(g) * exp2_int(n + 64) * 5.4210109e-20f; /* 2^-64 */
+    }
+    return exp2_small(g) * exp2_int(n);
+}
+
 float fc_powabsf(float x, float a)
 {
-    float ax = fc_absf(x), r, s, s2, g;
-    uint32_t b, ab, mant, ma;
-    int32_t e, n, j, ea;
-    int64_t y;
+    float ax = fc_absf(x);
+    fc_log2_parts l;
     /* a = 1/2 and 3/4 first (most calls of the module): the square roots map 0, inf and NaN
      * to themselves, so they need no test of x */
     if (a == 0.5f) {
@@ -230,56 +301,26 @@ float fc_powabsf(float x, float a)
     if (!(a > 0.0f)) {
         return 1.0f; /* x^0 (a NaN a, outside the domain, too) */
     }
-    /* x = m 2^e, m = M 2^-23 in [1, 2) */
-    e = 0;
-    if (ax < 1.17549435e-38f) {
-        ax *= 1.8446744e19f; /* denormal: 2^64, exact */
-        e = -64;
+    log2_of(ax, &l);
+    return exp2_of(&l, a);
+}
+
+/* An exponent that takes the log2/exp2 path of fc_powabsf (not 1/2, 3/4, 1; > 0). */
+static bool general_exponent(float a) { return a != 0.5f && a != 0.75f && a != 1.0f && a > 0.0f; }
+
+void fc_powabsf2(float x, float a, float b, float *xa, float *xb)
+{
+    float ax = fc_absf(x);
+    fc_log2_parts l;
+    if (!general_exponent(a) || !general_exponent(b) || !(ax > 0.0f) ||
+        !(ax <= 3.40282347e38f)) {
+        *xa = fc_powabsf(x, a);
+        *xb = fc_powabsf(x, b);
+        return;
     }
-    b = bits_of(ax);
-    e += (int32_t)(b >> 23) - 127;
-    mant = (b & 0x7FFFFFu) | 0x800000u;
-    j = (int32_t)((mant >> 19) & 15u);
-    r = (float)((int32_t)(mant * log2_inv[j]) - (1 << 28)) * 3.7252902984619141e-9f; /* 2^-28 */
-    /* log2(1 + r) = 2/ln 2 atanh(s), s = r/(2 + r), |s| <= 0.02: series to s^5 (truncation
-     * < 1e-12) */
-    s = r / (2.0f + r);
-    s2 = s * s;
-    s = s * (2.8853900817779268f + s2 * (9.6179669392597560e-1f + s2 * 5.7707801635558536e-1f));
-    /* y = a (e + log2(32/I_j)) + a log2(1 + r) in Q32 fixed point (|y| <= 150 needs 41 bits):
-     * a e exactly, so the size of the exponent costs no precision */
-    ab = bits_of(a);
-    if (a >= 3.90625e-3f && a < 1.0f) {
-        /* a in [2^-8, 1): a 2^32 = Ma 2^(E - 118) (E the biased exponent) is an exact uint32 */
-        uint32_t a32 = ((ab & 0x7FFFFFu) | 0x800000u) << ((ab >> 23) - 118u);
-        y = (int64_t)e * (int64_t)a32 +
-            (int64_t)(((uint64_t)(uint32_t)log2_tab_q30[j] * a32) >> 30);
-    } else {
-        /* small a (or a > 1, outside the domain): the product in full, a = Ma 2^ea */
-        ea = (int32_t)(ab >> 23);
-        ma = ab & 0x7FFFFFu;
-        if (ea == 0) {
-            ea = -149; /* denormal a */
-        } else {
-            ma |= 0x800000u;
-            ea -= 150;
-        }
-        y = 4 * mul_pow2((int64_t)e * ((int64_t)1 << 30) + log2_tab_q30[j], ma, ea);
-    }
-    y += (int64_t)(int32_t)(a * s * 4294967296.0f); /* |a log2(1 + r)| < 0.06 */
-    /* y = n + g, n integer, |g| <= 1/2; the bias 2^8 keeps the shifted value non-negative
-     * (y > -151) so the floor is a logical shift */
-    n = (int32_t)((uint64_t)(y + ((int64_t)1 << 31) + ((int64_t)256 << 32)) >> 32) - 256;
-    g = (float)(int32_t)(y - (int64_t)n * ((int64_t)1 << 32)) * 2.3283064365386963e-10f;
-    if (n > 127) {
-        /* only for a > 1 (outside the domain) or at the top of the range: scale in two steps */
-        return n > 129 ? 3.40282347e38f * 2.0f : exp2_small(g) * exp2_int(n - 2) * 4.0f;
-    }
-    if (n < -126) {
-        /* denormal result: scale in two exact steps, one rounding at the end */
-        return n < -190 ? 0.0f : exp2_small(g) * exp2_int(n + 64) * 5.4210109e-20f; /* 2^-64 */
-    }
-    return exp2_small(g) * exp2_int(n);
+    log2_of(ax, &l); /* once for both: the same bits as two fc_powabsf calls */
+    *xa = exp2_of(&l, a);
+    *xb = exp2_of(&l, b);
 }
 
 fc_mat3 fc_path_rotation(float theta, float psi)

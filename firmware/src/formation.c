@@ -92,9 +92,17 @@ fc_status fc_formation_init(fc_formation_state *st, const fc_formation_params *p
 static fc_formation_ref ring_at(const fc_formation_params *p, float a)
 {
     fc_formation_ref r;
-    float c = fc_cosf(a), s = fc_sinf(a);
-    float rw = p->radius * p->rate;
-    float rw2 = rw * p->rate;
+    float c, s, rw, rw2;
+    if (p->radius == 0.0f) {
+        /* no ring (every follower): h = (0, height, 0), constant; no sin/cos to pay for */
+        r.h = fc_v3(0.0f, p->height, 0.0f);
+        r.h_dot = fc_v3_zero();
+        r.h_ddot = fc_v3_zero();
+        return r;
+    }
+    fc_sincosf(a, &s, &c);
+    rw = p->radius * p->rate;
+    rw2 = rw * p->rate;
     r.h = fc_v3(p->radius * c, p->height, p->radius * s);
     r.h_dot = fc_v3(-rw * s, 0.0f, rw * c);
     r.h_ddot = fc_v3(-rw2 * c, 0.0f, -rw2 * s);

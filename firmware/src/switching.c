@@ -110,11 +110,15 @@ fc_vec3 fc_switching_step(fc_switching_state *st, fc_vec3 s, float dt)
             st->integral.v[j] -= dt * (p->sta_k[2] * fc_sgnf(sj) + p->sta_k[3] * sj);
             break;
         case FC_SW_AESTW:
-        default:
-            /* (27): the integral uses the gain l2 of the current step */
-            u.v[j] = -st->l1.v[j] * fc_sigf(sj, p->sigma1) + st->integral.v[j];
-            st->integral.v[j] -= dt * st->l2.v[j] * fc_sigf(sj, p->sigma2);
+        default: {
+            /* (27): the integral uses the gain l2 of the current step; sig^sigma1(s) and
+             * sig^sigma2(s) share one logarithm of |s| */
+            float s_sigma1, s_sigma2;
+            fc_sig2f(sj, p->sigma1, p->sigma2, &s_sigma1, &s_sigma2);
+            u.v[j] = -st->l1.v[j] * s_sigma1 + st->integral.v[j];
+            st->integral.v[j] -= dt * st->l2.v[j] * s_sigma2;
             break;
+        }
         }
     }
     if (p->law == FC_SW_AESTW) {

@@ -154,6 +154,50 @@ START_TEST(fast_power_is_within_its_bound_over_the_whole_domain)
 }
 END_TEST
 
+static bool same_float(float a, float b)
+{
+    return memcmp(&a, &b, sizeof a) == 0 || (isnan(a) && isnan(b));
+}
+
+/* ~1000 floats of each binade, each of the 16 log2 table intervals (odd: every mantissa
+ * bit varies) */
+#define PAIR_STRIDE 8191u
+
+START_TEST(paired_power_equals_two_single_powers_bit_for_bit)
+{
+    /* fc_sig2f / fc_powabsf2 share the logarithm of x between the two exponents: each
+     * result must be exactly fc_sigf's for every x of both signs (0, -0, denormals, FLT_MAX,
+     * inf, NaN) and every kind of exponent pair: both general (the switching law's 0.7 and
+     * 0.4), one or both on the square-root paths, 1, 0 */
+    static const float pairs[][2] = {{0.7f, 0.4f}, {0.4f, 0.7f}, {0.6f, 0.001f}, {0.5f, 0.75f},
+                                     {0.7f, 0.5f}, {0.75f, 0.4f}, {1.0f, 0.4f}, {0.0f, 0.7f}};
+    static const float specials[] = {0.0f, -0.0f, NAN, INFINITY, -INFINITY, 3.4028235e38f};
+    unsigned i, k;
+    for (i = 0; i < sizeof pairs / sizeof pairs[0]; ++i) {
+        float a = pairs[i][0], b = pairs[i][1];
+        uint32_t bits;
+        for (bits = 0; bits < 0x7F800000u; bits += PAIR_STRIDE) {
+            float x, xa, xb;
+            int sign;
+            memcpy(&x, &bits, sizeof x);
+            for (sign = 0; sign < 2; ++sign, x = -x) {
+                fc_sig2f(x, a, b, &xa, &xb);
+                ck_assert_msg(same_float(xa, fc_sigf(x, a)) && same_float(xb, fc_sigf(x, b)),
+                              "a = %g, b = %g, x = %g", (double)a, (double)b, (double)x);
+                fc_powabsf2(x, a, b, &xa, &xb);
+                ck_assert(same_float(xa, fc_powabsf(x, a)) && same_float(xb, fc_powabsf(x, b)));
+            }
+        }
+        for (k = 0; k < sizeof specials / sizeof specials[0]; ++k) {
+            float xa, xb;
+            fc_sig2f(specials[k], a, b, &xa, &xb);
+            ck_assert(same_float(xa, fc_sigf(specials[k], a)) &&
+                      same_float(xb, fc_sigf(specials[k], b)));
+        }
+    }
+}
+END_TEST
+
 START_TEST(own_sin_cos_are_within_their_bound_over_the_whole_range)
 {
     /* fc_sincosf against sin/cos in double: |error| <= 1.5 2^-23 for every float x of both
@@ -194,6 +238,7 @@ Suite *math_suite(void)
     tcase_add_test(tc, saturation_clamps_and_passes_nan_to_the_caller);
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, fast_power_is_within_its_bound_over_the_whole_domain);
+    tcase_add_test(tc, paired_power_equals_two_single_powers_bit_for_bit);
     tcase_add_test(tc, own_sin_cos_are_within_their_bound_over_the_whole_range);
     tcase_add_test(tc, path_rotation_is_orthonormal_and_first_column_is_velocity_direction);
     suite_add_tcase(s, tc);
