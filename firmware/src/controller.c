@@ -488,17 +488,34 @@ static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref 
     return status;
 }
 
-/* fc_controller_law on checked arguments. */
-static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs, int n,
-                     fc_vec3 *u_out, fc_telemetry *tel)
+/* What the neighbour half of the law hands the lower layer: the sums of (16)/(22) and (26). */
+typedef struct {
+    fc_dfte_sums ds;
+    fc_vec3 sum_ep, sum_eq;
+} law_sums;
+
+/* The law runs in two halves that the caller calls one after the other, so that the
+ * frame of the neighbour half (selection, the gates, the sums) and the callees of the
+ * lower layer (the powers of (25)-(29)) are never on the stack together: the stack bound
+ * (docs/firmware.md, "Stack"). Kept out of line for that (inlined, the frames would merge). */
+#if defined(__GNUC__)
+#define LAW_HALF __attribute__((noinline)) static
+#else
+#define LAW_HALF static
+#endif
+
+/* The first half of fc_controller_law on checked arguments: the gates, this step's
+ * outgoing message and the sums into *out. Returns the step's status (a hold: nothing more
+ * to do). */
+LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
+                       int n, law_sums *out, fc_telemetry *tel)
 {
     const fc_controller_params *p = &c->p;
     int chosen[FC_MAX_NEIGHBOURS];
     fc_neighbour_counts cnt;
     fc_formation_ref ref;
-    fc_dfte_rates rates;
     fc_dfte_sums ds;
-    fc_vec3 e_p, e_q, u_eq, u_sw, u, sv, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
+    fc_vec3 e_p, e_q, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
     uint32_t k = s->step;
     int j;
     fc_status status = FC_OK, gate;
@@ -580,12 +597,28 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
         tel->p_est = c->dfte.p_est;
         tel->q_est = c->dfte.q_est;
         tel->h = ref.h;
+        tel->step_counts = cnt;
     }
+    out->ds = ds;
+    out->sum_ep = sum_ep;
+    out->sum_eq = sum_eq;
+    return status;
+}
+
+/* The second half: the estimator's step and the lower layer, from the sums of the first. */
+LAW_HALF fc_status law_finish(fc_controller *c, const fc_sensors *s, const law_sums *sums,
+                              fc_status status, fc_vec3 *u_out, fc_telemetry *tel)
+{
+    const fc_controller_params *p = &c->p;
+    fc_dfte_rates rates;
+    fc_vec3 u_eq, u_sw, u, sv;
+    uint32_t k = s->step;
+
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
-    rates = fc_dfte_step_sums(&c->dfte, &ds, p->dt);
+    rates = fc_dfte_step_sums(&c->dfte, &sums->ds, p->dt);
 
     /* lower layer: (26), (25), (27)-(29), (30) */
-    u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sum_ep, sum_eq, rates.q_dot);
+    u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sums->sum_ep, sums->sum_eq, rates.q_dot);
     sv = fc_nitsm_surface(&c->nitsm, s->q);
     if (tel != 0) {
         tel->l1 = c->switching.l1; /* gains in force at this step */
@@ -606,7 +639,6 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
         tel->u_eq = u_eq;
         tel->u_sw = u_sw;
         tel->u = u;
-        tel->step_counts = cnt;
         tel->total_counts = c->total_counts;
     }
     *u_out = u;
@@ -647,7 +679,11 @@ fc_status fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neig
     if (u == 0) {
         return FC_ERR_NULL;
     }
-    return law(c, s, nbrs, n, u, tel);
+    {
+        law_sums sums;
+        st = law(c, s, nbrs, n, &sums, tel);
+        return is_hold(st) ? st : law_finish(c, s, &sums, st, u, tel);
+    }
 }
 
 fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel)
@@ -708,7 +744,13 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         }
         return fc_alloc_hold(&c->alloc).cmd;
     }
-    st = law(c, s, nbrs, n, &u, tel);
+    {
+        law_sums sums; /* in a block: its slot is free again for the allocation's locals */
+        st = law(c, s, nbrs, n, &sums, tel);
+        if (!is_hold(st)) {
+            st = law_finish(c, s, &sums, st, &u, tel);
+        }
+    }
     if (is_hold(st)) {
         a = fc_alloc_hold(&c->alloc);
         fill_command_telemetry(tel, &a);
