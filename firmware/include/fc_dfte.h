@@ -69,8 +69,18 @@ typedef struct {
     fc_vec3 sum_p, sum_q;
 } fc_dfte_sums;
 void fc_dfte_sums_begin(const fc_dfte_state *st, const fc_formation_ref *ref, fc_dfte_sums *s);
-void fc_dfte_sums_add(const fc_dfte_state *st, fc_dfte_sums *s, fc_vec3 p_est, fc_vec3 q_est,
-                      fc_vec3 h, fc_vec3 h_dot, float weight);
+/* Inline: called once per neighbour per step, its body is a few FPU instructions (and a
+ * follower's unused offsets are then not computed at all). */
+static inline void fc_dfte_sums_add(const fc_dfte_state *st, fc_dfte_sums *s, fc_vec3 p_est,
+                                    fc_vec3 q_est, fc_vec3 h, fc_vec3 h_dot, float weight)
+{
+    if (st->p.use_offsets) {
+        p_est = fc_v3_sub(p_est, h);
+        q_est = fc_v3_sub(q_est, h_dot);
+    }
+    s->sum_p = fc_v3_axpy(s->sum_p, weight, fc_v3_sub(s->own_p, p_est));
+    s->sum_q = fc_v3_axpy(s->sum_q, weight, fc_v3_sub(s->own_q, q_est));
+}
 /* The right-hand side of (16)/(22) from the sums, and one forward-Euler step with it. */
 fc_dfte_rates fc_dfte_rates_of(const fc_dfte_state *st, const fc_dfte_sums *s);
 fc_dfte_rates fc_dfte_step_sums(fc_dfte_state *st, const fc_dfte_sums *s, float dt);

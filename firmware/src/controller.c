@@ -326,6 +326,7 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
         for (j = 0; j < p->n_neighbours; ++j) {
             if (p->neighbour_ids[j] == m->id) {
                 slot = j;
+                break; /* the ids are distinct (checked at init) */
             }
         }
         if (slot < 0) {

@@ -34,17 +34,6 @@ void fc_dfte_sums_begin(const fc_dfte_state *st, const fc_formation_ref *ref, fc
     s->sum_q = fc_v3_zero();
 }
 
-void fc_dfte_sums_add(const fc_dfte_state *st, fc_dfte_sums *s, fc_vec3 p_est, fc_vec3 q_est,
-                      fc_vec3 h, fc_vec3 h_dot, float weight)
-{
-    if (st->p.use_offsets) {
-        p_est = fc_v3_sub(p_est, h);
-        q_est = fc_v3_sub(q_est, h_dot);
-    }
-    s->sum_p = fc_v3_axpy(s->sum_p, weight, fc_v3_sub(s->own_p, p_est));
-    s->sum_q = fc_v3_axpy(s->sum_q, weight, fc_v3_sub(s->own_q, q_est));
-}
-
 fc_dfte_rates fc_dfte_rates_of(const fc_dfte_state *st, const fc_dfte_sums *s)
 {
     fc_dfte_rates r;

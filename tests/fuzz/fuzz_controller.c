@@ -168,10 +168,63 @@ static double u_bound(const fc_controller_params *p, double dx)
            1.0e-4;
 }
 
+/* The command's change between two allocations of virtual controls u, u' (|u - u'| = du) at
+ * the same attitude and airspeed (docs/firmware.md, "Command continuity"; fc_alloc.h):
+ *   phi:   |dphi| <= L du, L = (1 + phi_max)/RAMP (ARCTAN, EQ13), sqrt(2) of it (ATAN2);
+ *   F:     the normal force, m |(u_m2, u_m3)| (ATAN2): |dF| <= m du; the projection
+ *          m (u_m2 cos phi + u_m3 sin phi) (ARCTAN, EQ13): |dF| <= m (du + |u_m| |dphi|),
+ *          |u_m| = |u - g_y| the larger of the two (R is a rotation, |du_m| = du);
+ *   alpha: closed form (F/qS - CL0)/CLa: |dalpha| <= |dF|/(CLa qS); Newton on the exact
+ *          model (iterations > 0): the root's sensitivity (|dF| + m tan(alpha_max) du)/g'
+ *          with g' >= CLa qS/2, the floor the iteration itself uses;
+ *   T:     m u_m1 + D(alpha) (closed form): |dT| <= m du + |D'| |dalpha|, |D'| <=
+ *          2 k (|CL0| + CLa alpha_max) CLa qS for |alpha| <= alpha_max (the clip is flat
+ *          beyond); exact model T = (m u_m1 + D)/cos alpha: (m du + |D'| |dalpha|)/cos
+ *          alpha_max + T_max tan(alpha_max) |dalpha| (T is flat once clipped, so |T| <= T_max
+ *          where it moves).
+ * Each plus the rounding of two float evaluations: 2^-18 (32 ulp of 1) of the quantity's
+ * scale (about 20 operations of <= 1/2 ulp each, twice, in the terms of largest magnitude). */
+typedef struct {
+    double thrust, alpha, phi;
+} command_step;
+
+static command_step command_bound(const fc_alloc_params *a, double du, double um_max,
+                                  double airspeed)
+{
+    const double round = 1.0 / 262144.0;
+    double va = fmin(fmax(fabs(airspeed), (double)a->min_airspeed), 200.0);
+    double qs = 0.5 * (double)a->rho * va * va * (double)a->wing_area;
+    double k = (double)a->chord / (3.14159265358979323846 * (double)a->span), m = (double)a->mass;
+    double cla_qs = (double)a->cl_alpha * qs, amax = (double)a->alpha_max;
+    double l_phi = (1.0 + (double)a->phi_max) / (double)FC_ALLOC_BANK_RAMP;
+    int exact = a->mode != FC_ALLOC_EQ13 && a->iterations > 0;
+    double d_f, d_drag, alpha_scale;
+    command_step b;
+    if (a->mode == FC_ALLOC_ATAN2) {
+        l_phi *= sqrt(2.0);
+    }
+    b.phi = fmin(l_phi * du, 2.0 * (double)a->phi_max) + round * (double)a->phi_max;
+    d_f = a->mode == FC_ALLOC_ATAN2 ? m * du : m * (du + um_max * b.phi);
+    /* the linearised drag of EQ13 has the slope at alpha = 0 */
+    d_drag = 2.0 * k *
+             (fabs((double)a->cl0) + (a->mode == FC_ALLOC_EQ13 ? 0.0 : (double)a->cl_alpha * amax)) *
+             cla_qs;
+    alpha_scale = amax + m * um_max / (0.5 * cla_qs);
+    b.alpha = (exact ? (d_f + m * tan(amax) * du) / (0.5 * cla_qs) : d_f / cla_qs) +
+              round * alpha_scale;
+    b.thrust = exact ? (m * du + d_drag * b.alpha) / cos(amax) +
+                           (double)a->thrust_max * tan(amax) * b.alpha
+                     : m * du + d_drag * b.alpha;
+    b.thrust += round * ((double)a->thrust_max + m * um_max + d_drag * amax);
+    return b;
+}
+
+static double norm3(double x, double y, double z) { return sqrt(x * x + y * y + z * z); }
+
 int main(int argc, char **argv)
 {
     unsigned long long steps_wanted, steps = 0, epochs = 0, refused = 0, held = 0,
-                                     continuity_checks = 0;
+                                     continuity_checks = 0, command_checks = 0;
     static fc_controller c, twin;
     if (argc < 2 || argc > 3) {
         fprintf(stderr, "usage: fuzz_controller STEPS [SEED]\n");
@@ -277,6 +330,29 @@ int main(int argc, char **argv)
                                 epochs, k, du, bound, dx);
                         return 1;
                     }
+                    if (((t.saturated | tt.saturated) & FC_SAT_INVALID) == 0u) {
+                        /* the command, from the u of both (same attitude and airspeed) */
+                        double g = (double)p.alloc.gravity;
+                        double du3 = norm3((double)t.u.v[0] - (double)tt.u.v[0],
+                                           (double)t.u.v[1] - (double)tt.u.v[1],
+                                           (double)t.u.v[2] - (double)tt.u.v[2]);
+                        double um = fmax(norm3((double)t.u.v[0], (double)t.u.v[1] + g, (double)t.u.v[2]),
+                                         norm3((double)tt.u.v[0], (double)tt.u.v[1] + g, (double)tt.u.v[2]));
+                        command_step b = command_bound(&p.alloc, du3, um, (double)s.airspeed);
+                        double d_t = fabs((double)t.cmd.thrust - (double)tt.cmd.thrust);
+                        double d_a = fabs((double)t.cmd.alpha - (double)tt.cmd.alpha);
+                        double d_p = fabs((double)t.cmd.phi - (double)tt.cmd.phi);
+                        ++command_checks;
+                        if (!(d_t <= b.thrust && d_a <= b.alpha && d_p <= b.phi)) {
+                            fprintf(stderr,
+                                    "fuzz_controller: epoch %llu step %u: the command moved by "
+                                    "(T %g, alpha %g, phi %g) (bounds %g, %g, %g) for u moved by %g "
+                                    "(mode %d, %d iterations)\n",
+                                    epochs, k, d_t, d_a, d_p, b.thrust, b.alpha, b.phi, du3,
+                                    (int)p.alloc.mode, p.alloc.iterations);
+                            return 1;
+                        }
+                    }
                 }
             } else {
                 cmd = fc_controller_step(&c, &s, n > 0 ? msgs : NULL, n, &t);
@@ -306,7 +382,9 @@ int main(int argc, char **argv)
         }
     }
     printf("fuzz_controller: %llu steps in %llu epochs (%llu parameter sets refused), %llu held "
-           "steps, %llu continuity checks, seed %s: every command finite and inside the limits\n",
-           steps, epochs, refused, held, continuity_checks, argc == 3 ? argv[2] : "1");
+           "steps, %llu continuity checks of u and %llu of the command, seed %s: every command "
+           "finite and inside the limits\n",
+           steps, epochs, refused, held, continuity_checks, command_checks,
+           argc == 3 ? argv[2] : "1");
     return 0;
 }
