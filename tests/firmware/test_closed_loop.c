@@ -9,15 +9,20 @@
 
 #include "closed_loop.h"
 
+/* The cubic target (SPEC E2): a climbing circle of this radius and turn rate. */
+#define CUBIC_TURN_RADIUS 1500.0 /* m */
+#define CUBIC_TURN_RATE 0.02     /* rad/s */
+
 static void cubic_target(double t, double p[3], double q[3])
 {
-    double a = 0.02 * t - M_PI / 6.0;
-    p[0] = 1500 * sin(a);
+    const double r = CUBIC_TURN_RADIUS, w = CUBIC_TURN_RATE;
+    double a = w * t - M_PI / 6.0;
+    p[0] = r * sin(a);
     p[1] = 50 + t;
-    p[2] = 1500 * cos(a);
-    q[0] = 30 * cos(a);
+    p[2] = r * cos(a);
+    q[0] = r * w * cos(a);
     q[1] = 1;
-    q[2] = -30 * sin(a); /* SPEC E2 */
+    q[2] = -r * w * sin(a); /* SPEC E2: 30 m/s */
 }
 
 static void model_disturbance(int id, double t, double d[3])
@@ -145,21 +150,97 @@ cl_result run_closed_loop(const cl_config *cfg)
     return r;
 }
 
+/* ||M^-1||_inf of the leaders' pinned Laplacian M = L_ll + diag(a_i0) (the matrix of the
+ * sums of (16) and (26) over the leaders: sum_i = (M x)_i for x_i = own - reference). */
+static double leader_inverse_norm(void)
+{
+    double a[CANON_N + 1][CANON_N + 1], m[CANON_LEADERS * CANON_LEADERS],
+        inv[CANON_LEADERS * CANON_LEADERS], worst = 0.0;
+    int i, j;
+    canon_adjacency(a);
+    for (i = 0; i < CANON_LEADERS; ++i) {
+        double degree = a[i + 1][0];
+        for (j = 0; j < CANON_LEADERS; ++j) {
+            m[i * CANON_LEADERS + j] = i == j ? 0.0 : -a[i + 1][j + 1];
+            inv[i * CANON_LEADERS + j] = i == j ? 1.0 : 0.0;
+            degree += i == j ? 0.0 : a[i + 1][j + 1];
+        }
+        m[i * CANON_LEADERS + i] = degree;
+    }
+    ck_assert(solve_dense(CANON_LEADERS, CANON_LEADERS, m, inv));
+    for (i = 0; i < CANON_LEADERS; ++i) {
+        double row = 0.0;
+        for (j = 0; j < CANON_LEADERS; ++j) {
+            row += fabs(inv[i * CANON_LEADERS + j]);
+        }
+        worst = fmax(worst, row);
+    }
+    return worst;
+}
+
+/* The leaders' formation error |p - p0 - h| once the transient is over, derived from the
+ * gains (the one mechanism that does not decay: the estimator's lag, SPEC sec 8 cause 1).
+ * Quasi-static (the references turn with periods of 314 s, slow against both loops), per
+ * channel c, with a_c the reference acceleration |q0' + h''|_c <= |q0'| + |h''|, M the
+ * pinned Laplacian of the leaders and N = ||M^-1||_inf:
+ *  (16), velocity: q~' = -m2 sig^s0(sum_q) must equal a, so |sum_q| = (a/m2)^(1/s0) and
+ *    |q~ - q0 - h'| <= N (a/m2)^(1/s0) =: V;
+ *  (16), position: p~' = q0 + h' needs m1 sig^s0(sum_p) = q~ - q0 - h', so the estimate is
+ *    off by |p~ - p0 - h| <= N (V/m1)^(1/s0);
+ *  the lower layer tracks p~, whose rate is p~' = q~ - m1 sig^s0(sum_p): e_p = p - p~ at rest
+ *    needs e_q = -(q~ - q0 - h'), i.e. M e_q = -sum_q, and (26) at rest (the sliding mode
+ *    holding, |s| <= delta_s: asserted) l3 sig^b1(M e_p) = -l4 sig^b2(M e_q), so
+ *    |e_p| <= N ((l4/l3) (a/m2)^(b2/s0))^(1/b1).
+ * |p - p0 - h| <= |e_p| + |p~ - p0 - h| per channel; only the two horizontal channels
+ * accelerate (the climb is uniform): sqrt(2) times the channel's bound. Paper gains:
+ * 5.08 + 0.19 m per channel, 7.45 m (the estimate 0.26 m; measured 0.10 m at 200 s);
+ * measured 3.03 m over 150-200 s, 3.73 m over
+ * 150-500 s (the residual swings with the turn, period ~160 s; with a straight target it
+ * falls to 0.03 m). With sigma0 = 0.25 the lag term is 0.42 m but 0.98 m are measured:
+ * there another effect (the estimator's discrete-time chattering, ~0.1 m in p~ at either
+ * sigma0) dominates, which this bound does not cover, so that case stays comparative. */
+typedef struct {
+    double estimate;  /* |p~ - p0 - h| */
+    double formation; /* |p - p0 - h| */
+} lag_bounds;
+
+static lag_bounds lag_formation_bound(const fc_controller_params *p)
+{
+    fc_formation_params ring;
+    double n = leader_inverse_norm(), m1 = (double)p->dfte.kp, m2 = (double)p->dfte.kv;
+    double s0 = (double)p->dfte.sigma0, l3 = (double)p->nitsm.l3, l4 = (double)p->nitsm.l4;
+    double b1 = (double)p->nitsm.beta1, b2 = (double)p->nitsm.beta2, a, v, track, estimate;
+    lag_bounds b;
+    canon_cubic_formation(1, &ring);
+    a = CUBIC_TURN_RADIUS * CUBIC_TURN_RATE * CUBIC_TURN_RATE +
+        (double)ring.radius * (double)ring.rate * (double)ring.rate;
+    v = n * pow(a / m2, 1.0 / s0);
+    estimate = n * pow(v / m1, 1.0 / s0);
+    track = n * pow(l4 / l3 * pow(a / m2, b2 / s0), 1.0 / b1);
+    b.estimate = sqrt(2.0) * estimate;
+    b.formation = sqrt(2.0) * (track + estimate);
+    return b;
+}
+
 START_TEST(swarm_reaches_formation_and_containment_by_150s)
 {
     /* the default configuration, paper gains (sigma0 = 0.5) */
     cl_config cfg = {0, 0.0, -1.0f, 200.0, 150.0};
     cl_result r = run_closed_loop(&cfg);
+    fc_controller_params prm;
+    lag_bounds bound;
+    fc_controller_default_params(&prm);
+    bound = lag_formation_bound(&prm);
     ck_assert_int_eq(r.init_status, FC_OK);
     ck_assert(!r.nonfinite);
-    /* Measured: 2.54 m at t = 150 s, at most 3.03 m over 150-200 s. What remains is
-     * not the estimate (p~ is within 0.12 m of p0 + h) but the tracking of a
-     * reference whose q~ lags q0 + h' (no acceleration term in (16), SPEC sec 8
-     * cause 1): see the sigma0 = 0.25 case below. */
-    ck_assert_msg(r.leader_form_err_max < 3.5, "leaders' formation error over 150-200 s: %.3f m",
-                  r.leader_form_err_max);
-    ck_assert_msg(r.leader_est_err_last < 0.3, "leaders' DFTE error at 200 s: %.3f m",
-                  r.leader_est_err_last);
+    /* the premise of the bound: the sliding mode holds over the window */
+    ck_assert_msg(r.max_s < (double)prm.switching.delta_s, "|s| max %.4f m/s", r.max_s);
+    ck_assert_msg(r.leader_form_err_max < bound.formation,
+                  "leaders' formation error over 150-200 s: %.3f m (bound %.3f m)",
+                  r.leader_form_err_max, bound.formation);
+    ck_assert_msg(r.leader_est_err_last < bound.estimate,
+                  "leaders' DFTE error at 200 s: %.3f m (bound %.3f m)", r.leader_est_err_last,
+                  bound.estimate);
     ck_assert_msg(r.follower_hull_dist_max < 1e-2, "follower distance to hull: %.4f m",
                   r.follower_hull_dist_max);
     ck_assert(r.convergence_time > 0.0 && r.convergence_time < 150.0);
@@ -168,12 +249,16 @@ END_TEST
 
 START_TEST(a_smaller_sigma0_shrinks_the_estimator_lag_residual)
 {
-    /* sigma0 = 0.25, inside the paper's recommended [0.25, 0.5]: the lag
-     * (|a|/m2)^(1/sigma0) is several-fold smaller, and so is the residual */
+    /* sigma0 = 0.25, inside the paper's recommended [0.25, 0.5]: the lag (a/m2)^(1/sigma0)
+     * and with it the residual of lag_formation_bound shrink; what is left is the part
+     * that bound does not cover (see there), so the check is against the paper gains' run */
     cl_config cfg = {0, 0.0, 0.25f, 200.0, 150.0};
-    cl_result r = run_closed_loop(&cfg);
+    cl_config paper = {0, 0.0, -1.0f, 200.0, 150.0};
+    cl_result r = run_closed_loop(&cfg), r_paper = run_closed_loop(&paper);
     ck_assert_int_eq(r.init_status, FC_OK);
-    ck_assert_msg(r.leader_form_err_max < 1.5, "sigma0 = 0.25: %.3f m", r.leader_form_err_max);
+    ck_assert_msg(r.leader_form_err_max < 0.5 * r_paper.leader_form_err_max,
+                  "sigma0 = 0.25: %.3f m, sigma0 = 0.5: %.3f m", r.leader_form_err_max,
+                  r_paper.leader_form_err_max);
     ck_assert(r.follower_hull_dist_max < 1e-2);
 }
 END_TEST
@@ -184,17 +269,36 @@ START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_
     cl_config lcfg = {1, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0};
     cl_result def = run_closed_loop(&dcfg);
     cl_result lit = run_closed_loop(&lcfg);
+    fc_controller_params def_params;
+    fc_controller_default_params(&def_params);
     ck_assert_int_eq(def.init_status, FC_OK);
     ck_assert_int_eq(lit.init_status, FC_OK);
     /* default: converges despite the limit; the FTESO never mistakes the
      * shortfall for disturbance */
-    ck_assert_msg(def.leader_form_err_max < 3.5, "default: %.3f m", def.leader_form_err_max);
+    ck_assert_msg(def.leader_form_err_max < lag_formation_bound(&def_params).formation,
+                  "default: %.3f m", def.leader_form_err_max);
     ck_assert_msg(def.max_dhat_err < 3.0, "default: |d^ - d| peak %.2f", def.max_dhat_err);
     /* literal: the observer reads the shortfall as disturbance (wind-up) */
     ck_assert_msg(lit.max_dhat_err > 10.0 * def.max_dhat_err,
                   "literal |d^ - d| peak %.2f vs default %.2f", lit.max_dhat_err, def.max_dhat_err);
     /* and the swarm never comes together */
     ck_assert_msg(lit.leader_form_err_max > 100.0, "literal: %.1f m", lit.leader_form_err_max);
+    /* the control case: the literal design without the limit does not wind up (s stays
+     * inside its own dead zone) and comes together, so the limit is what winds it up */
+    {
+        cl_config ccfg = {1, 0.0, -1.0f, 200.0, 150.0};
+        cl_result ctl = run_closed_loop(&ccfg);
+        fc_controller_params lp;
+        fc_controller_literal_params(&lp);
+        ck_assert_int_eq(ctl.init_status, FC_OK);
+        ck_assert_msg(ctl.max_s < (double)lp.switching.delta_s,
+                      "literal without a limit: |s| max %.4f m/s (delta_s %.4f)", ctl.max_s,
+                      (double)lp.switching.delta_s);
+        ck_assert_msg(ctl.convergence_time > 0.0 && ctl.convergence_time < 150.0,
+                      "literal without a limit: converged at %.1f s", ctl.convergence_time);
+        ck_assert_msg(ctl.max_dhat_err < 3.0, "literal without a limit: |d^ - d| peak %.2f",
+                      ctl.max_dhat_err);
+    }
     /* Wind-up itself: s = q - q(0) - integral of (25). The clipped acceleration can change
      * a velocity by at most accel_limit * t_end (800 m/s) over the run, so an |s| beyond
      * it is an integral holding velocity the aircraft never had: the literal design winds
