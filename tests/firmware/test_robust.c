@@ -437,6 +437,44 @@ START_TEST(a_neighbour_estimate_far_from_its_history_is_rejected)
 }
 END_TEST
 
+/* The gates' bound compares are their finiteness checks too (NaN and inf fail them), so
+ * every bound must stay finite: an airframe as heavy as a float allows (accepted: the mass
+ * has no upper bound) makes the dive-speed bound overflow, and without its cap an infinite
+ * velocity would pass |inf| <= inf. */
+START_TEST(the_bounds_reject_non_finite_inputs_for_any_airframe)
+{
+    fc_controller c;
+    fc_controller_params p = canon_params(2);
+    fc_sensors s = canon_sensors(0, 2);
+    fc_neighbour_msg m[2];
+    fc_telemetry t;
+    p.alloc.mass = 3.4028235e38f;
+    ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
+    ck_assert(isfinite(c.speed_max) && isfinite(c.airspeed_max) && isfinite(c.estimate_rate_max));
+    fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_OK);
+    s.step = 1;
+    s.q.v[0] = INFINITY;
+    fc_controller_step(&c, &s, 0, 0, &t);
+    ck_assert_int_eq(t.status, FC_WARN_SENSOR_NONFINITE);
+    s.q = canon_sensors(0, 2).q;
+    /* neighbour messages: an infinite velocity is non-finite (not used), and one both
+     * non-finite and flagged invalid counts as non-finite, as when finiteness came first */
+    m[0] = canon_message(1, 1u);
+    m[1] = canon_message(3, 1u);
+    m[0].q_est.v[2] = -INFINITY;
+    m[1].e_q.v[0] = NAN;
+    m[1].valid = false;
+    s.step = 2;
+    fc_controller_step(&c, &s, m, 2, &t);
+    ck_assert_int_eq(t.status, FC_OK);
+    ck_assert_uint_eq(t.step_counts.nonfinite, 2u);
+    ck_assert_uint_eq(t.step_counts.invalid, 0u);
+    ck_assert_uint_eq(t.step_counts.used, 0u);
+    ck_assert(state_finite(&c));
+}
+END_TEST
+
 /* ---- item 9: the outgoing message on a step with bad sensors -------------------- */
 
 START_TEST(a_bad_sensor_step_still_sends_the_current_step_flagged_invalid)
@@ -513,6 +551,7 @@ Suite *robust_suite(void)
     tcase_add_test(tc, random_huge_samples_never_disable_the_controller);
     tcase_add_test(tc, a_poisoned_neighbour_estimate_does_not_spread);
     tcase_add_test(tc, a_neighbour_estimate_far_from_its_history_is_rejected);
+    tcase_add_test(tc, the_bounds_reject_non_finite_inputs_for_any_airframe);
     tcase_add_test(tc, a_bad_sensor_step_still_sends_the_current_step_flagged_invalid);
     tcase_add_test(tc, status_codes_name_the_field_at_fault);
     suite_add_tcase(s, tc);
