@@ -2,6 +2,8 @@
 #include "fc_controller.h"
 #include "fc_params.h"
 
+#include <string.h>
+
 static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
 /* A row's preset value: FC_PARAM_REF(p) = def. */
@@ -248,6 +250,27 @@ static bool v3_within(fc_vec3 x, float bound)
     return fc_absf(x.v[0]) <= bound && fc_absf(x.v[1]) <= bound && fc_absf(x.v[2]) <= bound;
 }
 
+/* The IEEE-754 encoding of |x| shifted left by one (the sign bit dropped): for x, b with b
+ * finite and >= 0, |x| <= b exactly when magnitude_bits(x) <= magnitude_bits(b) (magnitudes
+ * order like their encodings), and a NaN's or an infinity's encoding is above every finite
+ * one, so the compare rejects them too. On the M4 a load and one compare with a shifted
+ * operand per value, where the float compare takes four instructions (abs, compare, flag
+ * transfer, branch): the gates test 18 values per neighbour message. */
+static uint32_t magnitude_bits(const float *x)
+{
+    uint32_t b;
+    memcpy(&b, x, sizeof b);
+    return b << 1;
+}
+
+/* v3_within for a vector in memory (a message's or the sensors' fields). */
+static bool v3_in_bounds(const fc_vec3 *x, float bound)
+{
+    uint32_t b = magnitude_bits(&bound);
+    return magnitude_bits(&x->v[0]) <= b && magnitude_bits(&x->v[1]) <= b &&
+           magnitude_bits(&x->v[2]) <= b;
+}
+
 static bool msg_finite(const fc_neighbour_msg *m)
 {
     return fc_v3_isfinite(m->p_est) && fc_v3_isfinite(m->q_est) && fc_v3_isfinite(m->h) &&
@@ -259,9 +282,9 @@ static bool msg_finite(const fc_neighbour_msg *m)
 static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
 {
     float v = c->speed_max;
-    return v3_within(m->p_est, FC_POSITION_BOUND) && v3_within(m->q_est, v) &&
-           v3_within(m->h, FC_POSITION_BOUND) && v3_within(m->h_dot, v) &&
-           v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v);
+    return v3_in_bounds(&m->p_est, FC_POSITION_BOUND) && v3_in_bounds(&m->q_est, v) &&
+           v3_in_bounds(&m->h, FC_POSITION_BOUND) && v3_in_bounds(&m->h_dot, v) &&
+           v3_in_bounds(&m->e_p, 2.0f * FC_POSITION_BOUND) && v3_in_bounds(&m->e_q, 2.0f * v);
 }
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
@@ -294,7 +317,7 @@ static bool sensors_finite(const fc_sensors *s)
  * so a sample inside them is finite: only a rejected one is told apart. */
 static fc_status sensors_gate(const fc_controller *c, const fc_sensors *s)
 {
-    if (v3_within(s->p, FC_POSITION_BOUND) && v3_within(s->q, c->speed_max) &&
+    if (v3_in_bounds(&s->p, FC_POSITION_BOUND) && v3_in_bounds(&s->q, c->speed_max) &&
         fc_absf(s->airspeed) <= c->airspeed_max && fc_absf(s->theta) <= 0.5f * FC_PI &&
         fc_absf(s->psi) <= 2.0f * FC_PI) {
         return FC_OK;
@@ -304,8 +327,8 @@ static fc_status sensors_gate(const fc_controller *c, const fc_sensors *s)
 
 static bool target_usable(const fc_controller *c, const fc_sensors *s)
 {
-    return s->target_valid && v3_within(s->target_p, FC_POSITION_BOUND) &&
-           v3_within(s->target_q, c->speed_max);
+    return s->target_valid && v3_in_bounds(&s->target_p, FC_POSITION_BOUND) &&
+           v3_in_bounds(&s->target_q, c->speed_max);
 }
 
 /* Picks, for each configured neighbour, the newest usable message of
