@@ -40,7 +40,7 @@ TEST_TARGETS += sitl-plant-tests
 # tests/sitl/scenario/). Links the firmware (fc_controller_init validates every UAV).
 TOMLPP_CFLAGS := $(shell pkg-config --cflags tomlplusplus 2>/dev/null)
 TOMLPP_LIBS := $(or $(shell pkg-config --libs tomlplusplus 2>/dev/null),-ltomlplusplus)
-SCN_CXXFLAGS := $(SITL_CXXFLAGS) -Isitl/scenario/include -Ifirmware/include $(TOMLPP_CFLAGS)
+SCN_CXXFLAGS := $(SITL_CXXFLAGS) -Isitl/scenario/include -Ifirmware/include -Isitl/common $(TOMLPP_CFLAGS)
 SCN_SRCS := $(wildcard sitl/scenario/src/*.cpp)
 SCN_OBJS := $(patsubst sitl/scenario/src/%.cpp,$(BUILD)/sitl/scenario/%.o,$(SCN_SRCS))
 SCN_HDRS := $(wildcard sitl/scenario/include/fcswarm/*.hpp)
@@ -56,6 +56,13 @@ all: sitl-scenario
 $(BUILD)/sitl/scenario/%.o: sitl/scenario/src/%.cpp $(SCN_HDRS) $(wildcard sitl/scenario/src/*.hpp) $(PLANT_HDRS) $(FW_HDRS)
 	@mkdir -p $(dir $@)
 	$(CXX) $(SCN_CXXFLAGS) -c $< -o $@
+
+# the key file reader (sitl/common/fc_keyfile.c, plain C) is in the loader too: [network]
+# key_file is checked with the scenario, before any process starts
+SCN_OBJS += $(BUILD)/sitl/scenario/fc_keyfile.o
+$(BUILD)/sitl/scenario/fc_keyfile.o: sitl/common/fc_keyfile.c sitl/common/fc_keyfile.h $(FW_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Werror -Ifirmware/include -Isitl/common -c $< -o $@
 
 $(SCN_LIB): $(SCN_OBJS)
 	@rm -f $@

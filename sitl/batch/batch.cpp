@@ -1,5 +1,5 @@
 // fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S] [--log-every N]
-//               [--log-sync]
+//               [--log-sync] [--key-file PATH]
 //
 // The plant and every UAV's firmware in one process, no bus, with the same network
 // model (fc_netmodel: loss, latency, outages, crashes; ideal: a one-step delay) and the
@@ -13,6 +13,10 @@
 // Event timestamps are the messages' simulated utime. --log-every N records the per-step
 // messages of every N-th step only (and of the last one), for campaigns whose analysis
 // needs no per-step resolution (Monte Carlo); the run itself is unchanged.
+//
+// Authentication: with a key file ([network] key_file, or --key-file, which overrides it)
+// every UAV signs its neighbour messages and verifies those it receives (fc_node), as the
+// nodes of a multi-process run do; without one it is off (said once at start).
 //
 // Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
 // 3 plant diverged (the PlantDiverged message), 1 other errors, 130 SIGINT/SIGTERM (after
@@ -28,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "fc_keyfile.h"
 #include "fc_node.h"
 #include "fcswarm/scenario.hpp"
 #include "fcswarm_command_t.h"
@@ -50,6 +55,7 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml [--log OUT.lcmlog] [--summary OUT.json [--series OUT.csv]]\n"
     "                     [--progress-every N] [--duration S] [--log-every N] [--log-sync]\n"
+    "                     [--key-file PATH]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
     "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
     "  --log-every N records the per-step messages of every N-th step only.\n"
@@ -58,10 +64,11 @@ const char* kUsage =
     "  --series writes UAV 1's error, position, speed and thrust at those steps as CSV.\n"
     "  At least one of --log and --summary is needed.\n"
     "  --log-sync writes the log from the simulation thread (by default a writer thread\n"
-    "  of its own does the file I/O; the bytes are the same).\n";
+    "  of its own does the file I/O; the bytes are the same).\n"
+    "  --key-file: the swarm's key file (default: the scenario's [network] key_file).\n";
 
 struct Args {
-    std::string scenario, log, summary, series;
+    std::string scenario, log, summary, series, key_file;
     long progress_every = 500;
     long log_every = 1;
     bool log_sync = false;
@@ -100,6 +107,10 @@ int parse_args(int argc, char** argv, Args& a)
             const char* v = value(arg.c_str());
             if (!v) return kExitUsage;
             (arg == "--summary" ? a.summary : a.series) = v;
+        } else if (arg == "--key-file") {
+            const char* v = value("--key-file");
+            if (!v) return kExitUsage;
+            a.key_file = v;
         } else if (arg == "--log-sync") {
             a.log_sync = true;
         } else if (arg == "--log-every") {
@@ -153,7 +164,9 @@ int run(const Args& args)
 {
     Scenario sc;
     try {
-        sc = load_scenario(args.scenario);
+        LoadOptions opt = LoadOptions::from_environment();
+        if (!args.key_file.empty()) opt.key_file = args.key_file;
+        sc = load_scenario(args.scenario, opt);
     } catch (const ScenarioError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return kExitUsage;
@@ -174,6 +187,18 @@ int run(const Args& args)
     }
     Plant& plant = *plant_ptr;
     const std::size_t n = ss.size();
+
+    const std::string& key_file = sc.key_file;
+    std::uint8_t master[FC_AUTH_KEY_BYTES] = {0};
+    if (!key_file.empty()) {
+        char err[512];
+        if (fc_keyfile_load(key_file.c_str(), master, err, sizeof err) != 0) {
+            std::fprintf(stderr, "fcswarm-batch: %s\n", err);
+            return kExitUsage;
+        }
+    } else {
+        std::fprintf(stderr, "fcswarm-batch: no key file: neighbour messages are neither signed nor verified\n");
+    }
 
     // Each UAV is configured from the same node_config_t a node receives.
     std::vector<fc_node> nodes(n);
@@ -199,7 +224,13 @@ int run(const Args& args)
             return kExitError;
         }
         fc_node_set_network(&nodes[i], &net);
+        if (!key_file.empty() && fc_node_set_key(&nodes[i], master) != 0) {
+            fc_keyfile_wipe(master, sizeof master);
+            std::fprintf(stderr, "uav %d: cannot set up authentication with %s\n", ss.id(i), key_file.c_str());
+            return kExitError;
+        }
     }
+    fc_keyfile_wipe(master, sizeof master);
 
     EventLogWriter log(args.log, !args.log_sync);  // args.log empty: no log
     std::unique_ptr<RunSummary> summary;
@@ -277,7 +308,10 @@ int run(const Args& args)
         // at which step it arrives (ideal network: at k + 1)
         for (std::size_t i = 0; i < n; ++i)
             if (!held[i])
-                for (std::size_t r : ss.receivers(i)) fc_node_put_neighbour(&nodes[r], &nbr[i]);
+                for (std::size_t r : ss.receivers(i))
+                    if (fc_node_verify_neighbour(&nodes[r], &nbr[i], fc_node_time_us(&nodes[r], static_cast<std::uint32_t>(k))) ==
+                        FC_AUTH_OK)
+                        fc_node_put_neighbour(&nodes[r], &nbr[i]);
         try {
             ss.truth(plant.step(commands), held, truth);
         } catch (const PlantDiverged& e) {

@@ -1,7 +1,10 @@
 /* fc_node: one UAV's controller step between LCM messages (fc_node.h). */
 #include "fc_node.h"
 
+#include <math.h>
 #include <string.h>
+
+#include "fc_wire.h"
 
 fc_status fc_node_init(fc_node *n, const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0)
 {
@@ -26,6 +29,10 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
     fc_sensors sens;
     int j, h;
     fc_sensors_from_msgs(s, NULL, &sens);
+    if (n->auth_on) {
+        n->auth.epoch = (uint32_t)s->step + 1u;
+        fc_auth_reset_windows(&n->auth);
+    }
     /* the same controller state whatever ran before (a fresh process or the batch) */
     memset(&n->ctl, 0, sizeof n->ctl);
     memset(n->have_latest, 0, sizeof n->have_latest);
@@ -40,6 +47,74 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
         }
     }
     return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
+}
+
+int fc_node_set_key(fc_node *n, const uint8_t master[FC_AUTH_KEY_BYTES])
+{
+    fc_auth_peer peers[FC_MAX_NEIGHBOURS];
+    uint8_t own[FC_AUTH_KEY_BYTES];
+    const int np = n->ctl.p.n_neighbours;
+    const int64_t skew_us = fc_node_time_us(n, FC_NODE_AUTH_SKEW_STEPS);
+    int j, rc = 0;
+    n->auth_on = false;
+    if (master == NULL || np < 0 || np > FC_MAX_NEIGHBOURS || np > FC_AUTH_MAX_PEERS) {
+        return -1;
+    }
+    for (j = 0; j < np && rc == 0; ++j) {
+        peers[j].id = n->ctl.p.neighbour_ids[j];
+        rc = fc_auth_derive_key(master, peers[j].id, peers[j].key);
+    }
+    if (rc == 0) rc = fc_auth_derive_key(master, (uint16_t)n->id, own);
+    if (rc == 0) rc = fc_auth_init(&n->auth, (uint16_t)n->id, 1u, own, peers, np, skew_us > 0 ? skew_us : 1);
+    memset(own, 0, sizeof own);
+    memset(peers, 0, sizeof peers);
+    n->auth_on = rc == 0;
+    return rc;
+}
+
+int64_t fc_node_time_us(const fc_node *n, uint32_t step)
+{
+    return (int64_t)llround((double)step * (double)n->ctl.p.dt * 1e6);
+}
+
+/* The header and canonical bytes (fc_wire.h) of a neighbour_t. */
+static void auth_input(const fcswarm_neighbour_t *m, fc_auth_header *h, uint8_t bytes[FC_NEIGHBOUR_WIRE_BYTES])
+{
+    fc_neighbour_msg w;
+    fc_neighbour_from_msg(m, &w);
+    (void)fc_neighbour_pack(&w, bytes);
+    h->sender = (uint16_t)m->id;
+    h->epoch = (uint32_t)m->epoch;
+    h->step = (uint32_t)m->step;
+    h->time_us = m->utime;
+}
+
+static int hist_index(uint32_t step);
+
+fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m, int64_t now_us)
+{
+    fc_auth_header h;
+    uint8_t bytes[FC_NEIGHBOUR_WIRE_BYTES];
+    const int slot = fc_node_slot(n, m->id);
+    if (!n->auth_on) {
+        return FC_AUTH_OK;
+    }
+    if (slot >= 0) {
+        const int k = hist_index((uint32_t)m->step);
+        if (n->have[slot][k] && n->hist[slot][k].step == (uint32_t)m->step &&
+            memcmp(n->tag[slot][k], m->tag, FC_AUTH_TAG_BYTES) == 0) {
+            ++n->duplicates;
+            return FC_AUTH_OK;
+        }
+    }
+    if (m->id < 0 || m->id > 65535 || (m->valid != 0 && m->valid != 1)) {
+        /* fc_neighbour_from_msg would narrow these: the bytes signed would not be the
+         * fields received */
+        ++n->auth.rejected[FC_AUTH_MALFORMED];
+        return FC_AUTH_MALFORMED;
+    }
+    auth_input(m, &h, bytes);
+    return fc_auth_verify(&n->auth, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
 }
 
 int fc_node_slot(const fc_node *n, int32_t sender)
@@ -87,6 +162,7 @@ int fc_node_put_neighbour(fc_node *n, const fcswarm_neighbour_t *m)
      * with k only through the latency due - step (fc_node_compute), so it wraps too */
     fate = fc_net_decide(&n->net, &n->link[slot], m->id, n->id, (int64_t)(uint32_t)m->step, &due);
     fc_neighbour_from_msg(m, &n->hist[slot][h]);
+    memcpy(n->tag[slot][h], m->tag, FC_AUTH_TAG_BYTES);
     n->have[slot][h] = true;
     n->due[slot][h] = fate == FC_NET_DELIVERED ? due : -1;
     ++n->stats[slot].received;
@@ -107,6 +183,12 @@ bool fc_node_has_neighbour(const fc_node *n, int slot, uint32_t step)
     }
     h = hist_index(step);
     return n->have[slot][h] && n->hist[slot][h].step == step;
+}
+
+/* a uint32 count in an int32 field, saturated */
+static int32_t count32(uint32_t v)
+{
+    return v > (uint32_t)INT32_MAX ? INT32_MAX : (int32_t)v;
 }
 
 void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_target_t *t,
@@ -152,6 +234,23 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     tel.step = k; /* also on the non-finite-sensor path */
     fc_controller_message(&n->ctl, &out);
     fc_neighbour_to_msg(&out, s->utime, nbr_out);
+    if (n->auth_on) { /* signed outside fc_controller_step: its budget is the controller's */
+        fc_auth_header head;
+        uint8_t bytes[FC_NEIGHBOUR_WIRE_BYTES];
+        nbr_out->epoch = (int32_t)n->auth.epoch;
+        auth_input(nbr_out, &head, bytes);
+        (void)fc_auth_sign(&n->auth, head.step, head.time_us, bytes, sizeof bytes, (uint8_t *)nbr_out->tag, NULL);
+    }
     fc_telemetry_to_msg(&tel, &n->ctl.p, n->id, s->utime, tel_out);
     fc_command_to_msg(&tel, n->id, s->utime, cmd_out);
+    if (n->auth_on) {
+        const uint32_t *r = n->auth.rejected;
+        tel_out->auth_on = 1;
+        tel_out->auth_bad_tag = count32(r[FC_AUTH_BAD_TAG]);
+        tel_out->auth_replay = count32(r[FC_AUTH_REPLAY]);
+        tel_out->auth_old_epoch = count32(r[FC_AUTH_OLD_EPOCH]);
+        tel_out->auth_stale = count32(r[FC_AUTH_STALE]);
+        tel_out->auth_unknown_sender = count32(r[FC_AUTH_UNKNOWN_SENDER]);
+        tel_out->auth_malformed = count32(r[FC_AUTH_MALFORMED]);
+    }
 }

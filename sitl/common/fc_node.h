@@ -23,6 +23,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "fc_auth.h"
 #include "fc_controller.h"
 #include "fc_msgmap.h"
 #include "fc_netmodel.h"
@@ -56,7 +57,18 @@ typedef struct {
     bool have_latest[FC_MAX_NEIGHBOURS];
     fc_net_link link[FC_MAX_NEIGHBOURS];
     fc_node_link_stats stats[FC_MAX_NEIGHBOURS];
+    /* authentication (fc_node_set_key): off until a key is set */
+    bool auth_on;
+    fc_auth auth;       /* own key, neighbours' keys and replay windows, counts per result */
+    uint8_t tag[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY][FC_AUTH_TAG_BYTES]; /* of hist */
+    uint32_t duplicates; /* a stored message again, bit for bit (a resend): not verified */
 } fc_node;
+
+/* The replay window's freshness bound, in steps of the receiver's clock: a message
+ * more than this from the receiver's step is stale. Wider than anything the lockstep
+ * and the network model let legitimately happen (latency <= FC_NET_MAX_LATENCY_STEPS,
+ * one step of lockstep slack). */
+#define FC_NODE_AUTH_SKEW_STEPS FC_AUTH_WINDOW
 
 /* fc_controller_init with these parameters, an ideal network; the node's id is p->id. */
 fc_status fc_node_init(fc_node *n, const fc_controller_params *p, fc_vec3 p0, fc_vec3 q0);
@@ -66,8 +78,30 @@ void fc_node_set_network(fc_node *n, const fc_netmodel *net);
 
 /* The UAV's flight computer rebooted: the controller starts again (same parameters)
  * from sensors s (position and velocity as its initial state, SPEC E8 applied to the
- * current state), at step s->step; messages of earlier steps are never used. */
+ * current state), at step s->step; messages of earlier steps are never used. With
+ * authentication it boots with epoch s->step + 1 (every boot's epoch is above the
+ * earlier ones': in the SITL the step of the boot stands for the aircraft's boot counter)
+ * and forgets its senders' replay windows, as a rebooted receiver does. */
 fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s);
+
+/* Authentication on: this UAV's key and its neighbours' derived from the swarm's master
+ * secret (fc_auth_derive_key), epoch 1 (fc_node_restart moves it on), freshness
+ * FC_NODE_AUTH_SKEW_STEPS steps. Every outgoing message is then signed (fc_node_compute:
+ * epoch and tag over fc_wire.h's bytes), every incoming one must pass
+ * fc_node_verify_neighbour before fc_node_put_neighbour. Returns 0, or -1 (auth off). */
+int fc_node_set_key(fc_node *n, const uint8_t master[FC_AUTH_KEY_BYTES]);
+
+/* Checks a received neighbour message at the receiver's simulated time now_us (its
+ * current step's): FC_AUTH_OK if authentication is off, or if the message is one
+ * already stored, tag for tag (a resend; counted in duplicates, not verified again: the
+ * same result in a node process, which may get a message twice, and in the batch);
+ * else fc_auth_verify's result, counted in n->auth.rejected, after the wire checks
+ * (an id outside 0..65535 or a valid other than 0/1: FC_AUTH_MALFORMED). */
+fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m, int64_t now_us);
+
+/* The receiver's clock for fc_node_verify_neighbour: simulated time of step k in
+ * microseconds, round(k dt 1e6) with the controller's dt (the same in both modes). */
+int64_t fc_node_time_us(const fc_node *n, uint32_t step);
 
 /* Slot (index in the neighbour list) of a sender id, -1 if it is not a neighbour. */
 int fc_node_slot(const fc_node *n, int32_t sender);

@@ -1,5 +1,5 @@
 /*
- * fcswarm-node --id N --bus URL [--timeout S] [--single-group]
+ * fcswarm-node --id N --bus URL [--timeout S] [--single-group] [--key-file PATH]
  *
  * One UAV's flight software over LCM (sitl/common/PROTOCOL.md). It reads no scenario:
  * it says hello until the plant sends its node_config_t, initialises the firmware from
@@ -16,6 +16,12 @@
  * lockstep: compute on every sensors, wait for no neighbour). Lost lockstep datagrams are
  * recovered (PROTOCOL.md, "Lost datagrams"): a missing neighbour message is asked for
  * again (resend_t), outputs are published again when the plant repeats the sensors.
+ *
+ * --key-file PATH: the swarm's key file (sitl/common/fc_keyfile.h): every neighbour
+ * message sent is signed, every one received verified (fc_node_verify_neighbour) before
+ * the controller can see it; refused ones are counted by reason in telemetry. Without
+ * it authentication is off (said once at start). The key is read from the file, never
+ * from the command line.
  *
  * --timeout S: how long to wait for the configuration (default 30 s). The lockstep waits
  * use the scenario's bus.timeout_s from the configuration: neighbours timeout_s (with
@@ -35,6 +41,7 @@
 #include <lcm/lcm.h>
 
 #include "fc_bus.h"
+#include "fc_keyfile.h"
 #include "fc_msgmap.h"
 #include "fc_netmodel.h"
 #include "fc_node.h"
@@ -117,6 +124,9 @@ typedef struct {
     fc_bus_policy policy;
     int silent[FC_MAX_NEIGHBOURS]; /* hold mode: a neighbour that timed out */
     sigset_t wait_mask;            /* signal mask while waiting: SIGINT, SIGTERM open */
+
+    const char *key_file; /* --key-file, or NULL: authentication off */
+    uint8_t master[FC_AUTH_KEY_BYTES]; /* read from key_file; wiped once the keys are derived */
 
     uint32_t step;   /* the step being computed (serial): messages of other steps are judged by it */
     fc_rx_counts rx; /* every datagram handed to a handler (fc_rx.h) */
@@ -209,6 +219,11 @@ static void on_neighbour(node_ctx *c, const char *channel, const fcswarm_neighbo
     }
     if (atoi(channel + strlen(FC_CH_NBR)) != msg->id || fc_node_slot(&c->node, msg->id) < 0) {
         fc_rx_reject(&c->rx, FC_RX_ID);
+        return;
+    }
+    /* authentication first (a replay of an old step is counted as one), at this node's
+     * step's simulated time */
+    if (fc_node_verify_neighbour(&c->node, msg, fc_node_time_us(&c->node, c->step)) != FC_AUTH_OK) {
         return;
     }
     /* steps k + 1 - FC_NODE_HISTORY .. k + 1 only (serial numbers): a later one is not
@@ -383,6 +398,15 @@ static int configure(node_ctx *c)
                 fc_status_field(st));
         publish_ready(c, st);
         return EXIT_USAGE;
+    }
+    if (c->key_file != NULL) {
+        const int krc = fc_node_set_key(&c->node, c->master);
+        fc_keyfile_wipe(c->master, sizeof c->master);
+        if (krc != 0) {
+            fprintf(stderr, "uav %d: cannot set up authentication with %s\n", c->id, c->key_file);
+            publish_ready(c, FC_ERR_NULL);
+            return EXIT_USAGE;
+        }
     }
     {
         static fc_netmodel net; /* large: not on the stack */
@@ -732,10 +756,11 @@ static int run(node_ctx *c)
 }
 
 static const char *usage =
-    "usage: fcswarm-node --id N --bus URL [--timeout S] [--single-group]\n"
+    "usage: fcswarm-node --id N --bus URL [--timeout S] [--single-group] [--key-file PATH]\n"
     "  One UAV's firmware over LCM. URL: udpm://GROUP:PORT[?options], the base URL of the\n"
     "  run (sitl/common/PROTOCOL.md). --timeout: wait for the configuration (default 30 s).\n"
-    "  --single-group: every class on the base URL (benchmark comparison layout).\n";
+    "  --single-group: every class on the base URL (benchmark comparison layout).\n"
+    "  --key-file: the swarm's key file: neighbour messages signed and verified.\n";
 
 static int parse_double(const char *s, double *out)
 {
@@ -765,6 +790,12 @@ int main(int argc, char **argv)
             return EXIT_OK;
         } else if (strcmp(a, "--single-group") == 0) {
             single = 1;
+        } else if (strcmp(a, "--key-file") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "fcswarm-node: %s needs a value\n%s", a, usage);
+                return EXIT_USAGE;
+            }
+            c->key_file = argv[++i];
         } else if ((strcmp(a, "--id") == 0 || strcmp(a, "--bus") == 0 || strcmp(a, "--timeout") == 0)) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "fcswarm-node: %s needs a value\n%s", a, usage);
@@ -804,6 +835,14 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
     c->bus.single = single != 0;
+    if (c->key_file != NULL) {
+        if (fc_keyfile_load(c->key_file, c->master, err, sizeof err) != 0) {
+            fprintf(stderr, "fcswarm-node: %s\n", err);
+            return EXIT_USAGE;
+        }
+    } else {
+        fprintf(stderr, "uav %d: no key file: neighbour messages are neither signed nor verified\n", c->id);
+    }
 
     /* SIGINT/SIGTERM stay blocked (LCM's receive threads inherit that) and are let in
      * only by pselect() in pump(), which they then interrupt */
@@ -828,6 +867,17 @@ int main(int argc, char **argv)
     if (rc == EXIT_SIGNAL || g_signal) {
         fprintf(stderr, "uav %d: interrupted by signal %d\n", c->id, (int)g_signal);
         rc = EXIT_SIGNAL;
+    }
+    if (c->node.auth_on) { /* said only when something was refused */
+        const uint32_t *r = c->node.auth.rejected;
+        if (r[FC_AUTH_BAD_TAG] + r[FC_AUTH_REPLAY] + r[FC_AUTH_OLD_EPOCH] + r[FC_AUTH_STALE] +
+                r[FC_AUTH_UNKNOWN_SENDER] + r[FC_AUTH_MALFORMED] > 0) {
+            fprintf(stderr, "uav %d: authentication refused", c->id);
+            for (i = 1; i < FC_AUTH_N_RESULTS; ++i) {
+                fprintf(stderr, " %s %u", fc_auth_result_name((fc_auth_result)i), (unsigned)r[i]);
+            }
+            fprintf(stderr, " (accepted %u, resends %u)\n", (unsigned)r[FC_AUTH_OK], (unsigned)c->node.duplicates);
+        }
     }
     if (fc_rx_total_rejected(&c->rx) > 0) { /* said only when something was refused */
         fc_rx_format(&c->rx, err, sizeof err);

@@ -58,7 +58,18 @@ def scenario_text(duration_s, base=CUBIC):
     block, n = re.subn(r"^duration_s\s*=\s*[^#\n]*", f"duration_s = {float(duration_s)!r}",
                        run.group(0), count=1, flags=re.M)
     assert n == 1, f"{base}: no [run] duration_s"
-    return text[:run.start()] + block + text[run.end():]
+    return with_absolute_key_file(text[:run.start()] + block + text[run.end():], base)
+
+
+def with_absolute_key_file(text, base):
+    """text with a relative [network] key_file made absolute against base's directory, so
+    that the scenario still names its key file when it is written elsewhere."""
+    def absolute(m):
+        value = m.group(2)
+        if value.startswith("/"):
+            return m.group(0)
+        return f'{m.group(1)}"{(Path(base).resolve().parent / value).as_posix()}"'
+    return re.sub(r'^(key_file\s*=\s*)"([^"]*)"', absolute, text, flags=re.M)
 
 
 def write_scenario(path, duration_s, base=CUBIC):

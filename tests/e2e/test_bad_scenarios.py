@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from e2e_support import CUBIC, fcswarm
+from e2e_support import CUBIC, fcswarm, with_absolute_key_file
 
 # (case, edit of cubic.toml's text, expected key)
 CASES = [
@@ -41,7 +41,7 @@ def marker_bin(tmp_path, binaries):
 def test_refused(tmp_path, marker_bin, mode, case, edit, key):
     env_extra, marker = marker_bin
     bad = tmp_path / f"{case}.toml"
-    bad.write_text(edit(CUBIC.read_text()))
+    bad.write_text(edit(with_absolute_key_file(CUBIC.read_text(), CUBIC)))
     assert bad.read_text() != CUBIC.read_text(), "the edit changed nothing"
     out = tmp_path / "out"
     r = fcswarm(mode, bad, "--out", out, env_extra=env_extra, timeout=60)
@@ -54,7 +54,7 @@ def test_refused(tmp_path, marker_bin, mode, case, edit, key):
 
 def test_refused_with_real_binaries(tmp_path, binaries):
     bad = tmp_path / "bad.toml"
-    bad.write_text(CASES[2][1](CUBIC.read_text()))
+    bad.write_text(CASES[2][1](with_absolute_key_file(CUBIC.read_text(), CUBIC)))
     out = tmp_path / "out"
     r = fcswarm("run", bad, "--out", out, timeout=60)
     assert r.returncode == 2 and r.stderr.startswith(f"{bad}:run.dt_s: "), r.stderr

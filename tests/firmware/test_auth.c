@@ -7,6 +7,7 @@
 #include "fc_auth.h"
 #include "fc_blake2s.h"
 #include "fc_test.h"
+#include "fc_wire.h"
 
 static void hex_eq(const uint8_t *got, const char *want_hex, size_t n)
 {
@@ -287,6 +288,78 @@ START_TEST(auth_keys_are_per_uav_and_init_refuses_bad_arguments)
 }
 END_TEST
 
+/* The canonical layout (fc_wire.h), byte by byte, on a message whose fields are distinct. */
+START_TEST(wire_packs_the_documented_little_endian_layout)
+{
+    fc_neighbour_msg m, back;
+    uint8_t b[FC_NEIGHBOUR_WIRE_BYTES];
+    memset(&m, 0, sizeof m);
+    m.id = 0x0102u;
+    m.step = 0x03040506u;
+    m.valid = true;
+    m.p_est.v[0] = 1.0f;   /* 0x3f800000 */
+    m.e_q.v[2] = -2.0f;    /* 0xc0000000, the last float */
+    m.q_est.v[1] = 0.5f;   /* 0x3f000000, float 4 */
+    ck_assert_uint_eq(FC_NEIGHBOUR_WIRE_BYTES, 79u);
+    ck_assert_uint_eq(fc_neighbour_pack(&m, b), FC_NEIGHBOUR_WIRE_BYTES);
+    hex_eq(b, "020106050403" "01" "0000803f", 11);
+    hex_eq(b + 7 + 4 * 4, "0000003f", 4);
+    hex_eq(b + 7 + 4 * 17, "000000c0", 4);
+    ck_assert_int_eq(fc_neighbour_unpack(b, &back), 0);
+    ck_assert_uint_eq(back.id, m.id);
+    ck_assert_uint_eq(back.step, m.step);
+    ck_assert(back.valid);
+    ck_assert(back.p_est.v[0] == 1.0f && back.q_est.v[1] == 0.5f && back.e_q.v[2] == -2.0f);
+}
+END_TEST
+
+/* Every float of the message reaches its own 4 bytes (a field left out of the layout
+ * would be unsigned), and unpack gives the bits back, a NaN's payload included. */
+START_TEST(wire_every_field_changes_its_bytes_and_round_trips_bit_for_bit)
+{
+    fc_neighbour_msg m, back;
+    uint8_t ref[FC_NEIGHBOUR_WIRE_BYTES], b[FC_NEIGHBOUR_WIRE_BYTES], again[FC_NEIGHBOUR_WIRE_BYTES];
+    float *f[FC_NEIGHBOUR_WIRE_FLOATS];
+    int i, k, changed;
+    union { float f; uint32_t u; } nan_bits;
+    memset(&m, 0, sizeof m);
+    m.id = 7u;
+    m.step = 9u;
+    f[0] = &m.p_est.v[0]; f[1] = &m.p_est.v[1]; f[2] = &m.p_est.v[2];
+    f[3] = &m.q_est.v[0]; f[4] = &m.q_est.v[1]; f[5] = &m.q_est.v[2];
+    f[6] = &m.h.v[0]; f[7] = &m.h.v[1]; f[8] = &m.h.v[2];
+    f[9] = &m.h_dot.v[0]; f[10] = &m.h_dot.v[1]; f[11] = &m.h_dot.v[2];
+    f[12] = &m.e_p.v[0]; f[13] = &m.e_p.v[1]; f[14] = &m.e_p.v[2];
+    f[15] = &m.e_q.v[0]; f[16] = &m.e_q.v[1]; f[17] = &m.e_q.v[2];
+    for (i = 0; i < FC_NEIGHBOUR_WIRE_FLOATS; ++i) *f[i] = (float)(i + 1) * 0.25f;
+    (void)fc_neighbour_pack(&m, ref);
+    for (i = 0; i < FC_NEIGHBOUR_WIRE_FLOATS; ++i) {
+        const float keep = *f[i];
+        *f[i] = -keep;
+        (void)fc_neighbour_pack(&m, b);
+        *f[i] = keep;
+        changed = 0;
+        for (k = 0; k < FC_NEIGHBOUR_WIRE_BYTES; ++k)
+            if (b[k] != ref[k]) {
+                ck_assert_msg(k >= 7 + 4 * i && k < 11 + 4 * i, "float %d changed byte %d", i, k);
+                ++changed;
+            }
+        ck_assert_msg(changed > 0, "float %d is not in the layout", i);
+    }
+    nan_bits.u = 0x7fc01234u;
+    m.h_dot.v[1] = nan_bits.f;
+    m.valid = false;
+    (void)fc_neighbour_pack(&m, b);
+    ck_assert_int_eq(fc_neighbour_unpack(b, &back), 0);
+    (void)fc_neighbour_pack(&back, again);
+    ck_assert_mem_eq(b, again, FC_NEIGHBOUR_WIRE_BYTES);
+    b[6] = 2u; /* a valid byte that no message packs to */
+    ck_assert_int_eq(fc_neighbour_unpack(b, &back), -1);
+    ck_assert_uint_eq(back.id, 0u);
+    ck_assert_uint_eq(fc_neighbour_pack(NULL, b), 0u);
+}
+END_TEST
+
 Suite *auth_suite(void)
 {
     Suite *s = suite_create("auth");
@@ -303,6 +376,10 @@ Suite *auth_suite(void)
     tcase_add_test(tc, auth_after_the_receivers_reboot_a_recorded_message_is_too_old);
     tcase_add_test(tc, auth_window_works_across_the_step_wrap);
     tcase_add_test(tc, auth_keys_are_per_uav_and_init_refuses_bad_arguments);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("wire");
+    tcase_add_test(tc, wire_packs_the_documented_little_endian_layout);
+    tcase_add_test(tc, wire_every_field_changes_its_bytes_and_round_trips_bit_for_bit);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -216,6 +216,9 @@ def _launch_args(s, batch=False):
                    help="wall-clock limit of the run (default 60 s + 20 x the scenario's "
                         "duration); exit 124 when reached")
     s.add_argument("--quiet", action="store_true", help="no progress, errors only")
+    s.add_argument("--key-file", metavar="PATH", default=None,
+                   help="the swarm's key file (sitl/common/fc_keyfile.h; default: the scenario's "
+                        "[network] key_file): neighbour messages signed and verified")
     if batch:
         return
     s.add_argument("--bus", metavar="URL", default=None,

@@ -37,7 +37,7 @@ import time
 from pathlib import Path
 from urllib.parse import parse_qsl, urlencode
 
-from . import kernelloss, procs
+from . import kernelloss, keys, procs
 from .procs import Child, Children, describe_exit, exit_status
 
 REPO = Path(__file__).resolve().parents[2]
@@ -586,6 +586,10 @@ class Launch:
         else:
             self.exe = {"batch": tool("fcswarm-batch")}
         info = dump_scenario(self.scenario)
+        try:
+            self.key_file = keys.resolve(getattr(a, "key_file", None), info)
+        except keys.KeyFileError as e:
+            raise ScenarioRefused(f"--key-file: {e}" if getattr(a, "key_file", None) else str(e)) from None
         self.summary = summary[3:] if summary.startswith("ok ") else summary
         self.info_ = info
         self.out = Path(a.out)
@@ -848,6 +852,7 @@ class Launch:
         what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None or getattr(a, "plant_log", False) else
                 [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.info(f"{self.summary}")
+        self.info(keys.describe(self.key_file))
         self.info(f"bus {bus}; {len(local)} node process(es)"
                   + (f" of {len(ids)}" if len(local) != len(ids) else "")
                   + (", " + ", ".join(what) if what else "") + f"; logs in {self.logs}")
@@ -890,7 +895,7 @@ class Launch:
         if env_nice:
             sim_nice = int(env_nice)
 
-        node_args = ["--bus", str(bus)]
+        node_args = ["--bus", str(bus)] + (["--key-file", self.key_file] if self.key_file else [])
         if a.node_timeout is not None:
             node_args += ["--timeout", f"{a.node_timeout:g}"]
         self.node_args, self.sim_nice = node_args, sim_nice
@@ -926,7 +931,8 @@ class Launch:
         plant = self.kids.start(Child(
             "plant", self._in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                      "--progress-every", str(self.progress_every(info))] + plant_log),
-            self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0))
+            self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0,
+            env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
 
@@ -1048,10 +1054,11 @@ class Launch:
         self.manifest = {"mode": "batch", "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
         self.info(self.summary)
+        self.info(keys.describe(self.key_file))
         batch = self.kids.start(Child(
             "batch", [self.exe["batch"], str(self.copy), "--log", str(self.log_path),
                       "--progress-every", str(self.progress_every(info))],
-            self.logs / "batch.log", on_line=self.progress.feed))
+            self.logs / "batch.log", on_line=self.progress.feed, env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
         how = self._watch(batch, [], time.monotonic() + deadline_s)

@@ -17,6 +17,7 @@ LoadOptions LoadOptions::from_environment()
     LoadOptions o;
     const char* v = std::getenv("FCSWARM_ALLOW_LARGE");
     o.allow_large = v != nullptr && std::strcmp(v, "1") == 0;
+    if (const char* k = std::getenv("FCSWARM_KEY_FILE")) o.key_file = k;
     return o;
 }
 

@@ -2,6 +2,7 @@
 // The schema is in sitl/scenario/README.md; every refusal is a ScenarioError
 // "file:key: message".
 #include "fcswarm/scenario.hpp"
+#include "keys.hpp"
 #include "limits.hpp"
 
 #include <algorithm>
@@ -1264,8 +1265,13 @@ Scenario build(const toml::table& root_table, const std::string& file)
     }
 
     if (const auto t = root.opt_table("network", {"seed", "loss_prob", "burst_len_s", "delay_s", "jitter_s", "outage",
-                                                  "crash"}))
+                                                  "crash", "key_file"})) {
         sc.network = read_network(*t, sc, index);
+        if (t->has("key_file")) {  // resolved and checked by parse_named
+            sc.key_file = t->string("key_file");
+            if (sc.key_file.empty()) t->fail("key_file", "is empty (leave it out for a run without authentication)");
+        }
+    }
 
     // The plant's own checks, once, before anything starts.
     try {
@@ -1290,6 +1296,7 @@ Scenario parse_named(const std::string& text, const std::string& file, const Loa
     limits::check_table(root, file, opt);
     Scenario sc = build(root, file);
     limits::check_built(sc, file);
+    sc.key_file = keys::resolve_key_file(file, sc.key_file, opt.key_file);
     sc.toml_text = text;
     return sc;
 }

@@ -67,6 +67,7 @@ std::string scenario_summary_json(const Scenario& s)
     std::string j = "{";
     j += "\"name\": " + json_string(s.name);
     j += ", \"path\": " + json_string(s.path);
+    j += ", \"key_file\": " + (s.key_file.empty() ? std::string("null") : json_string(s.key_file));
     j += ", \"dt_s\": " + json_number(s.dt_s);
     j += ", \"duration_s\": " + json_number(s.duration_s);
     j += ", \"n_steps\": " + std::to_string(s.n_steps);

@@ -59,6 +59,8 @@ struct Scenario {
     std::vector<Edge> edges;                       // in file order
     BusSettings bus;
     NetworkSettings network;                       // [network]; the default is a perfect radio
+    std::string key_file;  // [network] key_file resolved against the file's directory, or
+                           // LoadOptions::key_file ("": no authentication); checked
 
     std::size_t size() const { return plant.uavs.size(); }
     // Index in plant.uavs / controllers of the UAV with this id; std::out_of_range if none.
@@ -86,8 +88,13 @@ private:
 // lines of at most 64 KiB, 64 levels of nesting, 10^7 steps and a log of 2 GiB; UAV ids
 // 1 .. FC_BUS_MAX_ID (the bus layout). allow_large lifts the size, line, step and log
 // limits (not the nesting, not the ids); from_environment(): FCSWARM_ALLOW_LARGE=1.
+//
+// key_file (FCSWARM_KEY_FILE): the key file to use instead of the file's [network]
+// key_file, as given (relative to the working directory): a launcher runs a copy of the
+// scenario elsewhere and names the source's key file so.
 struct LoadOptions {
     bool allow_large = false;
+    std::string key_file;
     static LoadOptions from_environment();
 };
 
