@@ -99,14 +99,6 @@ fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m
     if (!n->auth_on) {
         return FC_AUTH_OK;
     }
-    if (slot >= 0) {
-        const int k = hist_index((uint32_t)m->step);
-        if (n->have[slot][k] && n->hist[slot][k].step == (uint32_t)m->step &&
-            memcmp(n->tag[slot][k], m->tag, FC_AUTH_TAG_BYTES) == 0) {
-            ++n->duplicates;
-            return FC_AUTH_OK;
-        }
-    }
     if (m->id < 0 || m->id > 65535 || (m->valid != 0 && m->valid != 1)) {
         /* fc_neighbour_from_msg would narrow these: the bytes signed would not be the
          * fields received */
@@ -114,6 +106,26 @@ fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m
         return FC_AUTH_MALFORMED;
     }
     auth_input(m, &h, bytes);
+    if (slot >= 0) {
+        const int k = hist_index((uint32_t)m->step);
+        if (n->have[slot][k] && n->hist[slot][k].step == (uint32_t)m->step &&
+            memcmp(n->tag[slot][k], m->tag, FC_AUTH_TAG_BYTES) == 0) {
+            /* the stored message's tag: the message again (a resend), or its tag on other
+             * fields. Verified on a copy of the state, whose window has the step already
+             * (a replay) unless a restart emptied it: either is the same message */
+            static fc_auth scratch; /* static: a copy of the keys is wiped, not left on the stack */
+            fc_auth_result r;
+            scratch = n->auth;
+            r = fc_auth_verify(&scratch, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
+            fc_auth_wipe(&scratch);
+            if (r == FC_AUTH_REPLAY || r == FC_AUTH_OK) {
+                ++n->duplicates;
+                return FC_AUTH_OK;
+            }
+            ++n->auth.rejected[r];
+            return r;
+        }
+    }
     return fc_auth_verify(&n->auth, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
 }
 

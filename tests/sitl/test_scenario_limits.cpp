@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -31,9 +32,17 @@ std::string all_replaced(std::string text, const std::string& from, const std::s
     return text;
 }
 
+// cubic.toml's text, its key file named by an absolute path: the text is parsed under
+// other names and written elsewhere
+std::string cubic_text()
+{
+    const std::string key = std::filesystem::absolute("sitl/scenarios/test-only.key").string();
+    return replaced(read_text(kCubic), "key_file = \"test-only.key\"", "key_file = \"" + key + "\"");
+}
+
 std::string with_run(const std::string& duration, const std::string& dt = "0.01")
 {
-    std::string t = replaced(read_text(kCubic), "duration_s = 200.0", "duration_s = " + duration);
+    std::string t = replaced(cubic_text(), "duration_s = 200.0", "duration_s = " + duration);
     return replaced(t, "dt_s = 0.01", "dt_s = " + dt);
 }
 
@@ -70,15 +79,15 @@ START_TEST(deep_dotted_key_is_refused_before_parsing)
 {
     std::string key = "a";
     for (int i = 0; i < 50000; ++i) key += ".a";
-    const std::string text = read_text(kCubic) + "\n" + key + " = 1\n";
+    const std::string text = cubic_text() + "\n" + key + " = 1\n";
     const std::string line = std::to_string(std::count(text.begin(), text.end(), '\n'));
     expect_refused(text, "x.toml:" + line + ":1: ", "nested deeper than 64 levels");
     ck_assert_str_eq(error_of(text, large()).c_str(), error_of(text).c_str());  // not liftable
     // [ ] and { } nesting and table headers count too
-    expect_refused(read_text(kCubic) + "\nx = " + std::string(20000, '[') + std::string(20000, ']') + "\n",
+    expect_refused(cubic_text() + "\nx = " + std::string(20000, '[') + std::string(20000, ']') + "\n",
                    "x.toml:", "nested deeper");
-    expect_refused(read_text(kCubic) + "\n[" + key + "]\n", "x.toml:", "nested deeper");
-    expect_refused(read_text(kCubic) + "\nx = " + all_replaced(std::string(20000, '{'), "{", "{a=") + "\n",
+    expect_refused(cubic_text() + "\n[" + key + "]\n", "x.toml:", "nested deeper");
+    expect_refused(cubic_text() + "\nx = " + all_replaced(std::string(20000, '{'), "{", "{a=") + "\n",
                    "x.toml:", "nested deeper");
 }
 END_TEST
@@ -87,13 +96,13 @@ END_TEST
 START_TEST(dots_in_values_strings_and_comments_are_not_nesting)
 {
     std::string dots(5000, '.');
-    const std::string text = read_text(kCubic) + "\n# " + dots + "\n";
+    const std::string text = cubic_text() + "\n# " + dots + "\n";
     ck_assert_str_eq(error_of(text).c_str(), "");
-    const std::string in_string = replaced(read_text(kCubic), "name = \"cubic\"", "name = \"cubic\" # \"" + dots);
+    const std::string in_string = replaced(cubic_text(), "name = \"cubic\"", "name = \"cubic\" # \"" + dots);
     ck_assert_str_eq(error_of(in_string).c_str(), "");
     std::string key = "a";
     for (int i = 1; i < 64; ++i) key += ".a";  // 64 components: at the limit, a TOML key
-    const std::string e = error_of(read_text(kCubic) + "\n" + key + " = 1\n");
+    const std::string e = error_of(cubic_text() + "\n" + key + " = 1\n");
     ck_assert_msg(e.find("unknown key") != std::string::npos, "%s", e.c_str());  // parsed, then refused
 }
 END_TEST
@@ -115,10 +124,10 @@ END_TEST
 
 START_TEST(line_and_file_size_are_bounded)
 {
-    const std::string long_line = read_text(kCubic) + "\n# " + std::string(70000, 'x') + "\n";
+    const std::string long_line = cubic_text() + "\n# " + std::string(70000, 'x') + "\n";
     expect_refused(long_line, "x.toml:", "line longer than 65536 bytes");
     ck_assert_str_eq(error_of(long_line, large()).c_str(), "");
-    std::string big = read_text(kCubic);
+    std::string big = cubic_text();
     while (big.size() <= (1u << 20)) big += "# " + std::string(1000, 'y') + "\n";
     expect_refused(big, "x.toml:", "file larger than 1048576 bytes");
     ck_assert_str_eq(error_of(big, large()).c_str(), "");
@@ -136,11 +145,11 @@ END_TEST
 // and the nodes had started: the loader refuses ids the bus cannot carry.
 START_TEST(uav_ids_must_fit_the_bus)
 {
-    std::string t = replaced(read_text(kCubic), "\nid = 12\n", "\nid = 600\n");
+    std::string t = replaced(cubic_text(), "\nid = 12\n", "\nid = 600\n");
     t = all_replaced(all_replaced(t, "[12,", "[600,"), ", 12]", ", 600]");
     expect_refused(t, "x.toml:uav[11].id: ", "600 cannot be on the bus: UAV ids are 1 .. 511");
     ck_assert_str_eq(error_of(t, large()).c_str(), error_of(t).c_str());  // not liftable
-    t = all_replaced(all_replaced(replaced(read_text(kCubic), "\nid = 12\n", "\nid = 511\n"), "[12,", "[511,"),
+    t = all_replaced(all_replaced(replaced(cubic_text(), "\nid = 12\n", "\nid = 511\n"), "[12,", "[511,"),
                      ", 12]", ", 511]");
     ck_assert_str_eq(error_of(t).c_str(), "");
 }

@@ -198,7 +198,9 @@ START_TEST(nodes_time_out_without_a_plant)
     rt::Proc n = rt::spawn({rt::bin("fcswarm-node"), "--id", "1", "--bus", url, "--timeout", "0.5"}, dir, "node");
     ck_assert_int_eq(rt::wait_exit(n, 10.0), 4);
     const std::string nerr = n.stderr_text();
-    ck_assert_str_eq(nerr.c_str(), "uav 1: timeout after 0.5 s waiting for its configuration from the plant\n");
+    ck_assert_str_eq(nerr.c_str(),
+                     "uav 1: no key file: neighbour messages are neither signed nor verified\n"
+                     "uav 1: timeout after 0.5 s waiting for its configuration from the plant\n");
 
     // a plant that dies mid-run: the nodes give up after 2 timeout_s + 1 s, naming the step
     Swarm s = start(kThreeHold, {1, 2, 3}, {"--max-rtf", "1"});
@@ -209,7 +211,7 @@ START_TEST(nodes_time_out_without_a_plant)
         ck_assert_int_eq(rt::wait_exit(s.nodes[id], 10.0), 4);
         const std::string e = s.nodes[id].stderr_text();
         const std::string pre = "uav " + std::to_string(id) + ": timeout after 3.0 s waiting for sensors";
-        ck_assert_msg(e.rfind(pre, 0) == 0 && step_in(e, " of step ") > 0, "%s", e.c_str());
+        ck_assert_msg(e.find(pre) != std::string::npos && step_in(e, " of step ") > 0, "%s", e.c_str());
     }
     stop_logger(s);
 }

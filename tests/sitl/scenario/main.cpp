@@ -11,6 +11,7 @@ int main()
     srunner_add_suite(sr, scenario_errors_suite());
     srunner_add_suite(sr, scenario_cli_suite());
     srunner_add_suite(sr, scenario_limits_suite());
+    srunner_add_suite(sr, scenario_keys_suite());
     srunner_run_all(sr, CK_NORMAL);
     const int failed = srunner_ntests_failed(sr);
     srunner_free(sr);

@@ -19,6 +19,7 @@ Suite* scenario_schema_suite();
 Suite* scenario_errors_suite();
 Suite* scenario_cli_suite();
 Suite* scenario_limits_suite();  // test_scenario_limits.cpp: input bounds, bus ids
+Suite* scenario_keys_suite();    // test_scenario_keys.cpp: [network] key_file, the key file format
 
 // Field-by-field differences ("uavs[3].airframe.cd0: 0.05 != 0.06"), exact comparison.
 std::vector<std::string> diff_plant(const fcswarm::PlantConfig& a, const fcswarm::PlantConfig& b);
