@@ -1,7 +1,7 @@
 """A hostile peer on a live run's LCM groups (sitl/common/PROTOCOL.md "Hostile input").
 
     python tests/e2e/hostile_peer.py --bus URL --layout LAYOUT.json [--count N] [--rate R]
-        [--classes malformed|forged|CLASS,...] [--seed S] [--report OUT.json]
+        [--classes malformed|forged|CLASS,...] [--seed S] [--report OUT.json] [--auth]
 
 LAYOUT.json is what `fcswarm-plant SCENARIO --bus URL --print-layout` prints (every
 group of the run, its port and who joins it). Against a `fcswarm run --out DIR`: URL is
@@ -23,12 +23,21 @@ target, neighbour messages, configurations), far_step (step 2^31-1 in sensors, t
 commands, neighbour messages), bad_id (ids that are not in the run or not the channel's),
 channel (unknown channels on the control group: the logger's).
 
-Forged classes (well-formed, plausible: only authentication can reject them; measured,
-not asserted), sent in answer to the run's own traffic: forged_neighbour (each real
-neighbour message answered at once by a copy claiming the same sender and step with p~
-offset by +30 m), replay (each neighbour message sent again 5 steps later), forged_command
-(each real command answered by one for the same UAV and step with thrust x 1.5);
-forged_shutdown (one shutdown on every inbound group: ends the run).
+Forged classes (well-formed, plausible: only authentication can reject them), sent in
+answer to the run's own traffic: forged_neighbour (each real neighbour message answered
+at once by a copy claiming the same sender and step with p~ offset by +30 m, its tag
+kept), untagged_neighbour (the same with an all-zero tag), wrong_key_neighbour (the same
+signed correctly, but with a key derived from another master secret), replay (each
+neighbour message sent again 5 steps later: still in the receiver's store, bit for bit),
+replay_old (sent again 100 steps later: outside the store and the replay window),
+forged_command (each real command answered by one for the same UAV and step with thrust
+x 1.5); forged_shutdown (one shutdown on every inbound group: ends the run).
+
+--auth: the run authenticates its neighbour link (fcswarm-node --key-file): the
+neighbour-channel datagrams only authentication can refuse (the forged neighbour classes,
+replays, far_step neighbour messages) are expected in `expected_auth` per receiving node
+(its telemetry's auth_* counters plus the resends its exit line reports), not in
+`expected_rejected` (the checked-decode layer's counts).
 """
 
 import argparse
@@ -46,13 +55,15 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
 
-from fcswarm import lcmgen  # noqa: E402
+from fcswarm import keys, lcmgen  # noqa: E402
 
 LCM_MAGIC_SHORT = 0x4C433032  # "LC02": an unfragmented LCM message
 MAX_PAYLOAD = 65000
 MALFORMED = ("raw", "random", "fingerprint", "truncated", "trailing", "mutated", "huge",
              "nonfinite", "far_step", "bad_id", "channel")
-FORGED = ("forged_neighbour", "replay", "forged_command")
+NEIGHBOUR_FORGED = ("forged_neighbour", "untagged_neighbour", "wrong_key_neighbour", "replay", "replay_old")
+FORGED = NEIGHBOUR_FORGED + ("forged_command",)
+REPLAY_OLD_STEPS = 100  # > FC_NODE_HISTORY and FC_AUTH_WINDOW (64): neither stored nor in the window
 ALL = MALFORMED + FORGED + ("forged_shutdown",)
 CONTROL_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD", "FCS_TEL", "FCS_TRUTH", "FCS_RUN_INFO",
                     "FCS_SHUTDOWN")
@@ -136,6 +147,9 @@ class Peer:
         self.seq = 0
         self.sent = {}
         self.expected = {}
+        self.auth = bool(getattr(args, "auth", False))
+        self.expected_auth = {}  # node -> datagrams its authentication must refuse
+        self.stranger_master = self.rng.randbytes(keys.KEY_BYTES)
         self.captures = {}  # channel -> [payload, ...] (the newest last)
         self.step = 0       # newest step seen while capturing
 
@@ -186,7 +200,9 @@ class Peer:
                 s.close()
 
     # ------------------------------------------------------------ sending
-    def send(self, cls, port, channel, payload, counted=True, structural=True):
+    def send(self, cls, port, channel, payload, counted=True, structural=True, auth=False):
+        """auth: a neighbour message only authentication refuses: counted in expected_auth
+        for every receiver of the group when the run authenticates (else as `counted`)."""
         self.seq += 1
         data = frame(self.seq, channel, payload) if channel is not None else payload
         try:
@@ -194,7 +210,10 @@ class Peer:
         except OSError:
             return
         self.sent[cls] = self.sent.get(cls, 0) + 1
-        if counted:
+        if auth and self.auth:
+            for who in self.lay.counted_by(port, channel, False):
+                self.expected_auth[who] = self.expected_auth.get(who, 0) + 1
+        elif counted:
             for who in self.lay.counted_by(port, channel, structural):
                 self.expected[who] = self.expected.get(who, 0) + 1
 
@@ -337,7 +356,7 @@ class Peer:
             return self.send("far_step", self.lay.inbound[i], f"FCS_TARGET_{i}", p, structural=False)
         j = self.rng.choice(self.lay.ids)
         p = self.sample("neighbour_t", id=j, step=self.rng.choice([FAR_STEP, self.step + 10**6, -5]))
-        return self.send("far_step", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False)
+        return self.send("far_step", self.lay.neighbour[j], f"FCS_NBR_{j}", p, structural=False, auth=True)
 
     def send_bad_id(self):
         i = self.rng.choice(self.lay.ids)
@@ -393,15 +412,23 @@ class Peer:
                             ch, payload = m
                             if ch.startswith("FCS_NBR_"):
                                 dest = self.lay.neighbour[int(ch[len("FCS_NBR_"):])]
-                                if "forged_neighbour" in classes:
-                                    msg = nt.decode(payload)
-                                    msg.p_est = [msg.p_est[0] + 30.0, msg.p_est[1], msg.p_est[2]]
-                                    self.send("forged_neighbour", dest, ch, msg.encode(), counted=False)
-                                if "replay" in classes:
-                                    h = history.setdefault(ch, [])
-                                    h.append(payload)
-                                    if len(h) > 5:
-                                        self.send("replay", dest, ch, h.pop(0), counted=False)
+                                for cls in ("forged_neighbour", "untagged_neighbour", "wrong_key_neighbour"):
+                                    if cls in classes:
+                                        msg = nt.decode(payload)
+                                        msg.p_est = [msg.p_est[0] + 30.0, msg.p_est[1], msg.p_est[2]]
+                                        if cls == "untagged_neighbour":
+                                            msg.tag = [0] * keys.TAG_BYTES
+                                        elif cls == "wrong_key_neighbour":
+                                            t = keys.neighbour_tag(keys.uav_key(self.stranger_master, msg.id), msg)
+                                            msg.tag = [b - 256 if b > 127 else b for b in t]
+                                        self.send(cls, dest, ch, msg.encode(), counted=False, auth=True)
+                                h = history.setdefault(ch, [])
+                                h.append(payload)
+                                if "replay" in classes and len(h) > 5:
+                                    self.send("replay", dest, ch, h[-6], counted=False, auth=True)
+                                if "replay_old" in classes and len(h) > REPLAY_OLD_STEPS:
+                                    self.send("replay_old", dest, ch, h[-1 - REPLAY_OLD_STEPS], counted=False, auth=True)
+                                del h[:-1 - REPLAY_OLD_STEPS]
                             elif ch == "FCS_CMD" and "forged_command" in classes:
                                 msg = ct.decode(payload)
                                 msg.thrust *= 1.5
@@ -449,6 +476,23 @@ def rx_counts(log_text):
     return out
 
 
+AUTH_LINE = re.compile(r"authentication refused((?: \w+ \d+)*) \(accepted (\d+), resends (\d+)\)")
+
+
+def auth_counts(log_text):
+    """{reason: n, ..., 'accepted': a, 'resends': r} of a node's exit line (said when its
+    authentication refused something), or None."""
+    m = None
+    for m in AUTH_LINE.finditer(log_text):
+        pass
+    if m is None:
+        return None
+    words = m.group(1).split()
+    out = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+    out["accepted"], out["resends"] = int(m.group(2)), int(m.group(3))
+    return out
+
+
 def udp_rcvbuf_errors():
     """The host's count of UDP datagrams dropped for a full receive buffer."""
     with open("/proc/net/snmp") as f:
@@ -461,7 +505,9 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
     """Runs logger, one node per UAV and the plant (with --max-rtf) on a private bus,
     attacks it with `count` datagrams of `classes` (0: no attack) once it is in its
     lockstep, and returns {'report', 'rc' {process: exit code}, 'rx' {process: counts},
-    'log', 'kernel_drops'}."""
+    'auth' {process: resends and refusals of its exit line}, 'log', 'kernel_drops'}.
+    The nodes authenticate when the scenario names a key file (--key-file, as the
+    launcher does), and the peer is told so (--auth)."""
     import subprocess
     import threading
 
@@ -469,7 +515,9 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ids = [u["id"] for u in launch.dump_scenario(scenario)["uavs"]]
+    dump = launch.dump_scenario(scenario)
+    ids = [u["id"] for u in dump["uavs"]]
+    key_file = keys.resolve(None, dump)
     bus, reservation = launch.private_bus(ids)
     procs, files = {}, []
 
@@ -491,7 +539,8 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
                 raise RuntimeError(f"the logger did not listen on port {bus.port} within 10 s")
             time.sleep(0.02)
         for i in ids:
-            start(f"node{i}", [str(Path(bin_dir) / "fcswarm-node"), "--id", str(i), "--bus", str(bus)])
+            start(f"node{i}", [str(Path(bin_dir) / "fcswarm-node"), "--id", str(i), "--bus", str(bus)]
+                  + (["--key-file", key_file] if key_file else []))
         argv = [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--progress-every", "0"]
         if max_rtf:
             argv += ["--max-rtf", str(max_rtf)]
@@ -501,7 +550,7 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
         if count > 0:
             args = ["--bus", str(bus), "--layout", str(layout_path), "--count", str(count),
                     "--rate", str(rate), "--classes", classes, "--seed", str(seed),
-                    "--report", str(out / "attack.json")]
+                    "--report", str(out / "attack.json")] + (["--auth"] if key_file else [])
             th = threading.Thread(target=lambda: result.setdefault("rc", main(args)), daemon=True)
             th.start()
             th.join(timeout_s)
@@ -528,8 +577,9 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
         reservation.release()
     report = json.loads((out / "attack.json").read_text()) if count > 0 else {}
     rx = {name: rx_counts((out / f"{name}.log").read_text()) for name in procs}
-    return {"report": report, "rc": rc, "rx": rx, "log": log, "kernel_drops": drops,
-            "peer_rc": result.get("rc")}
+    auth = {name: auth_counts((out / f"{name}.log").read_text()) for name in procs}
+    return {"report": report, "rc": rc, "rx": rx, "auth": auth, "log": log, "kernel_drops": drops,
+            "peer_rc": result.get("rc"), "key_file": key_file}
 
 
 def main(argv=None):
@@ -544,6 +594,7 @@ def main(argv=None):
     ap.add_argument("--wait", type=float, default=60.0, help="s to wait for the lockstep")
     ap.add_argument("--listen", type=float, default=1.0, help="s of capture before the attack")
     ap.add_argument("--report", help="write the JSON report here (else stdout)")
+    ap.add_argument("--auth", action="store_true", help="the run authenticates its neighbour link")
     a = ap.parse_args(argv)
     classes = {"malformed": MALFORMED, "forged": FORGED, "all": ALL}.get(a.classes)
     if classes is None:
@@ -579,7 +630,8 @@ def main(argv=None):
     wall = time.monotonic() - t0
     report = {"sent": peer.sent, "total": sum(peer.sent.values()), "wall_s": round(wall, 3),
               "rate": round(sum(peer.sent.values()) / max(wall, 1e-9)),
-              "expected_rejected": peer.expected, "ended_early": ended_early,
+              "expected_rejected": peer.expected, "expected_auth": peer.expected_auth,
+              "auth": peer.auth, "ended_early": ended_early,
               "first_step": first, "captured": {k: len(v) for k, v in peer.captures.items()}}
     text = json.dumps(report, indent=1, sort_keys=True)
     if a.report:

@@ -1,14 +1,21 @@
-"""A hostile peer against a live multi-process run (tests/e2e/hostile_peer.py).
+"""A hostile peer against a live multi-process run (tests/e2e/hostile_peer.py), the
+canonical cubic's test key on (authentication of the neighbour link, issue 10).
 
-Asserted, for >= 10^5 datagrams of the malformed classes (those every receiver must
-reject without authentication): no process crashes, the run completes, its truth records
-are bit-identical to the same run without the attacker (the batch run of the same
-scenario, itself bit-identical to a clean multi-process run: test_runs.py), and every
-malformed datagram a process received is counted by it as rejected.
+Asserted, for >= 10^5 datagrams of the malformed classes: no process crashes, the run
+completes, its truth records are bit-identical to the same run without the attacker (the
+batch run of the same scenario, itself bit-identical to a clean multi-process run:
+test_runs.py), and every malformed datagram a process received is counted by it as
+rejected (by the checked-decode layer, or by authentication for the plausible neighbour
+messages of a far step).
 
-Measured, not asserted: the forged classes (plausible messages claiming to be a UAV,
-replays, forged commands), which only authentication can reject: their effect on the
-formation error is printed.
+Asserted, for >= 10^5 forged and replayed neighbour messages (a stolen tag on other
+values, no tag, a tag of another key, replays 5 and 100 steps old): the same, and every
+one a node received is accounted for by its authentication (refused, by reason, or a
+resend of a stored message, which is never used twice).
+
+Measured, not asserted: forged commands (the plant's channel, not authenticated yet),
+whose effect on the formation error is printed; the same neighbour attack without
+authentication: tests/e2e/attack_report.py (docs/results/attack.md).
 """
 
 import math
@@ -17,9 +24,12 @@ import subprocess
 import pytest
 
 from e2e_support import BIN_DIR, assert_same_records, payloads, write_scenario
-from hostile_peer import attacked_run
+from hostile_peer import NEIGHBOUR_FORGED, attacked_run
 
 MALFORMED_DATAGRAMS = 100_000
+FORGED_DATAGRAMS = 100_000
+AUTH_FIELDS = ("auth_bad_tag", "auth_replay", "auth_old_epoch", "auth_stale", "auth_unknown_sender",
+               "auth_malformed")
 
 
 @pytest.fixture(scope="module")
@@ -52,11 +62,27 @@ def test_no_process_crashes_and_the_run_completes(attacked):
     assert not bad, f"exit codes {bad} (negative: killed by that signal)"
 
 
+def without_auth_counts(tel):
+    """Telemetry records with their authentication counters zeroed (re-encoded): what the
+    attacker changes in them, apart from which nothing may differ."""
+    from fcswarm import lcmgen
+
+    tel_t = lcmgen.load()["telemetry_t"]
+    out = {}
+    for k, v in tel.items():
+        m = tel_t.decode(v)
+        for f in AUTH_FIELDS:
+            setattr(m, f, 0)
+        out[k] = m.encode()
+    return out
+
+
 def test_truth_is_bit_identical_to_the_run_without_the_attacker(attacked, reference):
     got = payloads(attacked["log"])
     assert len(got["truth"]) == 4000
     assert_same_records(got["truth"], reference["truth"], "truth", "attacked", "batch")
-    assert_same_records(got["telemetry"], reference["telemetry"], "telemetry", "attacked", "batch")
+    assert_same_records(without_auth_counts(got["telemetry"]), without_auth_counts(reference["telemetry"]),
+                        "telemetry", "attacked", "batch")
 
 
 def test_every_malformed_datagram_received_is_counted(attacked):
@@ -76,6 +102,68 @@ def test_every_malformed_datagram_received_is_counted(attacked):
               + ", ".join(f"{k} {v}" for k, v in counts.items() if k not in ("accepted", "rejected") and v))
     assert expected.get("plant", 0) > 0 and expected.get("logger", 0) > 0
     assert all(expected.get(f"node{i}", 0) > 0 for i in range(1, 13))
+    assert_authentication_accounts(attacked)
+
+
+def assert_authentication_accounts(run):
+    """Each node's authentication refused (or recognised as a resend of a stored message)
+    every datagram the peer sent to its neighbours' groups that only authentication can
+    refuse, less at most the kernel's drops; a refusal of a valid message would put it
+    above (the bound holds up to the resends those drops cause)."""
+    expected = run["report"]["expected_auth"]
+    assert run["report"]["auth"] and run["key_file"], "the run did not authenticate"
+    drops = run["kernel_drops"]
+    for name, want in sorted(expected.items()):
+        counts = run["auth"].get(name) or {}
+        got = sum(v for k, v in counts.items() if k != "accepted")
+        assert want - drops <= got <= want + drops, (name, counts, want, drops)
+        print(f"  {name}: authentication accounts for {got} of {want}: "
+              + ", ".join(f"{k} {v}" for k, v in counts.items() if v and k != "accepted"))
+    return expected
+
+
+@pytest.fixture(scope="module")
+def forged(scenario, tmp_path_factory):
+    # the forged neighbour classes answer the run's own traffic (12 messages per step, 5
+    # forgeries each): 10^5 of them take ~1700 steps; 40 s at 2x real time outlasts them
+    return attacked_run(scenario, tmp_path_factory.mktemp("hostile_forged"), BIN_DIR, FORGED_DATAGRAMS,
+                        classes=",".join(NEIGHBOUR_FORGED), max_rtf=2.0)
+
+
+def test_forged_and_replayed_neighbour_messages_change_nothing(forged, reference):
+    r = forged["report"]
+    print(f"\nforged neighbour messages: {r['total']} in {r['wall_s']} s ({r['rate']}/s) by class "
+          f"{r['sent']}; kernel drops {forged['kernel_drops']}")
+    assert forged["peer_rc"] == 0, r
+    assert not r["ended_early"], "the run ended before the attack was complete"
+    assert r["total"] >= FORGED_DATAGRAMS and all(r["sent"].get(c, 0) > 0 for c in NEIGHBOUR_FORGED), r["sent"]
+    bad = {name: rc for name, rc in forged["rc"].items() if rc != 0}
+    assert not bad, f"exit codes {bad}"
+    got = payloads(forged["log"])
+    assert_same_records(got["truth"], reference["truth"], "truth", "attacked", "batch")
+    assert_same_records(without_auth_counts(got["telemetry"]), without_auth_counts(reference["telemetry"]),
+                        "telemetry", "attacked", "batch")
+    expected = assert_authentication_accounts(forged)
+    assert all(expected.get(f"node{i}", 0) > 0 for i in range(1, 13))
+
+
+def test_the_refusals_reach_the_telemetry(forged):
+    """The last telemetry record of each node carries its refusals by reason (at most those
+    of its exit line: a few may come after its last step)."""
+    from fcswarm import lcmgen
+
+    tel_t = lcmgen.load()["telemetry_t"]
+    last = {}
+    for (uav, step), v in payloads(forged["log"])["telemetry"].items():
+        if step >= last.get(uav, (-1, None))[0]:
+            last[uav] = (step, v)
+    for uav, (_, v) in sorted(last.items()):
+        m = tel_t.decode(v)
+        exit_line = forged["auth"].get(f"node{uav}") or {}
+        assert m.auth_on == 1
+        assert m.auth_bad_tag > 0, (uav, exit_line)
+        for f in AUTH_FIELDS:
+            assert getattr(m, f) <= exit_line.get(f[len("auth_"):], 0), (uav, f, getattr(m, f), exit_line)
 
 
 def truth_by_step(log):
