@@ -22,6 +22,12 @@ bench-rtf: lcmtypes $(LAUNCH_BINS)
 	@$(E2E_ENV) $(PY) tests/e2e/bench_rtf.py $(BENCH_RTF_SCENARIO) --out $(BUILD)/bench/rtf
 BENCH_TARGETS += bench-rtf
 
+# docs/results/attack.md: the neighbour-link attack with and without authentication
+ATTACK_DURATION ?= 20
+.PHONY: attack-report
+attack-report: lcmtypes $(LAUNCH_BINS)
+	@$(E2E_ENV) $(PY) tests/e2e/attack_report.py --duration $(ATTACK_DURATION)
+
 FUZZ_BUS_COUNT ?= 1000000
 fuzz-bus: lcmtypes $(LAUNCH_BINS)
 	@$(E2E_ENV) $(PY) tests/e2e/fuzz_bus.py --count $(FUZZ_BUS_COUNT)

@@ -66,6 +66,20 @@ def main():
             if k not in ("accepted", "rejected"):
                 reasons[k] = reasons.get(k, 0) + v
     print("  rejections by reason (all receivers): " + ", ".join(f"{k} {v}" for k, v in reasons.items()))
+    # what only authentication refuses (plausible neighbour messages of a far step): each
+    # node's exit line, refusals by reason and resends of stored messages
+    auth_reasons = {}
+    for name, want in sorted(rep.get("expected_auth", {}).items()):
+        c = r["auth"].get(name) or {}
+        got = sum(v for k, v in c.items() if k != "accepted")
+        good = want - r["kernel_drops"] <= got <= want + r["kernel_drops"]
+        ok = ok and good
+        print(f"  {name}: authentication refused {got} of {want} it must{'' if good else '  <-- MISMATCH'}")
+        for k, v in c.items():
+            if k != "accepted":
+                auth_reasons[k] = auth_reasons.get(k, 0) + v
+    print(f"  authentication ({'on: ' + str(r['key_file']) if r['key_file'] else 'off'}), by reason: "
+          + (", ".join(f"{k} {v}" for k, v in auth_reasons.items() if v) or "none"))
     print(f"  kernel receive-buffer drops on the host during the run: {r['kernel_drops']}")
     print(f"  truth records bit-identical to the batch run: {'yes' if same else 'NO'}")
     return 0 if ok else 1

@@ -582,6 +582,30 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
             "peer_rc": result.get("rc"), "key_file": key_file}
 
 
+# ------------------------------------------------------------------ effect on a run
+
+def truth_by_step(log):
+    """{step: decoded truth_t} of an LCM log."""
+    from e2e_support import payloads
+
+    truth_t = lcmgen.load()["truth_t"]
+    return {k: truth_t.decode(v) for k, v in payloads(log)["truth"].items()}
+
+
+def formation_error(truth):
+    """Leaders' ||p_i - p0 - h_i|| (m): (mean over the run, mean at the last step)."""
+    def at(m):
+        e = [math.dist([a - b for a, b in zip(u.p, m.p0)], u.h) for u in m.uav if u.is_leader]
+        return sum(e) / len(e)
+    per_step = [at(truth[k]) for k in sorted(truth)]
+    return sum(per_step) / len(per_step), per_step[-1]
+
+
+def max_deviation(a, b):
+    """Largest distance (m) between a UAV's positions in two runs, over steps and UAVs."""
+    return max(math.dist(u.p, v.p) for k in a if k in b for u, v in zip(a[k].uav, b[k].uav))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bus", required=True)

@@ -24,7 +24,7 @@ import subprocess
 import pytest
 
 from e2e_support import BIN_DIR, assert_same_records, payloads, write_scenario
-from hostile_peer import NEIGHBOUR_FORGED, attacked_run
+from hostile_peer import NEIGHBOUR_FORGED, attacked_run, formation_error, max_deviation, truth_by_step
 
 MALFORMED_DATAGRAMS = 100_000
 FORGED_DATAGRAMS = 100_000
@@ -164,27 +164,6 @@ def test_the_refusals_reach_the_telemetry(forged):
         assert m.auth_bad_tag > 0, (uav, exit_line)
         for f in AUTH_FIELDS:
             assert getattr(m, f) <= exit_line.get(f[len("auth_"):], 0), (uav, f, getattr(m, f), exit_line)
-
-
-def truth_by_step(log):
-    from fcswarm import lcmgen
-
-    truth_t = lcmgen.load()["truth_t"]
-    return {k: truth_t.decode(v) for k, v in payloads(log)["truth"].items()}
-
-
-def formation_error(truth):
-    """Leaders' ||p_i - p0 - h_i|| (m): (mean over the run, mean at the last step)."""
-    def at(m):
-        e = [math.dist([a - b for a, b in zip(u.p, m.p0)], u.h) for u in m.uav if u.is_leader]
-        return sum(e) / len(e)
-    per_step = [at(truth[k]) for k in sorted(truth)]
-    return sum(per_step) / len(per_step), per_step[-1]
-
-
-def max_deviation(a, b):
-    """Largest distance (m) between a UAV's positions in two runs, over steps and UAVs."""
-    return max(math.dist(u.p, v.p) for k in a if k in b for u, v in zip(a[k].uav, b[k].uav))
 
 
 def test_forgeries_are_measured(scenario, reference, tmp_path, binaries):

@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 
+from . import authstats
 from . import metrics as M
 from . import netstats
 from .lcmlog import LogError, read_log
@@ -179,6 +180,7 @@ def compute_metrics(log, threshold=5.0, fteso_input=None, series=None):
         "fteso_input": s["fteso_input"],
         "telemetry_missing_samples": int((tr.present & ~te.present).sum()),
         "network": netstats.network_metrics(log, s, threshold),
+        "authentication": authstats.auth_metrics(log),
     }
     return _clean(out)
 

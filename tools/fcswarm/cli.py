@@ -61,6 +61,9 @@ def _analyze(args):
               f"refused or cut record(s) (--partial): "
               + "; ".join(f"byte {p['offset']}: {p['text']}" for p in problems[:3]),
               file=sys.stderr)
+    if "authentication" in m:
+        from .authstats import describe
+        print(f"{args.log}: {describe(m['authentication'])}")
     w = m["windows"]
     last = list(w)[-1]
     conv = m["convergence_time_s"]
