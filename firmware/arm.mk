@@ -270,3 +270,13 @@ $(FCV_DIR)/state_ranges: tests/target/state_ranges.cpp tests/target/swarm.hpp $(
 .PHONY: firmware-ranges
 firmware-ranges: $(FCV_DIR)/state_ranges
 	$(FCV_DIR)/state_ranges sitl/scenarios/cubic.toml sitl/scenarios/planar.toml --runs $(RANGES_RUNS) --threads $$(nproc)
+
+# ---- benchmark: the neighbour-link authentication on the M4 (tests/target/auth_bench.c) ----
+AUTH_BENCH_IMG := $(ARM_BUILD)/m4/image/fcswarm_auth_bench.elf
+AUTH_BENCH_OBJS := $(addprefix $(ARM_BUILD)/m4/image/,port_cm.o startup.o auth_bench.o)
+$(AUTH_BENCH_IMG): $(AUTH_BENCH_OBJS) $(FW_ARM_LIB_m4) firmware/port/cortex-m/mps2.ld
+	$(ARM_CC) $(ARM_CPU_m4) $(FCV_LDFLAGS_ARM) $(AUTH_BENCH_OBJS) $(FW_ARM_LIB_m4) -lm -o $@
+.PHONY: bench-auth-arm
+bench-auth-arm: $(AUTH_BENCH_IMG)
+	@$(QEMU_RUN) -M mps2-an386 -kernel $(AUTH_BENCH_IMG)
+BENCH_TARGETS += bench-auth-arm
