@@ -28,6 +28,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "fc_blake2s.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -66,6 +68,7 @@ typedef struct {
 typedef struct {
     uint16_t id;
     uint8_t key[FC_AUTH_KEY_BYTES];
+    fc_blake2s_state keyed; /* BLAKE2s-128 with key, its key block absorbed: copied per message */
     bool seen;        /* a message has been accepted */
     uint32_t epoch;   /* of the newest accepted message */
     uint32_t newest;  /* its step */
@@ -76,6 +79,7 @@ typedef struct {
     uint16_t id;                      /* this UAV */
     uint32_t epoch;                   /* this boot */
     uint8_t key[FC_AUTH_KEY_BYTES];   /* this UAV's own key (it signs with it) */
+    fc_blake2s_state keyed;           /* its keyed state (fc_auth_sender.keyed) */
     int64_t max_skew_us;              /* freshness bound (> 0) */
     int n_peers;
     fc_auth_sender peer[FC_AUTH_MAX_PEERS];

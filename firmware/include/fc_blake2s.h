@@ -31,6 +31,11 @@ typedef struct {
  * lengths out of range (the state is then unusable). */
 int fc_blake2s_init(fc_blake2s_state *s, size_t outlen, const uint8_t *key, size_t keylen);
 void fc_blake2s_update(fc_blake2s_state *s, const uint8_t *in, size_t n);
+/* Compresses a full buffered block now instead of at the next update (what update does
+ * before its first byte), and zeroes the buffer. For a state that will get more input:
+ * a keyed state right after init, whose key block is then absorbed once, and copied for
+ * every message (fc_auth.h). No effect on a buffer that is not full. */
+void fc_blake2s_absorb_full_block(fc_blake2s_state *s);
 /* Writes s->outlen bytes and wipes the state. */
 void fc_blake2s_final(fc_blake2s_state *s, uint8_t *out);
 

@@ -28,17 +28,25 @@ static void fc_auth_zero(void *p, size_t n)
     for (i = 0; i < n; ++i) b[i] = 0u;
 }
 
-/* BLAKE2s-128 keyed with key over the encoded header and the payload */
-static void fc_auth_tag(const uint8_t key[FC_AUTH_KEY_BYTES], const fc_auth_header *h, const uint8_t *payload,
+/* The keyed state of key: BLAKE2s-128 with its key block absorbed, so that a tag costs
+ * the message's blocks only (2 of the 3 compressions of a neighbour message). */
+static void fc_auth_keyed(const uint8_t key[FC_AUTH_KEY_BYTES], fc_blake2s_state *keyed)
+{
+    (void)fc_blake2s_init(keyed, FC_AUTH_TAG_BYTES, key, FC_AUTH_KEY_BYTES);
+    fc_blake2s_absorb_full_block(keyed);
+}
+
+/* BLAKE2s-128 keyed with the key of keyed over the encoded header and the payload (the
+ * header is never empty: the key block was due to be compressed) */
+static void fc_auth_tag(const fc_blake2s_state *keyed, const fc_auth_header *h, const uint8_t *payload,
                         size_t len, uint8_t tag[FC_AUTH_TAG_BYTES])
 {
     uint8_t head[FC_AUTH_HEADER_BYTES];
-    fc_blake2s_state s;
+    fc_blake2s_state s = *keyed;
     fc_put16(head, h->sender);
     fc_put32(head + 2, h->epoch);
     fc_put32(head + 6, h->step);
     fc_put64(head + 10, (uint64_t)h->time_us);
-    (void)fc_blake2s_init(&s, FC_AUTH_TAG_BYTES, key, FC_AUTH_KEY_BYTES);
     fc_blake2s_update(&s, head, sizeof head);
     fc_blake2s_update(&s, payload, len);
     fc_blake2s_final(&s, tag);
@@ -57,11 +65,13 @@ int fc_auth_init(fc_auth *a, uint16_t id, uint32_t epoch, const uint8_t key[FC_A
     a->id = id;
     a->epoch = epoch;
     for (k = 0; k < FC_AUTH_KEY_BYTES; ++k) a->key[k] = key[k];
+    fc_auth_keyed(a->key, &a->keyed);
     a->max_skew_us = max_skew_us;
     a->n_peers = n;
     for (i = 0; i < n; ++i) {
         a->peer[i].id = peers[i].id;
         for (k = 0; k < FC_AUTH_KEY_BYTES; ++k) a->peer[i].key[k] = peers[i].key[k];
+        fc_auth_keyed(a->peer[i].key, &a->peer[i].keyed);
     }
     return 0;
 }
@@ -75,7 +85,7 @@ int fc_auth_sign(const fc_auth *a, uint32_t step, int64_t time_us, const uint8_t
     h.epoch = a->epoch;
     h.step = step;
     h.time_us = time_us;
-    fc_auth_tag(a->key, &h, payload, len, tag);
+    fc_auth_tag(&a->keyed, &h, payload, len, tag);
     if (header_out != 0) *header_out = h;
     return 0;
 }
@@ -131,7 +141,7 @@ fc_auth_result fc_auth_verify(fc_auth *a, const fc_auth_header *h, const uint8_t
             if (a->peer[i].id == h->sender) p = &a->peer[i];
         if (p != 0) {
             uint8_t want[FC_AUTH_TAG_BYTES];
-            fc_auth_tag(p->key, h, payload, len, want);
+            fc_auth_tag(&p->keyed, h, payload, len, want);
             if (!fc_auth_tags_equal(want, tag)) {
                 r = FC_AUTH_BAD_TAG;
             } else {

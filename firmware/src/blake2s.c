@@ -105,6 +105,16 @@ void fc_blake2s_update(fc_blake2s_state *s, const uint8_t *in, size_t n)
     }
 }
 
+void fc_blake2s_absorb_full_block(fc_blake2s_state *s)
+{
+    size_t i;
+    if (s->used != FC_BLAKE2S_BLOCK) return;
+    fc_blake2s_count(s, FC_BLAKE2S_BLOCK);
+    fc_blake2s_compress(s, s->buf, 0);
+    s->used = 0;
+    for (i = 0; i < FC_BLAKE2S_BLOCK; ++i) s->buf[i] = 0u;
+}
+
 void fc_blake2s_final(fc_blake2s_state *s, uint8_t *out)
 {
     size_t i;

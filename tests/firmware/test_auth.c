@@ -360,6 +360,40 @@ START_TEST(wire_every_field_changes_its_bytes_and_round_trips_bit_for_bit)
 }
 END_TEST
 
+/* The tag of a neighbour message as the tools compute it (tools/fcswarm/keys.py with
+ * CPython's hashlib.blake2s: derived key and tag of this message), so the firmware, its
+ * cached keyed state and the analysis agree. */
+START_TEST(auth_tag_of_a_neighbour_message_matches_hashlib)
+{
+    uint8_t master[32], key[32], bytes[FC_NEIGHBOUR_WIRE_BYTES], tag[FC_AUTH_TAG_BYTES], again[FC_AUTH_TAG_BYTES];
+    fc_neighbour_msg m;
+    fc_auth a;
+    unsigned i;
+    for (i = 0; i < 32; ++i) master[i] = (uint8_t)(i * 7u + 1u);
+    ck_assert_int_eq(fc_auth_derive_key(master, 1u, key), 0);
+    hex_eq(key, "a2c721fb324f8daf9a07edddb0c5d15f493721969e6771dcd5aa39756e8583f3", 32);
+    memset(&m, 0, sizeof m);
+    m.id = 1u;
+    m.step = 5u;
+    m.valid = true;
+    m.p_est.v[0] = 1.0f;
+    m.p_est.v[1] = 2.0f;
+    m.p_est.v[2] = 3.0f;
+    (void)fc_neighbour_pack(&m, bytes);
+    ck_assert_int_eq(fc_auth_init(&a, 1u, 3u, key, NULL, 0, SKEW), 0);
+    ck_assert_int_eq(fc_auth_sign(&a, 5u, 50000, bytes, sizeof bytes, tag, NULL), 0);
+    hex_eq(tag, "847f95d3ab8ccbf7e6d3c9217a0d3a6d", FC_AUTH_TAG_BYTES);
+    ck_assert_int_eq(fc_auth_sign(&a, 5u, 50000, bytes, sizeof bytes, again, NULL), 0);
+    ck_assert_mem_eq(tag, again, FC_AUTH_TAG_BYTES); /* the cached state is not consumed */
+    {   /* the cached keyed state gives the one-shot keyed hash */
+        uint8_t head[FC_AUTH_HEADER_BYTES + FC_NEIGHBOUR_WIRE_BYTES] = {1, 0, 3, 0, 0, 0, 5, 0, 0, 0, 0x50, 0xc3};
+        memcpy(head + FC_AUTH_HEADER_BYTES, bytes, sizeof bytes);
+        ck_assert_int_eq(fc_blake2s_hash(again, FC_AUTH_TAG_BYTES, key, 32, head, sizeof head), 0);
+        ck_assert_mem_eq(tag, again, FC_AUTH_TAG_BYTES);
+    }
+}
+END_TEST
+
 Suite *auth_suite(void)
 {
     Suite *s = suite_create("auth");
@@ -380,6 +414,7 @@ Suite *auth_suite(void)
     tc = tcase_create("wire");
     tcase_add_test(tc, wire_packs_the_documented_little_endian_layout);
     tcase_add_test(tc, wire_every_field_changes_its_bytes_and_round_trips_bit_for_bit);
+    tcase_add_test(tc, auth_tag_of_a_neighbour_message_matches_hashlib);
     suite_add_tcase(s, tc);
     return s;
 }
