@@ -26,7 +26,9 @@ channel (unknown channels on the control group: the logger's).
 Forged classes (well-formed, plausible: only authentication can reject them), sent in
 answer to the run's own traffic: forged_neighbour (each real neighbour message answered
 at once by a copy claiming the same sender and step with p~ offset by +30 m, its tag
-kept), untagged_neighbour (the same with an all-zero tag), wrong_key_neighbour (the same
+kept), ahead_neighbour (the same for the sender's NEXT step, so that it arrives before the
+real one: a receiver keeps the first message of a step), untagged_neighbour (the same
+with an all-zero tag), wrong_key_neighbour (the same
 signed correctly, but with a key derived from another master secret), replay (each
 neighbour message sent again 5 steps later: still in the receiver's store, bit for bit),
 replay_old (sent again 100 steps later: outside the store and the replay window),
@@ -61,7 +63,8 @@ LCM_MAGIC_SHORT = 0x4C433032  # "LC02": an unfragmented LCM message
 MAX_PAYLOAD = 65000
 MALFORMED = ("raw", "random", "fingerprint", "truncated", "trailing", "mutated", "huge",
              "nonfinite", "far_step", "bad_id", "channel")
-NEIGHBOUR_FORGED = ("forged_neighbour", "untagged_neighbour", "wrong_key_neighbour", "replay", "replay_old")
+NEIGHBOUR_FORGED = ("forged_neighbour", "ahead_neighbour", "untagged_neighbour", "wrong_key_neighbour", "replay",
+                    "replay_old")
 FORGED = NEIGHBOUR_FORGED + ("forged_command",)
 REPLAY_OLD_STEPS = 100  # > FC_NODE_HISTORY and FC_AUTH_WINDOW (64): neither stored nor in the window
 ALL = MALFORMED + FORGED + ("forged_shutdown",)
@@ -412,10 +415,14 @@ class Peer:
                             ch, payload = m
                             if ch.startswith("FCS_NBR_"):
                                 dest = self.lay.neighbour[int(ch[len("FCS_NBR_"):])]
-                                for cls in ("forged_neighbour", "untagged_neighbour", "wrong_key_neighbour"):
+                                for cls in ("forged_neighbour", "ahead_neighbour", "untagged_neighbour",
+                                            "wrong_key_neighbour"):
                                     if cls in classes:
                                         msg = nt.decode(payload)
                                         msg.p_est = [msg.p_est[0] + 30.0, msg.p_est[1], msg.p_est[2]]
+                                        if cls == "ahead_neighbour":  # its time one step on
+                                            msg.utime += msg.utime // msg.step if msg.step > 0 else 10000
+                                            msg.step += 1
                                         if cls == "untagged_neighbour":
                                             msg.tag = [0] * keys.TAG_BYTES
                                         elif cls == "wrong_key_neighbour":

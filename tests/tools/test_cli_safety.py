@@ -220,6 +220,8 @@ def test_a_truncated_log_is_one_line_and_non_zero(run, tmp_path):
 def test_batch_into_a_non_empty_out_dir_is_refused_then_forced(tmp_path):
     import re
     cubic = open(os.path.join(ROOT, "sitl", "scenarios", "cubic.toml")).read()
+    key = os.path.join(ROOT, "sitl", "scenarios", "test-only.key")  # the copy is elsewhere
+    cubic = cubic.replace('key_file = "test-only.key"', f'key_file = "{key}"')
     short = tmp_path / "short.toml"
     short.write_text(re.sub(r"(?m)^duration_s\s*=\s*[^#\n]*", "duration_s = 0.5", cubic, count=1))
     out = tmp_path / "out"

@@ -26,8 +26,16 @@ from .launch import tool
 
 
 def load_doc(path):
+    """The scenario document of path; a relative [network] key_file made absolute (against
+    path's directory, as the loader resolves it), so that a variant written elsewhere
+    still names the same key file."""
     with open(path, "rb") as f:
-        return tomllib.load(f)
+        doc = tomllib.load(f)
+    net = doc.get("network")
+    if isinstance(net, dict) and isinstance(net.get("key_file"), str) and net["key_file"] \
+            and not os.path.isabs(net["key_file"]):
+        net["key_file"] = os.path.join(os.path.dirname(os.path.abspath(path)), net["key_file"])
+    return doc
 
 
 def set_key(doc, dotted, value):
