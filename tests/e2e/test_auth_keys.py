@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from e2e_support import CUBIC, fcswarm, popen, write_scenario
+from e2e_support import BIN_DIR, CUBIC, fcswarm, popen, write_scenario
 
 
 from fcswarm import keys  # noqa: E402
@@ -56,7 +56,7 @@ def live(tmp_path_factory, binaries):
         while p.poll() is None and time.monotonic() < deadline:
             for pid, line in cmdlines().items():
                 seen[pid] = line
-                if b"fcswarm-node" in line:
+                if line.startswith(str(BIN_DIR / "fcswarm-node").encode()):  # ours, not another run's
                     node_lines.append(line)
             time.sleep(0.05)
         stdout, stderr = p.communicate(timeout=60)
