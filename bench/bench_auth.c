@@ -17,13 +17,14 @@ static double now_s(void)
 
 int main(void)
 {
-    enum { N = 200000 };
-    uint8_t master[32], k1[32], k2[32], payload[80], tag[FC_AUTH_TAG_BYTES];
+    enum { N = 4096, ROUNDS = 50 };
+    static uint8_t tags[N][FC_AUTH_TAG_BYTES];
+    static fc_auth_header heads[N];
+    uint8_t master[32], k1[32], k2[32], payload[80];
     fc_auth tx, rx;
     fc_auth_peer peer;
-    fc_auth_header h;
-    unsigned i, ok = 0;
-    double t0, sign_s, verify_s;
+    unsigned i, r, ok = 0;
+    double t0, sign_s = 0.0, verify_s = 0.0;
     for (i = 0; i < 32; ++i) master[i] = (uint8_t)(i * 7u + 1u);
     for (i = 0; i < sizeof payload; ++i) payload[i] = (uint8_t)i;
     fc_auth_derive_key(master, 1, k1);
@@ -31,18 +32,19 @@ int main(void)
     peer.id = 1;
     memcpy(peer.key, k1, 32);
     fc_auth_init(&tx, 1, 1, k1, NULL, 0, 1000000);
-    fc_auth_init(&rx, 2, 1, k2, &peer, 1, 1000000);
-    t0 = now_s();
-    for (i = 0; i < N; ++i) fc_auth_sign(&tx, i, 0, payload, sizeof payload, tag, &h);
-    sign_s = now_s() - t0;
-    t0 = now_s();
-    for (i = 0; i < N; ++i) {
-        fc_auth_sign(&tx, i, 0, payload, sizeof payload, tag, &h);
-        ok += fc_auth_verify(&rx, &h, payload, sizeof payload, tag, 0) == FC_AUTH_OK;
+    for (r = 0; r < ROUNDS; ++r) {
+        /* each round: N messages signed, then the same N verified by a fresh receiver
+         * (timed apart: neither loop's time is derived from the other's) */
+        fc_auth_init(&rx, 2, 1, k2, &peer, 1, 1000000);
+        t0 = now_s();
+        for (i = 0; i < N; ++i) fc_auth_sign(&tx, r * N + i, 0, payload, sizeof payload, tags[i], &heads[i]);
+        sign_s += now_s() - t0;
+        t0 = now_s();
+        for (i = 0; i < N; ++i) ok += fc_auth_verify(&rx, &heads[i], payload, sizeof payload, tags[i], 0) == FC_AUTH_OK;
+        verify_s += now_s() - t0;
     }
-    verify_s = now_s() - t0 - sign_s;
     printf("bench-auth: host, %zu-byte payload: sign %.0f ns, verify %.0f ns per message (%u of %u accepted)\n",
-           sizeof payload, 1e9 * sign_s / N, 1e9 * verify_s / N, ok, (unsigned)N);
+           sizeof payload, 1e9 * sign_s / (N * ROUNDS), 1e9 * verify_s / (N * ROUNDS), ok, (unsigned)(N * ROUNDS));
     printf("bench-auth: sizeof(fc_auth) = %zu bytes (FC_AUTH_MAX_PEERS = %d)\n", sizeof(fc_auth), FC_AUTH_MAX_PEERS);
-    return ok == N ? 0 : 1;
+    return ok == (unsigned)(N * ROUNDS) ? 0 : 1;
 }
