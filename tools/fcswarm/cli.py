@@ -61,6 +61,9 @@ def _analyze(args):
               f"refused or cut record(s) (--partial): "
               + "; ".join(f"byte {p['offset']}: {p['text']}" for p in problems[:3]),
               file=sys.stderr)
+    if "authentication" in m:
+        from .authstats import describe
+        print(f"{args.log}: {describe(m['authentication'])}")
     w = m["windows"]
     last = list(w)[-1]
     conv = m["convergence_time_s"]
@@ -216,6 +219,9 @@ def _launch_args(s, batch=False):
                    help="wall-clock limit of the run (default 60 s + 20 x the scenario's "
                         "duration); exit 124 when reached")
     s.add_argument("--quiet", action="store_true", help="no progress, errors only")
+    s.add_argument("--key-file", metavar="PATH", default=None,
+                   help="the swarm's key file (sitl/common/fc_keyfile.h; default: the scenario's "
+                        "[network] key_file): neighbour messages signed and verified")
     if batch:
         return
     s.add_argument("--bus", metavar="URL", default=None,

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import kernelloss
+from . import kernelloss, keys
 from .procs import Children, exit_status
 from .sitlbin import LaunchError, ScenarioRefused, check_scenario, dump_scenario
 from .ui import Console, Progress, Signals, number
@@ -100,6 +100,10 @@ class Launch:
         summary = check_scenario(self.scenario)
         self.exe = self.binaries()
         info = dump_scenario(self.scenario)
+        try:  # the key file's path (never the key) goes to the processes: keys.py
+            self.key_file = keys.resolve(getattr(a, "key_file", None), info)
+        except keys.KeyFileError as e:
+            raise ScenarioRefused(f"--key-file: {e}" if getattr(a, "key_file", None) else str(e)) from None
         self.summary = summary[3:] if summary.startswith("ok ") else summary
         self.out = Path(a.out)
         scenario_bytes = self.scenario.read_bytes()  # before --force clears a DIR holding it

@@ -3,6 +3,7 @@ with the display and the outputs of `fcswarm run`."""
 
 import time
 
+from . import keys
 from .procs import Child, exit_status
 from .runbase import EXIT_OK, Launch
 from .sitlbin import tool
@@ -19,10 +20,11 @@ class BatchRun(Launch):
         self.manifest = {"mode": "batch", "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
         self.ui.info(self.summary)
+        self.ui.info(keys.describe(self.key_file))
         batch = self.kids.start(Child(
             "batch", [self.exe["batch"], str(self.copy), "--log", str(self.log_path),
                       "--progress-every", str(self.progress_every(info))],
-            self.logs / "batch.log", on_line=self.progress.feed))
+            self.logs / "batch.log", on_line=self.progress.feed, env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
         how = self.watch(batch, [], time.monotonic() + deadline_s)

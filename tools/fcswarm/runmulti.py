@@ -7,7 +7,7 @@ import os
 import signal
 import time
 
-from . import kernelloss, procs
+from . import kernelloss, keys, procs
 from .bus import Bus, port_free, private_bus
 from .logcheck import check_log
 from .nodes import NodeSupervisor
@@ -100,6 +100,7 @@ class MultiRun(Launch):
         what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None or getattr(a, "plant_log", False) else
                 [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.ui.info(f"{self.summary}")
+        self.ui.info(keys.describe(self.key_file))
         self.ui.info(f"bus {bus}; {len(local)} node process(es)"
                      + (f" of {len(ids)}" if len(local) != len(ids) else "")
                      + (", " + ", ".join(what) if what else "") + f"; logs in {self.logs}")
@@ -173,7 +174,8 @@ class MultiRun(Launch):
         plant = self.kids.start(Child(
             "plant", self.in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                     "--progress-every", str(self.progress_every(info))] + plant_log),
-            self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0))
+            self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0,
+            env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
         return plant
@@ -199,7 +201,7 @@ class MultiRun(Launch):
         env_nice = os.environ.get("FCSWARM_SIM_NICE")
         if env_nice:
             sim_nice = int(env_nice)
-        node_args = ["--bus", str(bus)]
+        node_args = ["--bus", str(bus)] + (["--key-file", self.key_file] if self.key_file else [])
         if a.node_timeout is not None:
             node_args += ["--timeout", f"{a.node_timeout:g}"]
         self.nodes = NodeSupervisor(self, node_args, sim_nice,

@@ -28,6 +28,7 @@
 #include "controller.hpp"
 #include "fcswarm/dynamics.hpp"
 #include "fcswarm/units.hpp"
+#include "keys.hpp"
 #include "limits.hpp"
 #include "network_section.hpp"
 #include "params.hpp"
@@ -234,7 +235,13 @@ Scenario build(const toml::table& root_table, const std::string& file)
     sc.plant.seed = sc.seed;
     for (std::size_t i = 0; i < uavs.size(); ++i) sc.controllers.push_back(uav_controller(sc, cbase, i, file));
 
-    if (const auto t = root.opt_table("network", kNetworkKeys)) sc.network = read_network(*t, sc, index);
+    if (const auto t = root.opt_table("network", kNetworkKeys)) {
+        sc.network = read_network(*t, sc, index);
+        if (t->has("key_file")) {  // resolved and checked by parse_named
+            sc.key_file = t->string("key_file");
+            if (sc.key_file.empty()) t->fail("key_file", "is empty (leave it out for a run without authentication)");
+        }
+    }
 
     // The plant's own checks, once, before anything starts.
     try {
@@ -259,6 +266,7 @@ Scenario parse_named(const std::string& text, const std::string& file, const Loa
     limits::check_table(root, file, opt);
     Scenario sc = build(root, file);
     limits::check_built(sc, file);
+    sc.key_file = keys::resolve_key_file(file, sc.key_file, opt.key_file);
     sc.toml_text = text;
     return sc;
 }

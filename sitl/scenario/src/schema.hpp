@@ -37,7 +37,8 @@ inline const Keys kUavKeys = {"id",          "role",        "position_m", "speed
                               "heading_deg", "formation",   "airframe",   "faults"};
 inline const Keys kFormationKeys = {"radius_m", "rate_radps", "phase_deg", "height_m"};
 inline const Keys kTopologyKeys = {"edges"};
-inline const Keys kNetworkKeys = {"seed", "loss_prob", "burst_len_s", "delay_s", "jitter_s", "outage", "crash"};
+inline const Keys kNetworkKeys = {"seed", "loss_prob", "burst_len_s", "delay_s", "jitter_s", "outage", "crash",
+                                  "key_file"};
 inline const Keys kOutageKeys = {"uav", "peer", "from_s", "to_s"};
 inline const Keys kCrashKeys = {"uav", "at_s", "restart_s"};
 
