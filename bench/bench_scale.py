@@ -1,9 +1,8 @@
-"""Batch cost against swarm size: N = 12, 100, 511 UAVs from `fcswarm scenario generate`.
+"""Batch cost against swarm size: N = 12, 100, 1000 UAVs from `fcswarm scenario generate`.
 
     python bench/bench_scale.py --bin build/host/sitl --out DIR
 
-(511 UAVs: the largest id FC_BUS_MAX_ID allows a scenario until the bus layout is widened.)
-Per N: the wall time of a 60 s batch run with its in-process summary (no log) and the
+(Ids up to FC_BUS_MAX_ID = 65535 fit a scenario and the bus layout.) Per N: the wall time of a 60 s batch run with its in-process summary (no log) and the
 wall time per UAV-step, then the marginal instructions per UAV-step from callgrind (the
 difference between a 1 s and a 0.5 s run over the steps between them, so start-up is
 not counted). A benchmark: prints figures, asserts nothing beyond the runs succeeding.
@@ -40,7 +39,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--sizes", default="12,100,511")  # 511: FC_BUS_MAX_ID (ids of a scenario)
+    ap.add_argument("--sizes", default="12,100,1000")
     ap.add_argument("--duration", type=float, default=60.0)
     a = ap.parse_args()
     out = Path(a.out)

@@ -115,9 +115,9 @@ BENCH_TARGETS += bench-bus
 
 $(RT_BUS_LAYOUT): sitl/common/fc_bus.h
 	@mkdir -p $(dir $@)
-	@printf '#include "fc_bus.h"\nFC_BUS_LAYOUT_JSON {"span": FC_BUS_SPAN, "nbr_offset": FC_BUS_NBR_OFFSET, "max_id": FC_BUS_MAX_ID}\n' \
+	@printf '#include "fc_bus.h"\nFC_BUS_LAYOUT_JSON {"span": FC_BUS_SPAN, "inbound_port": FC_BUS_INBOUND_PORT, "neighbour_port": FC_BUS_NEIGHBOUR_PORT, "max_id": FC_BUS_MAX_ID}\n' \
 	  | $(CC) -E -P -Isitl/common -x c - | sed -n 's/^FC_BUS_LAYOUT_JSON //p' > $@.tmp
-	@grep -qE '^\{"span": [0-9]+, "nbr_offset": [0-9]+, "max_id": [0-9]+\}$$' $@.tmp || \
+	@grep -qE '^\{"span": [0-9]+, "inbound_port": [0-9]+, "neighbour_port": [0-9]+, "max_id": [0-9]+\}$$' $@.tmp || \
 	  { echo "$@: fc_bus.h did not expand to numbers: $$(cat $@.tmp)"; rm -f $@.tmp; exit 1; }
 	@mv $@.tmp $@
 
@@ -128,7 +128,7 @@ bench-batch: $(RT_BATCH)
 	@$(PY) bench/bench_batch.py --bin $(RT_BIN_DIR) --scenario sitl/scenarios/cubic.toml --out $(BUILD)/bench/batch
 BENCH_TARGETS += bench-batch
 
-# make bench-scale: batch cost per UAV-step at N = 12, 100, 511 generated UAVs
+# make bench-scale: batch cost per UAV-step at N = 12, 100, 1000 generated UAVs
 .PHONY: bench-scale
 bench-scale: $(RT_BATCH) $(BUILD)/sitl/fcswarm-scenario
 	@FCSWARM_ALLOW_LARGE=1 FCSWARM_BATCH=$(abspath $(RT_BATCH)) $(PY) bench/bench_scale.py --bin $(RT_BIN_DIR) --out $(BUILD)/bench/scale

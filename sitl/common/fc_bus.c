@@ -1,6 +1,8 @@
 /* fc_bus: derivation of the per-class LCM URLs from the base URL (fc_bus.h). */
 #include "fc_bus.h"
 
+#include <limits.h>
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,6 +68,12 @@ int fc_bus_parse(const char *url, fc_bus *bus, char *err, size_t errlen)
                     "bus URL '%s': %.*s is not a multicast group (224.0.0.0 .. 239.255.255.255)", url,
                     (int)hostlen, host);
     }
+    if (o[0] == 224 && o[1] == 0) {
+        return fail(err, errlen,
+                    "bus URL '%s': the UAVs' groups would be in 224.0.0.0/16, whose 224.0.0.0/24 is "
+                    "link-local control traffic; use e.g. 239.255.%d.%d",
+                    url, o[2], o[3]);
+    }
     portstr = colon + 1;
     if (*portstr < '0' || *portstr > '9') {
         return fail(err, errlen, "bus URL '%s': port is not a number", url);
@@ -109,28 +117,62 @@ int fc_bus_port(const fc_bus *bus, fc_bus_class cls, int id)
     case FC_BUS_CONTROL:
         return bus->port;
     case FC_BUS_INBOUND:
-        return bus->port + id;
+        return bus->port + FC_BUS_INBOUND_PORT;
     case FC_BUS_NEIGHBOUR:
-        return bus->port + FC_BUS_NBR_OFFSET + id;
+        return bus->port + FC_BUS_NEIGHBOUR_PORT;
     default:
         return -1;
     }
+}
+
+int fc_bus_group(const fc_bus *bus, fc_bus_class cls, int id, char *out, size_t outlen)
+{
+    int a = 0, b = 0;
+    if (outlen > 0) {
+        out[0] = '\0';
+    }
+    if (fc_bus_port(bus, cls, id) < 0 || outlen < 16) {
+        return -1;
+    }
+    if (bus->single || cls == FC_BUS_CONTROL) {
+        (void)snprintf(out, outlen, "%s", bus->addr);
+        return 0;
+    }
+    if (sscanf(bus->addr, "%d.%d.", &a, &b) != 2) {
+        return -1;
+    }
+    (void)snprintf(out, outlen, "%d.%d.%d.%d", a, b, id / 256, id % 256);
+    return 0;
 }
 
 int fc_bus_url(const fc_bus *bus, fc_bus_class cls, int id, char *out, size_t outlen, char *err,
                size_t errlen)
 {
     int port = fc_bus_port(bus, cls, id);
+    char group[16];
     int n;
-    if (port < 0) {
+    if (port < 0 || fc_bus_group(bus, cls, id, group, sizeof group) != 0) {
         return fail(err, errlen, "UAV id %d cannot be on the bus: ids must be 1 .. %d", id,
                     FC_BUS_MAX_ID);
     }
-    n = snprintf(out, outlen, "udpm://%s:%d%s", bus->addr, port, bus->options);
+    n = snprintf(out, outlen, "udpm://%s:%d%s", group, port, bus->options);
     if (n < 0 || (size_t)n >= outlen) {
         return fail(err, errlen, "bus URL longer than %u characters", (unsigned)outlen);
     }
     return 0;
+}
+
+int fc_bus_recv_buf(const fc_bus *bus)
+{
+    const char *v = strstr(bus->options, "recv_buf_size=");
+    long n = 0;
+    if (v == NULL) {
+        return 0;
+    }
+    for (v += strlen("recv_buf_size="); *v >= '0' && *v <= '9' && n <= INT_MAX / 10; ++v) {
+        n = n * 10 + (*v - '0');
+    }
+    return n > 0 && n <= INT_MAX && (*v == '\0' || *v == '&') ? (int)n : 0;
 }
 
 void fc_bus_channel(char *out, size_t outlen, const char *prefix, int id)

@@ -1,23 +1,26 @@
 /*
  * fc_bus: the bus layout of the multi-process SITL (sitl/common/PROTOCOL.md).
  *
- * `--bus URL` is a base URL udpm://GROUP:PORT[?options]. One LCM udpm group per
- * traffic class is derived from it, all on GROUP, each on its own port:
+ * `--bus URL` is a base URL udpm://GROUP:PORT[?options], GROUP = A.B.C.D. One LCM udpm
+ * group per traffic class and UAV is derived from it; the class is the port, the UAV the
+ * address (the id's two bytes, in A.B.0.0/16):
  *
- *   control            PORT            hello, ready, command, telemetry, truth,
- *                                      run_info, shutdown: the plant and lcm-logger
- *   inbound of UAV i   PORT + i        config, sensors, target, shutdown for UAV i:
- *                                      joined by UAV i only
- *   neighbour of UAV i PORT + 512 + i  UAV i's neighbour messages: joined by the UAVs
- *                                      whose neighbour list names i
+ *   control            A.B.C.D          PORT      hello, ready, telemetry (with the
+ *                                                  command), truth, run_info, shutdown:
+ *                                                  the plant (and a logger, if any)
+ *   inbound of UAV i   A.B.(i/256).(i%256) PORT + 1  config, sensors, target, resend,
+ *                                                  shutdown for UAV i: joined by UAV i only
+ *   neighbour of UAV i A.B.(i/256).(i%256) PORT + 2  UAV i's neighbour messages: joined
+ *                                                  by the UAVs whose neighbour list names i
  *
- * The port, not the address, separates the classes: LCM binds its receive socket to
- * INADDR_ANY:port, and Linux hands such a socket every datagram sent to that port
- * for any group some socket of the host has joined. For the same reason a run
- * occupies the ports PORT .. PORT + 1023 whatever GROUP is: two runs on one host need
- * base ports at least FC_BUS_SPAN apart (fc_bus_overlap).
+ * A receiver (fc_udpm.h) sets IP_MULTICAST_ALL = 0, so it gets the datagrams of the groups
+ * it joined itself only, not of every group some socket of the host joined on its port
+ * (Linux's default, which LCM's own receiver keeps: an LCM process on PORT + 1 receives
+ * every UAV's inbound traffic). A run occupies the ports PORT .. PORT + FC_BUS_SPAN - 1
+ * whatever GROUP is: two runs on one host need base ports at least FC_BUS_SPAN apart
+ * (fc_bus_overlap). A.B = 224.0 is refused (224.0.0.0/24 is link-local control traffic).
  *
- * UAV ids on a bus are 1 .. FC_BUS_MAX_ID. Options (`?ttl=0&recv_buf_size=...`) are
+ * UAV ids on a bus are 1 .. FC_BUS_MAX_ID (the firmware's uint16 range). Options (`?ttl=0&recv_buf_size=...`) are
  * passed unchanged to every derived URL; without a recv_buf_size option,
  * recv_buf_size=FC_BUS_RECV_BUF is added (the kernel's default receive buffer of
  * ~200 kB overflows when a receiving thread is descheduled for a few ms at hundreds of
@@ -34,9 +37,10 @@
 extern "C" {
 #endif
 
-#define FC_BUS_MAX_ID 511
-#define FC_BUS_NBR_OFFSET 512
-#define FC_BUS_SPAN 1024
+#define FC_BUS_MAX_ID 65535
+#define FC_BUS_INBOUND_PORT 1   /* PORT + this: every UAV's inbound group */
+#define FC_BUS_NEIGHBOUR_PORT 2 /* PORT + this: every UAV's neighbour group */
+#define FC_BUS_SPAN 3
 #define FC_BUS_RECV_BUF 4194304 /* bytes, SO_RCVBUF asked for when the URL does not say */
 
 /* Channels of the control group */
@@ -79,10 +83,19 @@ int fc_bus_parse(const char *url, fc_bus *bus, char *err, size_t errlen);
  * 1 .. FC_BUS_MAX_ID. */
 int fc_bus_port(const fc_bus *bus, fc_bus_class cls, int id);
 
+/* Group address of a class (dotted quad into out, at least 16 bytes): the base's for
+ * the control class and in single mode, else A.B.(id / 256).(id % 256). 0, or -1 (and
+ * out empty) for an id outside 1 .. FC_BUS_MAX_ID. */
+int fc_bus_group(const fc_bus *bus, fc_bus_class cls, int id, char *out, size_t outlen);
+
 /* Full URL of a class, e.g. "udpm://239.255.76.67:7670?ttl=0". Returns 0, or -1
  * with a message (bad id, buffer too small). */
 int fc_bus_url(const fc_bus *bus, fc_bus_class cls, int id, char *out, size_t outlen, char *err,
                size_t errlen);
+
+/* The receive buffer the URL asks for (its recv_buf_size option, always present after
+ * fc_bus_parse), in bytes; 0 if it is not a positive int. */
+int fc_bus_recv_buf(const fc_bus *bus);
 
 /* Channel name prefix + id, e.g. fc_bus_channel(buf, n, FC_CH_SENSORS, 3) = "FCS_SENSORS_3". */
 void fc_bus_channel(char *out, size_t outlen, const char *prefix, int id);

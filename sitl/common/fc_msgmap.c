@@ -196,6 +196,19 @@ void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswa
     out->saturated = (int32_t)tel->saturated;
 }
 
+void fc_command_from_telemetry_msg(const fcswarm_telemetry_t *m, fcswarm_command_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->utime = m->utime;
+    out->id = m->id;
+    out->step = m->step;
+    out->thrust = m->thrust;
+    out->alpha = m->alpha;
+    out->phi = m->phi;
+    out->status = m->status;
+    out->saturated = m->saturated;
+}
+
 /* The counters are uint32 (saturating); the int32 fields saturate at INT32_MAX instead
  * of showing a negative count after 2^31 (31 days of 8 neighbours at 100 Hz). */
 static int32_t count_to(uint32_t n)

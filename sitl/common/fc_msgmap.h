@@ -85,6 +85,11 @@ void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out);
 void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswarm_command_t *out);
 void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,
                          int64_t utime, fcswarm_telemetry_t *out);
+/* The command a telemetry_t carries (its utime, id, step, thrust, alpha, phi, status,
+ * saturated): the same message fc_command_to_msg makes of the fc_telemetry that
+ * fc_telemetry_to_msg made m of. A node sends only the telemetry; the plant takes the
+ * command from it (one datagram per UAV and step). */
+void fc_command_from_telemetry_msg(const fcswarm_telemetry_t *m, fcswarm_command_t *out);
 
 #ifdef __cplusplus
 }

@@ -6,7 +6,8 @@
  * it, joins its neighbours' groups, acknowledges, then runs the lockstep:
  *   step k: wait for sensors(k) (and target(k) if it hears the target) and, for k >= 1,
  *   neighbour(k-1) of every neighbour; fc_controller_step (through fc_node_compute,
- *   shared with fcswarm-batch); publish neighbour(k), then telemetry(k), then command(k).
+ *   shared with fcswarm-batch); publish neighbour(k), then telemetry(k), which carries
+ *   command(k) (one datagram to the plant per step: PROTOCOL.md, "Messages").
  * Exit codes: 0 on the plant's shutdown, 4 on a timeout (the message names what it
  * waited for), 2 bad arguments or a refused configuration, 1 other errors, 130 signal.
  *
@@ -39,6 +40,7 @@
 #include "fc_netmodel.h"
 #include "fc_node.h"
 #include "fc_rx.h"
+#include "fc_udpm.h"
 
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -79,11 +81,12 @@ typedef struct {
     fc_bus bus;
     double config_timeout;
 
-    lcm_t *inbound;  /* config, sensors, target, shutdown (joined) */
-    lcm_t *control;  /* hello, ready, telemetry, command (publish only) */
+    /* received on this thread (fc_udpm.h): no LCM receive thread, one recvmmsg per burst */
+    fc_udpm inbound;  /* config, sensors, target, shutdown, resend (joined) */
+    fc_udpm nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); none in single-group mode */
+    int n_nbr_rx;
+    lcm_t *control;  /* hello, ready, telemetry (publish only) */
     lcm_t *outbound; /* own neighbour group (publish only) */
-    lcm_t *nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); NULL in single-group mode */
-    int n_nbr_lcm;
 
     char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN], ch_resend[CH_LEN];
     lcm_t *ask[FC_MAX_NEIGHBOURS]; /* neighbours' inbound groups, to ask for a lost message */
@@ -92,8 +95,7 @@ typedef struct {
      * sends sensors(k) again (telemetry, command), a neighbour asks (neighbour) */
     int have_last;
     fcswarm_neighbour_t sent_nb[SENT_KEPT]; /* neighbour(s) in slot s % SENT_KEPT */
-    fcswarm_telemetry_t last_tel;
-    fcswarm_command_t last_cmd;
+    fcswarm_telemetry_t last_tel; /* carries the step's command */
     int resend_outputs; /* sensors of the last step came again */
 
     /* received */
@@ -165,7 +167,7 @@ static void on_sensors(node_ctx *c, const fcswarm_sensors_t *msg)
         fc_rx_reject(&c->rx, FC_RX_ID);
         return;
     }
-    if (c->have_last && msg->step == c->last_cmd.step) {
+    if (c->have_last && msg->step == c->last_tel.step) {
         /* sensors of the step we computed last, again: the plant lacks our command or
          * telemetry of it (the kernel lost them; PROTOCOL.md "Lost datagrams"). Not used as
          * sensors (counted as a step rejection); until the bus is authenticated a stranger
@@ -263,16 +265,14 @@ RX_HANDLER(rx_neighbour, FC_MSG_NEIGHBOUR, fcswarm_neighbour_t, on_neighbour(c, 
 RX_HANDLER(rx_shutdown, FC_MSG_SHUTDOWN, fcswarm_shutdown_t, on_shutdown(c, &m), 1)
 RX_HANDLER(rx_resend, FC_MSG_RESEND, fcswarm_resend_t, on_resend(c, &m), 0)
 
-/* Subscribes a raw receiver with the deep queue of fc_rx.h; 0 or -1. */
-static int subscribe(lcm_t *l, const char *channel, lcm_msg_handler_t h, node_ctx *c)
+/* Subscribes a raw receiver; 0 or -1. */
+static int subscribe(fc_udpm *u, const char *channel, lcm_msg_handler_t h, node_ctx *c)
 {
-    lcm_subscription_t *sub = lcm_subscribe(l, channel, h, c);
-    if (sub == NULL) {
-        return -1;
-    }
-    (void)lcm_subscription_set_queue_capacity(sub, FC_RX_QUEUE);
-    return 0;
+    return fc_udpm_subscribe(u, channel, h, c);
 }
+
+/* The receive buffers of the node's one thread (fc_udpm.h). */
+static fc_udpm_buffers g_rx_buffers;
 
 /* ---------------------------------------------------------------- waiting */
 
@@ -281,7 +281,7 @@ static int subscribe(lcm_t *l, const char *channel, lcm_msg_handler_t h, node_ct
  * -1 on a signal or an error. No busy loop: pselect() on the LCM file descriptors. */
 static int pump(node_ctx *c, double deadline)
 {
-    lcm_t *all[FC_MAX_NEIGHBOURS + 1];
+    fc_udpm *all[FC_MAX_NEIGHBOURS + 1];
     int fds[FC_MAX_NEIGHBOURS + 1];
     int n = 0, i, maxfd = -1, rc;
     fd_set set;
@@ -291,15 +291,13 @@ static int pump(node_ctx *c, double deadline)
     if (left < 0.0) {
         left = 0.0;
     }
-    all[n++] = c->inbound;
-    for (i = 0; i < c->n_nbr_lcm; ++i) {
-        if (c->nbr[i] != NULL) {
-            all[n++] = c->nbr[i];
-        }
+    all[n++] = &c->inbound;
+    for (i = 0; i < c->n_nbr_rx; ++i) {
+        all[n++] = &c->nbr[i];
     }
     FD_ZERO(&set);
     for (i = 0; i < n; ++i) {
-        fds[i] = lcm_get_fileno(all[i]);
+        fds[i] = all[i]->fd;
         FD_SET(fds[i], &set);
         if (fds[i] > maxfd) {
             maxfd = fds[i];
@@ -323,8 +321,8 @@ static int pump(node_ctx *c, double deadline)
         return 0;
     }
     for (i = 0; i < n; ++i) {
-        if (FD_ISSET(fds[i], &set) && lcm_handle(all[i]) != 0) {
-            fprintf(stderr, "uav %d: lcm_handle failed\n", c->id);
+        if (FD_ISSET(fds[i], &set) && fc_udpm_drain(all[i], &g_rx_buffers) < 0) {
+            fprintf(stderr, "uav %d: receiving on port %d: %s\n", c->id, all[i]->port, strerror(errno));
             return -1;
         }
     }
@@ -332,6 +330,23 @@ static int pump(node_ctx *c, double deadline)
 }
 
 /* ---------------------------------------------------------------- setup */
+
+/* Joins the group of a class (fc_udpm.h); 0, or -1 with the reason on stderr. */
+static int join_bus(node_ctx *c, fc_udpm *u, fc_bus_class cls, int id)
+{
+    char err[256], group[16];
+    const int port = fc_bus_port(&c->bus, cls, id);
+    if (port < 0 || fc_bus_group(&c->bus, cls, id, group, sizeof group) != 0) {
+        fprintf(stderr, "uav %d: UAV id %d cannot be on the bus: ids must be 1 .. %d\n", c->id, id,
+                FC_BUS_MAX_ID);
+        return -1;
+    }
+    if (fc_udpm_open(u, group, port, fc_bus_recv_buf(&c->bus), err, sizeof err) != 0) {
+        fprintf(stderr, "uav %d: cannot join the bus: %s\n", c->id, err);
+        return -1;
+    }
+    return 0;
+}
 
 static lcm_t *open_bus(node_ctx *c, fc_bus_class cls, int id)
 {
@@ -397,25 +412,25 @@ static int configure(node_ctx *c)
         c->realtime = c->config->realtime != 0;
     }
     /* join each neighbour's group before saying ready: nothing it sends is missed */
-    c->n_nbr_lcm = 0;
+    c->n_nbr_rx = 0;
     for (j = 0; j < p.n_neighbours; ++j) {
         int nid = (int)p.neighbour_ids[j];
-        lcm_t *l = c->bus.single ? c->inbound : open_bus(c, FC_BUS_NEIGHBOUR, nid);
-        if (l == NULL) {
-            return EXIT_ERR;
+        fc_udpm *u = &c->inbound;
+        if (!c->bus.single) {
+            u = &c->nbr[c->n_nbr_rx];
+            if (join_bus(c, u, FC_BUS_NEIGHBOUR, nid) != 0) {
+                return EXIT_ERR;
+            }
+            ++c->n_nbr_rx;
         }
         fc_bus_channel(ch, sizeof ch, FC_CH_NBR, nid);
-        if (subscribe(l, ch, rx_neighbour, c) != 0) {
+        if (subscribe(u, ch, rx_neighbour, c) != 0) {
             fprintf(stderr, "uav %d: cannot subscribe to %s\n", c->id, ch);
             return EXIT_ERR;
         }
-        if (!c->bus.single) {
-            c->nbr[c->n_nbr_lcm++] = l;
-            (void)lcm_get_fileno(l); /* sets the receive socket up now */
-        }
     }
     if (c->bus.single) {
-        c->outbound = c->inbound;
+        c->outbound = c->control;
     } else {
         c->outbound = open_bus(c, FC_BUS_NEIGHBOUR, c->id);
         if (c->outbound == NULL) {
@@ -455,8 +470,8 @@ static int wait_config(node_ctx *c)
 }
 
 /* Handles whatever arrives within `seconds` (0: only what is there already, bounded).
- * Used when this process may not have run for a while (SIGSTOP, descheduled): LCM's
- * receive thread, stopped with it, needs a moment to hand over what the kernel kept. */
+ * Used when this process may not have run for a while (SIGSTOP, descheduled): what
+ * the kernel kept meanwhile is taken first, and what was in flight gets a moment. */
 static int drain(node_ctx *c, double seconds)
 {
     const double until = now_s() + seconds;
@@ -519,7 +534,6 @@ static int wait_sensors(node_ctx *c, uint32_t *k)
         if (c->resend_outputs) {
             c->resend_outputs = 0;
             (void)fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &c->last_tel);
-            (void)fcswarm_command_t_publish(c->control, FC_CH_CMD, &c->last_cmd);
         }
         got_s = c->have_sensors && (uint32_t)c->sensors.step == *k;
         got_t = !hears || (c->have_target && (uint32_t)c->target.step == *k);
@@ -571,7 +585,7 @@ static void ask_again(node_ctx *c, int j, uint32_t s)
     char ch[CH_LEN];
     const int nid = (int)c->node.ctl.p.neighbour_ids[j];
     if (c->ask[j] == NULL) {
-        c->ask[j] = c->bus.single ? c->inbound : open_bus(c, FC_BUS_INBOUND, nid);
+        c->ask[j] = c->bus.single ? c->control : open_bus(c, FC_BUS_INBOUND, nid);
         if (c->ask[j] == NULL) {
             return; /* said by open_bus; the wait's timeout names the neighbour */
         }
@@ -664,24 +678,22 @@ static int run(node_ctx *c)
     fc_bus_channel(c->ch_nbr_out, sizeof c->ch_nbr_out, FC_CH_NBR, c->id);
     fc_bus_channel(c->ch_resend, sizeof c->ch_resend, FC_CH_RESEND, c->id);
 
-    c->inbound = open_bus(c, FC_BUS_INBOUND, c->id);
-    if (c->inbound == NULL) {
+    if (join_bus(c, &c->inbound, FC_BUS_INBOUND, c->id) != 0) {
         return EXIT_ERR;
     }
-    c->control = c->bus.single ? c->inbound : open_bus(c, FC_BUS_CONTROL, 0);
+    c->control = open_bus(c, FC_BUS_CONTROL, 0); /* single: the base URL itself */
     if (c->control == NULL) {
         return EXIT_ERR;
     }
     /* subscribe first, then say hello */
-    if (subscribe(c->inbound, c->ch_config, rx_config, c) != 0 ||
-        subscribe(c->inbound, c->ch_sensors, rx_sensors, c) != 0 ||
-        subscribe(c->inbound, c->ch_target, rx_target, c) != 0 ||
-        subscribe(c->inbound, FC_CH_SHUTDOWN, rx_shutdown, c) != 0 ||
-        subscribe(c->inbound, c->ch_resend, rx_resend, c) != 0) {
+    if (subscribe(&c->inbound, c->ch_config, rx_config, c) != 0 ||
+        subscribe(&c->inbound, c->ch_sensors, rx_sensors, c) != 0 ||
+        subscribe(&c->inbound, c->ch_target, rx_target, c) != 0 ||
+        subscribe(&c->inbound, FC_CH_SHUTDOWN, rx_shutdown, c) != 0 ||
+        subscribe(&c->inbound, c->ch_resend, rx_resend, c) != 0) {
         fprintf(stderr, "uav %d: cannot subscribe on the inbound group\n", c->id);
         return EXIT_ERR;
     }
-    (void)lcm_get_fileno(c->inbound);
 
     rc = wait_config(c);
     if (rc != EXIT_OK || c->shutdown) {
@@ -715,16 +727,15 @@ static int run(node_ctx *c)
         }
         fc_node_compute(&c->node, &c->sensors, c->node.ctl.p.hears_target ? &c->target : NULL, &nb,
                         &tel, &cmd);
-        /* neighbour first, so that it is out before the plant can start step k + 1 */
+        /* neighbour first, so that it is out before the plant can start step k + 1; the
+         * telemetry carries the command (cmd, the same fields, is the batch's record) */
         if (fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, &nb) != 0 ||
-            fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &tel) != 0 ||
-            fcswarm_command_t_publish(c->control, FC_CH_CMD, &cmd) != 0) {
+            fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &tel) != 0) {
             fprintf(stderr, "uav %d: publishing step %u failed\n", c->id, (unsigned)k);
             return EXIT_ERR;
         }
         c->sent_nb[(uint32_t)k % SENT_KEPT] = nb;
         c->last_tel = tel;
-        c->last_cmd = cmd;
         c->have_last = 1;
         ++c->computed;
         c->last_step_end = now_s();
@@ -805,7 +816,7 @@ int main(int argc, char **argv)
     }
     c->bus.single = single != 0;
 
-    /* SIGINT/SIGTERM stay blocked (LCM's receive threads inherit that) and are let in
+    /* SIGINT/SIGTERM stay blocked and are let in
      * only by pselect() in pump(), which they then interrupt */
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;

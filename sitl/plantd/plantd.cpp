@@ -40,6 +40,7 @@
 #include "fc_bus.h"
 #include "fc_msgmap.h"
 #include "fc_rx.h"
+#include "fc_udpm.h"
 #include "fcswarm/scenario.hpp"
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -183,6 +184,7 @@ struct Inbox {
     std::vector<fcswarm_telemetry_t> tel;  // with --log: telemetry(step) of each UAV
     long tel_late = 0;  // realtime: telemetry that came after its step had ended
     std::vector<bool> got_tel;
+    std::vector<std::int64_t> newest;  // the newest step of a telemetry from each UAV
     long ignored = 0;   // commands of earlier steps (a UAV that fell behind, hold mode)
     fc_rx_counts rx{};  // every datagram handed to a handler (fc_rx.h)
 
@@ -212,33 +214,41 @@ void on_ready(Inbox& in, const fcswarm_ready_t* m)
     in.ready_status[static_cast<std::size_t>(i)] = m->status;
 }
 
+// The command of a UAV's step, from its telemetry (fc_command_from_telemetry_msg).
+void take_command(Inbox& in, std::size_t x, const fcswarm_command_t& c)
+{
+    if (c.step != in.step && !in.realtime) {
+        ++in.ignored;
+        return;
+    }
+    if (in.realtime) {  // the newest command of a step <= the current one
+        if (!in.have_any[x] || c.step > in.latest[x].step) in.latest[x] = c;
+        in.have_any[x] = true;
+        if (c.step != in.step) return;
+    }
+    in.cmd[x] = c;
+    in.got[x] = true;
+}
+
+// A node's one datagram per step: its telemetry, which carries the command (the plant
+// acts on the command, so its fields must be finite, unlike the rest of a telemetry of a
+// diverging run, which is recorded as it is).
 void on_telemetry(Inbox& in, const fcswarm_telemetry_t* m)
 {
     const long i = in.find(m->id);
     if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
-    if (m->step < in.step) ++in.tel_late;
-    if (m->step != in.step) return;
-    in.tel[static_cast<std::size_t>(i)] = *m;
-    in.got_tel[static_cast<std::size_t>(i)] = true;
-}
-
-void on_command(Inbox& in, const fcswarm_command_t* m)
-{
-    const long i = in.find(m->id);
-    if (i < 0) return fc_rx_reject(&in.rx, FC_RX_ID);
+    if (!std::isfinite(m->thrust) || !std::isfinite(m->alpha) || !std::isfinite(m->phi))
+        return fc_rx_reject(&in.rx, FC_RX_NONFINITE);
     if (m->step > in.step) return fc_rx_reject(&in.rx, FC_RX_STEP);
-    if (m->step != in.step && !in.realtime) {
-        ++in.ignored;
-        return;
-    }
+    if (m->step < in.step) ++in.tel_late;
     const std::size_t x = static_cast<std::size_t>(i);
-    if (in.realtime) {  // the newest command of a step <= the current one
-        if (!in.have_any[x] || m->step > in.latest[x].step) in.latest[x] = *m;
-        in.have_any[x] = true;
-        if (m->step != in.step) return;
-    }
-    in.cmd[x] = *m;
-    in.got[x] = true;
+    in.newest[x] = std::max<std::int64_t>(in.newest[x], m->step);
+    fcswarm_command_t c;
+    fc_command_from_telemetry_msg(m, &c);
+    take_command(in, x, c);
+    if (m->step != in.step) return;
+    in.tel[x] = *m;
+    in.got_tel[x] = true;
 }
 
 // LCM hands the raw datagram here: only what fc_rx_decode accepts reaches a handler.
@@ -258,10 +268,6 @@ extern "C" void rx_ready(const lcm_recv_buf_t* b, const char* c, void* u)
 {
     rx<fcswarm_ready_t, FC_MSG_READY, on_ready>(b, c, u);
 }
-extern "C" void rx_command(const lcm_recv_buf_t* b, const char* c, void* u)
-{
-    rx<fcswarm_command_t, FC_MSG_COMMAND, on_command>(b, c, u);
-}
 extern "C" void rx_telemetry(const lcm_recv_buf_t* b, const char* c, void* u)
 {
     rx<fcswarm_telemetry_t, FC_MSG_TELEMETRY, on_telemetry>(b, c, u);
@@ -276,10 +282,14 @@ std::string rx_summary(const fc_rx_counts& c)
 
 class PlantProcess {
 public:
-    PlantProcess(const Args& a, Scenario& sc, const fc_bus& bus) : args_(a), sc_(sc), bus_(bus), ss_(sc) {}
+    PlantProcess(const Args& a, Scenario& sc, const fc_bus& bus) : args_(a), sc_(sc), bus_(bus), ss_(sc)
+    {
+        control_rx_.fd = -1;  // not open yet
+    }
     ~PlantProcess()
     {
         for (lcm_t* l : owned_) lcm_destroy(l);
+        fc_udpm_close(&control_rx_);
     }
 
     int run();
@@ -313,7 +323,9 @@ private:
     SwarmStep ss_;
     std::unique_ptr<Plant> plant_;
     std::vector<lcm_t*> owned_;
-    lcm_t* control_ = nullptr;
+    lcm_t* control_ = nullptr;  // publishes run_info, truth, shutdown
+    fc_udpm control_rx_{};      // receives hello, ready, telemetry (fc_udpm.h)
+    std::unique_ptr<fc_udpm_buffers> rx_buffers_ = std::make_unique<fc_udpm_buffers>();
     std::vector<lcm_t*> inbound_;
     Inbox in_;
     std::unique_ptr<EventLogWriter> log_;  // --log
@@ -336,7 +348,7 @@ lcm_t* PlantProcess::open(fc_bus_class cls, int id)
 
 int PlantProcess::pump(double deadline)
 {
-    const int fd = lcm_get_fileno(control_);
+    const int fd = control_rx_.fd;
     double left = std::max(0.0, deadline - now_s());
     fd_set set;
     FD_ZERO(&set);
@@ -348,7 +360,11 @@ int PlantProcess::pump(double deadline)
     if (g_signal) return -1;
     if (rc < 0) return errno == EINTR ? 0 : -1;
     if (rc == 0) return 0;
-    return lcm_handle(control_) == 0 ? 1 : -1;
+    if (fc_udpm_drain(&control_rx_, rx_buffers_.get()) < 0) {
+        std::fprintf(stderr, "fcswarm-plant: receiving on port %d: %s\n", control_rx_.port, std::strerror(errno));
+        return -1;
+    }
+    return 1;
 }
 
 std::vector<int> PlantProcess::missing(const std::vector<bool>& have, const std::vector<bool>* skip) const
@@ -515,6 +531,12 @@ int PlantProcess::run()
     sigdelset(&wait_mask_, SIGTERM);
 
     control_ = open(FC_BUS_CONTROL, 0);
+    {
+        char err[256];
+        if (fc_udpm_open(&control_rx_, bus_.addr, fc_bus_port(&bus_, FC_BUS_CONTROL, 0), fc_bus_recv_buf(&bus_), err,
+                         sizeof err) != 0)
+            throw std::runtime_error(std::string("cannot join the control group: ") + err);
+    }
     for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
     for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
     in_.hello.assign(n, false);
@@ -528,16 +550,13 @@ int PlantProcess::run()
     in_.have_any.assign(n, false);
     in_.tel.assign(n, fcswarm_telemetry_t{});
     in_.got_tel.assign(n, false);
+    in_.newest.assign(n, -1);
+    // the telemetry carries the command: one datagram per UAV and step
     std::vector<std::pair<const char*, lcm_msg_handler_t>> subs = {
-        {FC_CH_HELLO, rx_hello}, {FC_CH_READY, rx_ready}, {FC_CH_CMD, rx_command}};
-    if (!args_.log.empty()) {  // the plant writes the log: it takes the telemetry too
-        log_ = std::make_unique<EventLogWriter>(args_.log);
-        subs.push_back({FC_CH_TEL, rx_telemetry});
-    }
+        {FC_CH_HELLO, rx_hello}, {FC_CH_READY, rx_ready}, {FC_CH_TEL, rx_telemetry}};
+    if (!args_.log.empty()) log_ = std::make_unique<EventLogWriter>(args_.log);
     for (auto [ch, h] : subs)
-        if (lcm_subscription_t* sub = lcm_subscribe(control_, ch, h, &in_))
-            lcm_subscription_set_queue_capacity(sub, std::max(FC_RX_QUEUE, static_cast<int>(4 * n + 64)));
-        else
+        if (fc_udpm_subscribe(&control_rx_, ch, h, &in_) != 0)
             throw std::runtime_error(std::string("cannot subscribe to ") + ch);
     progress_.start();
 
@@ -546,7 +565,8 @@ int PlantProcess::run()
         return finish(s, "interrupted", kExitInterrupted, "fcswarm-plant: " + s);
     };
     auto bus_error = [&]() {
-        return finish("error: bus failure (lcm_handle)", "error", kExitError, "fcswarm-plant: bus failure (lcm_handle)");
+        return finish("error: bus failure (receiving on the control group)", "error", kExitError,
+                      "fcswarm-plant: bus failure (receiving on the control group)");
     };
 
     // --- start-up: hello from everyone, configs, ready from everyone
@@ -592,7 +612,7 @@ int PlantProcess::run()
     std::vector<Eigen::Vector3d> commands(n, Eigen::Vector3d::Zero());
     std::vector<bool> have_last(n, false), lost(n, false), held(n, false);
     std::vector<long> held_count(n, 0);
-    std::vector<std::int64_t> first_held(n, -1), lost_since(n, -1);
+    std::vector<std::int64_t> first_held(n, -1), lost_since(n, -1), silent_at(n, 0);
     std::vector<bool> down(n, false);
     std::ostringstream events;  // unscheduled rejoins, for the END status
     std::vector<long> late(n, 0), absent(n, 0);  // realtime: commands of an earlier step / none
@@ -676,9 +696,14 @@ int PlantProcess::run()
         // wait for every command(k) (hold: not for the UAVs already found silent)
         deadline = now_s() + timeout;
         std::vector<bool> skip(n);
-        for (std::size_t i = 0; i < n; ++i) skip[i] = lost[i] || down[i];
         double resend = now_s() + FC_RESEND_S;
         for (;;) {
+            // hold: a UAV found silent is not waited for, unless it computes again: once a
+            // telemetry of the step it was found silent at or later has come (late: the
+            // plant went on without it) it is waited for, else a UAV that resumes (a
+            // stopped process, one that rejoins at the plant's step) would stay behind
+            // the plant, which does not wait for it, for ever
+            for (std::size_t i = 0; i < n; ++i) skip[i] = (lost[i] && in_.newest[i] < silent_at[i]) || down[i];
             std::vector<bool> have(n);
             for (std::size_t i = 0; i < n; ++i) have[i] = in_.got[i] && in_.got_tel[i];
             const std::vector<int> miss = missing(have, &skip);
@@ -692,6 +717,7 @@ int PlantProcess::run()
                 std::fprintf(stderr, "%s; holding their last command (on_timeout = hold)\n", m.c_str());
                 for (int id : miss) {
                     lost[in_.index[id]] = true;
+                    silent_at[in_.index[id]] = k;
                     if (lost_since[in_.index[id]] < 0) lost_since[in_.index[id]] = k;
                 }
                 break;
@@ -721,17 +747,6 @@ int PlantProcess::run()
             }
         }
         }  // lockstep
-        try {
-            ss_.truth(plant_->step(commands), held, truth);
-        } catch (const PlantDiverged& e) {
-            std::vector<UavTruth> rec;
-            for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
-            ss_.truth(rec, held, truth);
-            fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
-            steps_ = k + 1;
-            return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
-        }
-        fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
         if (log_) {  // in the batch's order: telemetry and command of each UAV, then truth
             for (std::size_t i = 0; i < n; ++i) {  // (realtime: what came in time)
                 if (in_.got_tel[i] && !down[i])
@@ -739,8 +754,25 @@ int PlantProcess::run()
                 if (in_.got[i])
                     log_->write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &in_.cmd[i]), sensors[i].utime);
             }
-            log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
         }
+        try {
+            ss_.truth(plant_->step(commands), held, truth);
+        } catch (const PlantDiverged& e) {
+            std::vector<UavTruth> rec;
+            for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
+            ss_.truth(rec, held, truth);
+            fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+            if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+            steps_ = k + 1;
+            return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
+        }
+        fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+        if (!log_) {  // a logger on the control group writes the log: the commands it
+            // took from the telemetry go on FCS_CMD, so that it has the batch's records
+            for (std::size_t i = 0; i < n; ++i)
+                if (in_.got[i]) fcswarm_command_t_publish(control_, FC_CH_CMD, &in_.cmd[i]);
+        }
+        if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
         steps_ = k + 1;
         progress_.step_done(k);
         if (g_signal) return interrupted();

@@ -4,7 +4,8 @@
 #   make e2e-tests    pytest suite of tests/e2e (multi-process vs batch bit for bit, two
 #                     runs at once, refused scenarios, a node killed, Ctrl-C, a hostile
 #                     peer: 10^5 malformed datagrams against a live run, ~35 s of it)
-#   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch
+#   make bench-rtf    real-time factor of the 12-UAV 200 s cubic run, multi-process and batch,
+#                     and of generated 24 / 48 / 100-UAV swarms multi-process (20 s each)
 #   make fuzz-bus     10^6 malformed datagrams (10^4/s) from a hostile peer against a live
 #                     300 s cubic run paced at 2x real time (tests/e2e/fuzz_bus.py): count,
 #                     crashes (0), rejections by reason and per receiver, truth identity
@@ -18,8 +19,10 @@ e2e-tests: lcmtypes $(LAUNCH_BINS)
 TEST_TARGETS += e2e-tests
 
 BENCH_RTF_SCENARIO ?= sitl/scenarios/cubic.toml
+BENCH_RTF_UAVS ?= 24,48,100
 bench-rtf: lcmtypes $(LAUNCH_BINS)
-	@$(E2E_ENV) $(PY) tests/e2e/bench_rtf.py $(BENCH_RTF_SCENARIO) --out $(BUILD)/bench/rtf
+	@$(E2E_ENV) $(PY) tests/e2e/bench_rtf.py $(BENCH_RTF_SCENARIO) --out $(BUILD)/bench/rtf \
+	  --uavs $(BENCH_RTF_UAVS)
 BENCH_TARGETS += bench-rtf
 
 FUZZ_BUS_COUNT ?= 1000000

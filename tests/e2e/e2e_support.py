@@ -69,9 +69,11 @@ def write_scenario(path, duration_s, base=CUBIC):
 
 # ------------------------------------------------------------------ logs
 
-def payloads(log_path):
-    """{'truth': {step: bytes}, 'telemetry': {(id, step): bytes}} of an LCM log: the raw
-    encoded messages (fingerprint included), as recorded. Duplicates are an error.
+def payloads(log_path, unique=True, commands=False):
+    """{'truth': {step: bytes}, 'telemetry': {(id, step): bytes}, 'command': {(id, step):
+    bytes}} (with commands) of an LCM log: the raw
+    encoded messages (fingerprint included), as recorded. Duplicates are an error (unique),
+    else the last one is kept (a logger's log of an attacked run: forged copies).
 
     The keys are read at their fixed offsets (after the 8-byte fingerprint: truth_t utime,
     step; telemetry_t utime, id, step), checked against a full decode of the first record."""
@@ -81,22 +83,28 @@ def payloads(log_path):
     from fcswarm.lcmlog import iter_events
 
     types = lcmgen.load()
-    truth_t, tel_t = types["truth_t"], types["telemetry_t"]
+    truth_t, tel_t, cmd_t = types["truth_t"], types["telemetry_t"], types["command_t"]
     assert list(truth_t.__slots__[:2]) == ["utime", "step"]
     assert list(tel_t.__slots__[:3]) == ["utime", "id", "step"]
+    assert list(cmd_t.__slots__[:3]) == ["utime", "id", "step"]
     fp_truth, fp_tel = truth_t._get_packed_fingerprint(), tel_t._get_packed_fingerprint()
+    fp_cmd = cmd_t._get_packed_fingerprint()
     one, two = struct.Struct(">i").unpack_from, struct.Struct(">ii").unpack_from
-    truth, tel = {}, {}
+    truth, tel, cmd = {}, {}, {}
     for _, _, _, data in iter_events(log_path):
         head = data[:8]
         if head == fp_truth:
             step = one(data, 16)[0]
-            assert step not in truth, f"{log_path}: truth of step {step} twice"
+            assert not unique or step not in truth, f"{log_path}: truth of step {step} twice"
             truth[step] = bytes(data)
         elif head == fp_tel:
             key = two(data, 16)
-            assert key not in tel, f"{log_path}: telemetry of UAV {key[0]} step {key[1]} twice"
+            assert not unique or key not in tel, f"{log_path}: telemetry of UAV {key[0]} step {key[1]} twice"
             tel[key] = bytes(data)
+        elif commands and head == fp_cmd:
+            key = two(data, 16)
+            assert not unique or key not in cmd, f"{log_path}: command of UAV {key[0]} step {key[1]} twice"
+            cmd[key] = bytes(data)
     if truth:
         k = min(truth)
         assert truth_t.decode(truth[k]).step == k
@@ -104,7 +112,14 @@ def payloads(log_path):
         k = min(tel)
         m = tel_t.decode(tel[k])
         assert (m.id, m.step) == k
-    return {"truth": truth, "telemetry": tel}
+    if cmd:
+        k = min(cmd)
+        m = cmd_t.decode(cmd[k])
+        assert (m.id, m.step) == k
+    out = {"truth": truth, "telemetry": tel}
+    if commands:
+        out["command"] = cmd
+    return out
 
 
 def assert_same_records(a, b, what, name_a="multi-process", name_b="batch"):

@@ -27,7 +27,8 @@ Forged classes (well-formed, plausible: only authentication can reject them; mea
 not asserted), sent in answer to the run's own traffic: forged_neighbour (each real
 neighbour message answered at once by a copy claiming the same sender and step with p~
 offset by +30 m), replay (each neighbour message sent again 5 steps later), forged_command
-(each real command answered by one for the same UAV and step with thrust x 1.5);
+(each real command, which a UAV's telemetry carries, answered by one for the same UAV
+and step with thrust x 1.5);
 forged_shutdown (one shutdown on every inbound group: ends the run).
 """
 
@@ -56,7 +57,8 @@ FORGED = ("forged_neighbour", "replay", "forged_command")
 ALL = MALFORMED + FORGED + ("forged_shutdown",)
 CONTROL_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD", "FCS_TEL", "FCS_TRUTH", "FCS_RUN_INFO",
                     "FCS_SHUTDOWN")
-PLANT_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD")
+# the plant takes each step's command from the UAV's telemetry (one datagram per step)
+PLANT_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_TEL")
 CHANNEL_TYPE = {"FCS_HELLO": "hello_t", "FCS_READY": "ready_t", "FCS_CMD": "command_t",
                 "FCS_TEL": "telemetry_t", "FCS_TRUTH": "truth_t", "FCS_RUN_INFO": "run_info_t",
                 "FCS_SHUTDOWN": "shutdown_t", "FCS_CONFIG_": "node_config_t",
@@ -88,20 +90,30 @@ def type_of(channel):
     return None
 
 
+def group_of(url):
+    """(address, port) of a udpm://ADDR:PORT?... URL."""
+    host = url[len("udpm://"):].split("?", 1)[0]
+    addr, _, port = host.rpartition(":")
+    return addr, int(port)
+
+
 class Layout:
-    """The run's groups: (port, channel) -> the processes that count a datagram there."""
+    """The run's groups, each an (address, port) destination (fc_bus.h: the class is the
+    port, the UAV the address): (group, channel) -> the processes that count a datagram
+    there."""
 
     def __init__(self, layout, addr):
         self.addr = addr
         self.control = None
         self.inbound, self.neighbour, self.receivers_of = {}, {}, {}
         for g in layout["groups"]:
+            dest = group_of(g["url"])
             if g["class"] == "control":
-                self.control = g["port"]
+                self.control = dest
             elif g["class"] == "inbound":
-                self.inbound[g["id"]] = g["port"]
+                self.inbound[g["id"]] = dest
             else:
-                self.neighbour[g["id"]] = g["port"]
+                self.neighbour[g["id"]] = dest
                 self.receivers_of[g["id"]] = list(g["joined_by"])
         self.ids = sorted(self.inbound)
 
@@ -140,14 +152,17 @@ class Peer:
         self.step = 0       # newest step seen while capturing
 
     # ------------------------------------------------------------ listening
-    def _listener(self, port):
+    def _listener(self, dest):
+        addr, port = dest
         s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         if hasattr(socket, "SO_REUSEPORT"):
             s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
         s.bind(("", port))
-        mreq = struct.pack("4s4s", socket.inet_aton(self.lay.addr), socket.inet_aton("0.0.0.0"))
+        mreq = struct.pack("4s4s", socket.inet_aton(addr), socket.inet_aton("0.0.0.0"))
         s.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP, mreq)
+        # this group only (the UAVs' groups of a class share a port): IP_MULTICAST_ALL = 0
+        s.setsockopt(socket.IPPROTO_IP, getattr(socket, "IP_MULTICAST_ALL", 49), 0)
         s.setblocking(False)
         return s
 
@@ -190,7 +205,7 @@ class Peer:
         self.seq += 1
         data = frame(self.seq, channel, payload) if channel is not None else payload
         try:
-            self.tx.sendto(data, (self.lay.addr, port))
+            self.tx.sendto(data, port)  # an (address, port) group
         except OSError:
             return
         self.sent[cls] = self.sent.get(cls, 0) + 1
@@ -308,6 +323,8 @@ class Peer:
         i = self.rng.choice(self.lay.ids)
         which = self.rng.randrange(5)
         if which == 0:
+            # on FCS_CMD, which only a logger takes (and rejects): a telemetry_t with NaN is
+            # a well-formed record for the logger (telemetry of a diverging run)
             p = self.sample("command_t", id=i, step=self.step, thrust=bad)
             return self.send("nonfinite", self.lay.control, "FCS_CMD", p)
         if which == 1:
@@ -371,7 +388,7 @@ class Peer:
         socks = [self._listener(p) for p in ports]
         self.tx.sendto(b"", (self.lay.addr, 9))  # binds tx: its own datagrams are skipped
         own = self.tx.getsockname()[1]
-        nt, ct = self.types["neighbour_t"], self.types["command_t"]
+        nt, ct = self.types["neighbour_t"], self.types["telemetry_t"]
         history = {}
         sent = lambda: sum(self.sent.values())  # noqa: E731
         last_heard = time.monotonic()
@@ -385,7 +402,7 @@ class Peer:
                 for sk in r:
                     try:
                         while True:
-                            data, (_, port) = sk.recvfrom(70000)
+                            data, (_, port) = sk.recvfrom(70000)  # the sender's port
                             m = None if port == own else unframe(data)
                             if m is None:
                                 continue
@@ -402,7 +419,7 @@ class Peer:
                                     h.append(payload)
                                     if len(h) > 5:
                                         self.send("replay", dest, ch, h.pop(0), counted=False)
-                            elif ch == "FCS_CMD" and "forged_command" in classes:
+                            elif ch == "FCS_TEL" and "forged_command" in classes:
                                 msg = ct.decode(payload)
                                 msg.thrust *= 1.5
                                 self.send("forged_command", self.lay.control, ch, msg.encode(), counted=False)
@@ -568,7 +585,7 @@ def main(argv=None):
                 due = t0 + (n + 1) / a.rate
                 while time.monotonic() < due:
                     time.sleep(min(0.001, max(0.0, due - time.monotonic())))
-            if n % 2000 == 1999 and not run_alive(layout.control):
+            if n % 2000 == 1999 and not run_alive(layout.control[1]):
                 ended_early = True
                 break
     if "forged_shutdown" in classes:

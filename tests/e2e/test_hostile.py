@@ -82,7 +82,8 @@ def truth_by_step(log):
     from fcswarm import lcmgen
 
     truth_t = lcmgen.load()["truth_t"]
-    return {k: truth_t.decode(v) for k, v in payloads(log)["truth"].items()}
+    # forged telemetry (forged commands) is recorded beside the real one: not unique
+    return {k: truth_t.decode(v) for k, v in payloads(log, unique=False)["truth"].items()}
 
 
 def formation_error(truth):

@@ -97,8 +97,9 @@ def test_the_launcher_killed_and_restarted_the_crashed_node(lossy_runs):
 
 @pytest.fixture
 def hold_scenario(tmp_path, binaries):
-    """The cubic for 20 s (long enough to outlast the stops below even at a real-time
-    factor of 5) with on_timeout = "hold" and a 1 s timeout."""
+    """The cubic for 20 s with on_timeout = "hold" and a 1 s timeout, run paced at 5 x real
+    time (_run_and_act): 4 s, longer than the stops below (unpaced, the lockstep runs at
+    25-40 x and the plant, not waiting for a held UAV, ends before the stop does)."""
     text = _with(scenario_text(20.0, CUBIC), [
         ("timeout_s = 5.0", "timeout_s = 1.0"), ('on_timeout = "stop"', 'on_timeout = "hold"')])
     path = tmp_path / "cubic_hold.toml"
@@ -107,7 +108,7 @@ def hold_scenario(tmp_path, binaries):
 
 
 def _run_and_act(scenario, out, act):
-    p = popen("run", scenario, "--out", out, "--quiet")
+    p = popen("run", scenario, "--out", out, "--quiet", "--max-rtf", "5")
     try:
         wait_for_progress(out, 1.0, p)
         node = next(x for x in manifest(out)["processes"] if x["name"] == "node 3")

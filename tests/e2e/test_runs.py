@@ -22,7 +22,7 @@ def batch_run(short, tmp_path_factory):
     out = tmp_path_factory.mktemp("batch")
     r = fcswarm("batch", short, "--out", out, timeout=120)
     assert r.returncode == 0, f"fcswarm batch failed ({r.returncode}):\n{r.stdout}\n{r.stderr}"
-    return out, payloads(out / "run.lcmlog"), r
+    return out, payloads(out / "run.lcmlog", commands=True), r
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def multi_run(short, tmp_path_factory):
     out = tmp_path_factory.mktemp("multi")
     r = fcswarm("run", short, "--out", out, timeout=120)
     assert r.returncode == 0, f"fcswarm run failed ({r.returncode}):\n{r.stdout}\n{r.stderr}"
-    return out, payloads(out / "run.lcmlog"), r
+    return out, payloads(out / "run.lcmlog", commands=True), r
 
 
 def test_batch_outputs(batch_run, short):
@@ -47,12 +47,15 @@ def test_multi_outputs(multi_run, short):
     out, rec, r = multi_run
     assert (out / "scenario.toml").read_text() == Path(short).read_text()
     logs = out / "logs"
-    for name in ["plant.log", "logger.log"] + [f"node-{i}.log" for i in range(1, 13)]:
+    for name in ["plant.log"] + [f"node-{i}.log" for i in range(1, 13)]:
         assert (logs / name).is_file(), f"{name} missing"
+    # the plant writes the log: no logger process on the control group
+    assert not (logs / "logger.log").exists()
     assert "done status=ok" in (logs / "plant.log").read_text()
     m = manifest(out)
     assert m["bus"].startswith("udpm://239.255.") and "ttl=0" in m["bus"]
-    assert all(p["returncode"] == 0 for p in m["processes"] if p["name"] != "logger"), m
+    assert all(p["returncode"] == 0 for p in m["processes"]), m
+    assert not any(p["name"] == "logger" for p in m["processes"]), m
     assert_no_children(out)
     assert "ok:" in r.stdout
 
@@ -63,6 +66,13 @@ def test_truth_bit_identical(multi_run, batch_run):
 
 def test_telemetry_bit_identical(multi_run, batch_run):
     assert_same_records(multi_run[1]["telemetry"], batch_run[1]["telemetry"], "telemetry_t")
+
+
+def test_command_bit_identical(multi_run, batch_run):
+    """The plant takes each command from the UAV's telemetry (one datagram per step) and
+    writes the same command records as the batch."""
+    assert len(batch_run[1]["command"]) == len(batch_run[1]["telemetry"]) > 0
+    assert_same_records(multi_run[1]["command"], batch_run[1]["command"], "command_t")
 
 
 def test_log_analyses(multi_run):
@@ -99,8 +109,8 @@ def test_two_runs_at_once(short, batch_run, tmp_path):
 
 
 def test_split_hosts_on_one_bus(short, batch_run, tmp_path):
-    """The LAN recipe on one host: nodes 7-12 by a --no-plant launcher, the plant, the
-    logger and nodes 1-6 by another, both on the user's --bus."""
+    """The LAN recipe on one host: nodes 7-12 by a --no-plant launcher, the plant (which
+    writes the log) and nodes 1-6 by another, both on the user's --bus."""
     from fcswarm import launch
     bus, reservation = launch.private_bus(list(range(1, 13)))
     reservation.release()  # the user's URL: the launchers do not reserve it
@@ -125,14 +135,14 @@ def test_split_hosts_on_one_bus(short, batch_run, tmp_path):
 
 
 def test_with_lcm_logger(short, tmp_path):
-    """The lcm wheel's lcm-logger records the run too (it may drop records under load:
-    the launcher counts them)."""
+    """With --logger, the lcm wheel's lcm-logger records the run (it may drop records under
+    load: the launcher counts them)."""
     import os
 
     import lcm
     exe = os.path.normpath(os.path.join(lcm.LCM_BIN_DIR, "lcm-logger"))
     out = tmp_path / "out"
-    r = fcswarm("run", short, "--out", out, env_extra={"FCSWARM_LCM_LOGGER": exe})
+    r = fcswarm("run", short, "--out", out, "--logger", env_extra={"FCSWARM_LCM_LOGGER": exe})
     assert r.returncode == 0, f"{r.stdout}\n{r.stderr}"
     m = manifest(out)
     assert [p["argv"][0] for p in m["processes"] if p["name"] == "logger"] == [exe]

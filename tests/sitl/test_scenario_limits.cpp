@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "../../sitl/common/fc_bus.h"
 #include "scenario_test.hpp"
 
 using namespace fcswarm;
@@ -133,16 +134,24 @@ START_TEST(line_and_file_size_are_bounded)
 END_TEST
 
 // UAV id 600 passed `check` and `batch` and was refused by `run` only after the logger
-// and the nodes had started: the loader refuses ids the bus cannot carry.
+// and the nodes had started; the bus now carries the firmware's whole id range
+// (FC_BUS_MAX_ID = 65535: the UAV is the group address, not a port), and the loader
+// refuses what lies outside it in every mode.
 START_TEST(uav_ids_must_fit_the_bus)
 {
-    std::string t = replaced(read_text(kCubic), "\nid = 12\n", "\nid = 600\n");
-    t = all_replaced(all_replaced(t, "[12,", "[600,"), ", 12]", ", 600]");
-    expect_refused(t, "x.toml:uav[11].id: ", "600 cannot be on the bus: UAV ids are 1 .. 511");
-    ck_assert_str_eq(error_of(t, large()).c_str(), error_of(t).c_str());  // not liftable
-    t = all_replaced(all_replaced(replaced(read_text(kCubic), "\nid = 12\n", "\nid = 511\n"), "[12,", "[511,"),
-                     ", 12]", ", 511]");
-    ck_assert_str_eq(error_of(t).c_str(), "");
+    auto with_id = [](const std::string& id) {
+        std::string t = replaced(read_text(kCubic), "\nid = 12\n", "\nid = " + id + "\n");
+        return all_replaced(all_replaced(t, "[12,", "[" + id + ","), ", 12]", ", " + id + "]");
+    };
+    ck_assert_int_eq(FC_BUS_MAX_ID, 65535);
+    ck_assert_str_eq(error_of(with_id("600")).c_str(), "");
+    ck_assert_str_eq(error_of(with_id("1000")).c_str(), "");
+    ck_assert_str_eq(error_of(with_id("65535")).c_str(), "");
+    const std::string e = error_of(with_id("65536"));
+    ck_assert_msg(e.find("x.toml:uav[11].id") != std::string::npos && e.find("65535") != std::string::npos, "%s",
+                  e.c_str());
+    const std::string lifted = error_of(with_id("65536"), large());
+    ck_assert_str_eq(lifted.c_str(), e.c_str());  // not liftable
 }
 END_TEST
 

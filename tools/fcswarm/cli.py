@@ -229,8 +229,15 @@ def _launch_args(s, batch=False):
     s.add_argument("--node-timeout", type=_number("--node-timeout", 0, True), default=None, metavar="S",
                    help="passed to each fcswarm-node as --timeout")
     s.add_argument("--plant-log", action="store_true",
-                   help="no logger: the plant writes the log itself and recovers lost lockstep "
-                        "datagrams (implied by --kernel-loss; e.g. across lossy hosts)")
+                   help="the plant writes the log itself and recovers lost lockstep datagrams "
+                        "(the default; kept for scripts that say it)")
+    s.add_argument("--max-rtf", type=_number("--max-rtf", 0, True), default=None, metavar="R",
+                   help="pace the lockstep to at most R x real time (fcswarm-plant --max-rtf; "
+                        "e.g. to let a process outlast an outside event)")
+    s.add_argument("--logger", action="store_true",
+                   help="a logger process on the control group writes the log instead of the "
+                        "plant ($FCSWARM_LCM_LOGGER, else fcswarm-logger); not with "
+                        "--kernel-loss")
     s.add_argument("--realtime", nargs="?", type=float, const=1.0, default=None, metavar="RATE",
                    help="no lockstep: the plant runs at RATE x wall-clock rate (default 1) and applies the newest "
                         "command it has (late and missing ones are counted), each node computes "

@@ -156,24 +156,28 @@ _BUS_LAYOUT = {}
 
 def bus_layout():
     """The bus layout of sitl/common/fc_bus.h: {"span": FC_BUS_SPAN (a run holds the ports
-    PORT .. PORT + span - 1), "nbr_offset": FC_BUS_NBR_OFFSET (UAV i's neighbour group is
-    PORT + nbr_offset + i), "max_id": FC_BUS_MAX_ID}, as the build wrote it next to the
-    binaries (sitl/runtime.mk: fc_bus_layout.json)."""
+    PORT .. PORT + span - 1), "inbound_port" / "neighbour_port": FC_BUS_INBOUND_PORT /
+    FC_BUS_NEIGHBOUR_PORT (every UAV's inbound / neighbour group is on PORT + that, the UAV
+    told apart by the group address), "max_id": FC_BUS_MAX_ID}, as the build wrote it next
+    to the binaries (sitl/runtime.mk: fc_bus_layout.json)."""
     path = bin_dir() / "fc_bus_layout.json"
     if str(path) not in _BUS_LAYOUT:
         try:
             layout = json.loads(path.read_text())
         except (OSError, ValueError) as e:
             raise LaunchError(f"{path}: {e} (build it: `make sitl-runtime`)") from None
-        if not all(isinstance(layout.get(k), int) for k in ("span", "nbr_offset", "max_id")):
-            raise LaunchError(f"{path}: expected integers span, nbr_offset, max_id, got {layout}")
+        keys = ("span", "inbound_port", "neighbour_port", "max_id")
+        if not all(isinstance(layout.get(k), int) for k in keys):
+            raise LaunchError(f"{path}: expected integers {', '.join(keys)}, got {layout} "
+                              "(rebuild: `make sitl-runtime`)")
         _BUS_LAYOUT[str(path)] = layout
     return _BUS_LAYOUT[str(path)]
 
 
 class Bus:
     """An udpm URL `udpm://GROUP:PORT?opts`: the control group is the URL itself; the
-    per-UAV groups use ports PORT + id and PORT + nbr_offset + id (bus_layout())."""
+    per-UAV groups are on ports PORT + inbound_port and PORT + neighbour_port (bus_layout()),
+    the UAV told apart by the group's address (fc_bus.h)."""
 
     def __init__(self, url):
         if not url.startswith("udpm://"):
@@ -200,7 +204,8 @@ class Bus:
 
     def uav_ports(self, i):
         """The inbound and the neighbour port of UAV i."""
-        return [self.port + i, self.port + bus_layout()["nbr_offset"] + i]
+        layout = bus_layout()
+        return [self.port + layout["inbound_port"], self.port + layout["neighbour_port"]]
 
     def with_options(self, **opts):
         o = dict(self.options)
@@ -581,7 +586,7 @@ class Launch:
         summary = check_scenario(self.scenario)
         if self.mode == "run":
             self.exe = {"plant": tool("fcswarm-plant"), "node": tool("fcswarm-node")}
-            if not a.no_plant:
+            if self.logger_wanted():
                 self.exe["logger"] = lcm_logger()
         else:
             self.exe = {"batch": tool("fcswarm-batch")}
@@ -597,6 +602,19 @@ class Launch:
         self.copy = self.out / "scenario.toml"
         self.copy.write_bytes(scenario_bytes)
         return info
+
+    def logger_wanted(self):
+        """A logger process on the control group only when asked (--logger): by default the
+        plant writes the log (its records and their simulated-time timestamps are the
+        logger's) and no process of the control group but the plant receives its traffic.
+        Not with --kernel-loss (a logger would record re-sent datagrams twice)."""
+        a = self.args
+        if not getattr(a, "logger", False) or a.no_plant:
+            return False
+        if getattr(a, "kernel_loss", None) is not None:
+            raise LaunchError("--logger with --kernel-loss: the plant writes the log of a run "
+                              "with kernel loss (a logger would record re-sent datagrams twice)")
+        return True
 
     def timeout_s(self, info):
         if self.args.timeout is not None:
@@ -845,7 +863,7 @@ class Launch:
         deadline_s = self.timeout_s(info)
         self.manifest = {"mode": "run", "bus": str(bus), "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
-        what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None or getattr(a, "plant_log", False) else
+        what = ([] if a.no_plant else ["plant"] if not self.logger_wanted() else
                 [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.info(f"{self.summary}")
         self.info(f"bus {bus}; {len(local)} node process(es)"
@@ -866,8 +884,8 @@ class Launch:
                       f"{self.netns.name} (eBPF drop filter, tc clsact ingress); the plant "
                       "writes the log")
 
-        # the plant writes the log itself (and recovers lost datagrams): no logger
-        plant_writes_log = self.netns is not None or getattr(a, "plant_log", False)
+        # the plant writes the log itself (and recovers lost datagrams) unless --logger
+        plant_writes_log = not self.logger_wanted()
         if not a.no_plant and not plant_writes_log:
             logger_url = (str(bus) if "recv_buf_size" in bus.options
                           else bus.with_options(recv_buf_size=LOGGER_RCVBUF))
@@ -922,7 +940,11 @@ class Launch:
 
         plant_log = ["--log", str(self.log_path)] if plant_writes_log else []
         if getattr(a, "realtime", None) is not None:
+            if getattr(a, "max_rtf", None) is not None:
+                raise LaunchError("--max-rtf with --realtime: --realtime RATE sets the rate")
             plant_log += ["--realtime", "--max-rtf", f"{a.realtime:g}"]
+        elif getattr(a, "max_rtf", None) is not None:
+            plant_log += ["--max-rtf", f"{a.max_rtf:g}"]
         plant = self.kids.start(Child(
             "plant", self._in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                      "--progress-every", str(self.progress_every(info))] + plant_log),

@@ -155,7 +155,7 @@ void check_built(const Scenario& sc, const std::string& file)
         if (id < 1 || id > FC_BUS_MAX_ID)
             refuse(file, "uav[" + std::to_string(i) + "].id",
                    std::to_string(id) + " cannot be on the bus: UAV ids are 1 .. " + std::to_string(FC_BUS_MAX_ID) +
-                       " (sitl/common/fc_bus.h; one port per UAV and class)");
+                       " (sitl/common/fc_bus.h)");
     }
 }
 

@@ -15,6 +15,7 @@ int main()
     srunner_add_suite(sr, eventlog_suite());
     srunner_add_suite(sr, run_summary_suite());
     srunner_add_suite(sr, rx_suite());
+    srunner_add_suite(sr, udpm_suite());
     srunner_run_all(sr, CK_NORMAL);
     const int failed = srunner_ntests_failed(sr);
     srunner_free(sr);

@@ -16,6 +16,7 @@ Suite *eventlog_suite(void); /* test_eventlog.cpp: the batch's event-log writer 
 Suite *run_summary_suite(void); /* test_run_summary.cpp: the batch's hull distance */
 Suite *rx_suite(void);       /* test_rx.c: the checked-decode layer, every malformed class */
 Suite *netmodel_suite(void); /* test_netmodel.c: the [network] model and fc_node's use of it */
+Suite *udpm_suite(void);     /* test_udpm.cpp: LCM datagrams received without LCM's thread */
 
 #ifdef __cplusplus
 }

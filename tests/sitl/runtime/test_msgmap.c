@@ -430,6 +430,40 @@ START_TEST(node_keeps_hearing_its_neighbour_across_the_step_sign_change_and_wrap
 }
 END_TEST
 
+/* The plant takes a UAV's command from its telemetry (one datagram per step): for
+ * fc_telemetry values that differ in every command field, including the negative zero,
+ * a NaN, the largest step and the saturation flags, the command it gets encodes to the
+ * same bytes as the one fc_command_to_msg makes (the batch's log record). */
+START_TEST(command_from_telemetry_is_the_command_of_the_step)
+{
+    static const float values[] = {0.0f, -0.0f, 1.5e-39f, 12.25f, -0.7853982f, 3.4e38f};
+    int c;
+    for (c = 0; c < 12; ++c) {
+        fc_telemetry t;
+        fcswarm_telemetry_t lt;
+        fcswarm_command_t direct, derived;
+        uint8_t a[256], b[256];
+        int na, nb;
+        memset(&t, 0, sizeof t);
+        t.step = c == 11 ? 0xffffffffu : (uint32_t)(1000 * c + 7);
+        t.status = (fc_status)(c % 3);
+        t.saturated = (uint32_t)(c % 16);
+        t.cmd.thrust = values[c % 6];
+        t.cmd.alpha = values[(c + 2) % 6];
+        t.cmd.phi = c == 5 ? NAN : values[(c + 4) % 6];
+        t.s.v[0] = 9.0f; /* fields the command does not carry */
+        fc_telemetry_to_msg(&t, NULL, 100 + c, 10000 * (int64_t)c, &lt);
+        fc_command_to_msg(&t, 100 + c, 10000 * (int64_t)c, &direct);
+        fc_command_from_telemetry_msg(&lt, &derived);
+        na = fcswarm_command_t_encode(a, 0, (int)sizeof a, &direct);
+        nb = fcswarm_command_t_encode(b, 0, (int)sizeof b, &derived);
+        ck_assert_int_gt(na, 0);
+        ck_assert_int_eq(na, nb);
+        ck_assert_msg(memcmp(a, b, (size_t)na) == 0, "case %d: the commands differ", c);
+    }
+}
+END_TEST
+
 Suite *msgmap_suite(void)
 {
     Suite *s = suite_create("msgmap");
@@ -439,6 +473,7 @@ Suite *msgmap_suite(void)
     tcase_add_test(tc, params_struct_has_not_grown);
     tcase_add_test(tc, config_from_msg_rejects_what_the_struct_cannot_hold);
     tcase_add_test(tc, sensors_and_neighbour_mappings_copy_the_floats);
+    tcase_add_test(tc, command_from_telemetry_is_the_command_of_the_step);
     tcase_add_test(tc, node_uses_the_message_of_the_previous_step_even_if_one_step_ahead_arrived);
     tcase_add_test(tc, node_keeps_hearing_its_neighbour_across_the_step_sign_change_and_wrap);
     suite_add_tcase(s, tc);

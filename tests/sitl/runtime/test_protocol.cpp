@@ -224,7 +224,7 @@ START_TEST(plant_refuses_bad_arguments)
     rt::Proc q = rt::spawn({rt::bin("fcswarm-plant"), "no/such.toml", "--bus", rt::private_url()}, dir, "nofile");
     ck_assert_int_eq(rt::wait_exit(q, 10.0), 2);
     ck_assert_msg(q.stderr_text().rfind("no/such.toml", 0) == 0, "%s", q.stderr_text().c_str());
-    rt::Proc r = rt::spawn({rt::bin("fcswarm-node"), "--id", "600", "--bus", rt::private_url()}, dir, "badid");
+    rt::Proc r = rt::spawn({rt::bin("fcswarm-node"), "--id", "65536", "--bus", rt::private_url()}, dir, "badid");
     ck_assert_int_eq(rt::wait_exit(r, 10.0), 2);
 }
 END_TEST

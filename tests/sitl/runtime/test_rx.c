@@ -455,8 +455,9 @@ START_TEST(channels_of_the_run_map_to_their_types)
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_SHUTDOWN"), FC_MSG_SHUTDOWN);
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_SENSORS_3"), FC_MSG_SENSORS);
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_511"), FC_MSG_NEIGHBOUR);
+    ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_65535"), FC_MSG_NEIGHBOUR);
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_CONFIG_12"), FC_MSG_CONFIG);
-    ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_512"), -1);   /* no such UAV on a bus */
+    ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_65536"), -1); /* no such UAV on a bus */
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_0"), -1);
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_01"), -1);
     ck_assert_int_eq(fc_rx_type_of_channel("FCS_NBR_3x"), -1);
