@@ -33,7 +33,7 @@ def _structure(doc):
     return roles, heard
 
 
-@pytest.mark.parametrize("n", [2, 3, 12, 100, 511])  # 511: FC_BUS_MAX_ID, the ids a scenario may use
+@pytest.mark.parametrize("n", [2, 3, 12, 100, 1000])  # ids above 511 fit the bus (FC_BUS_MAX_ID 65535)
 def test_generated_scenario_is_valid(tmp_path, n):
     path = tmp_path / f"g{n}.toml"
     r = _cli("scenario", "generate", n, "--out", path, "--duration", 10)
