@@ -22,6 +22,10 @@
 #include <thread>
 #include <vector>
 
+#include "fcswarm_command_t.h"
+#include "fcswarm_telemetry_t.h"
+#include "fcswarm_truth_t.h"
+
 namespace fcswarm {
 
 // Exit codes of fcswarm-plant, fcswarm-batch and fcswarm-node.
@@ -57,14 +61,38 @@ std::vector<std::uint8_t> encode_with(const T* msg, int (*size)(const T*), int (
 
 // An LCM event log being written, in the format of lcm_eventlog_write_event (each event:
 // magic 0xEDA1DA01, event number, timestamp, channel length, data length, all big-endian,
-// then channel and data). Events are framed into a reused chunk in memory, one copy and
-// no per-event allocation or fwrite; full chunks are written by a thread of the writer's
-// own, so the file I/O runs beside the simulation (on the second core where there is
-// one). The bytes and their order are those of sequential writes.
+// then channel and data). The caller's thread only copies each message, as the C struct
+// it is (telemetry, command, truth: `Deferred` below) or as encoded bytes, into a reused
+// chunk of records; a thread of the writer's own encodes them (LCM's generated encoders),
+// frames them and writes the file, so encoding and I/O run beside the simulation (on the
+// second core where there is one). The bytes and their order are those of sequential
+// writes (test_eventlog.cpp compares them with lcm_eventlog_write_event's).
+class EventLogWriter;
+
+// How a message of type T waits for the writer thread: a plain copy of the struct for
+// the types without pointers that a step logs per UAV, a deep copy for truth_t (its uav
+// array), else (Deferred<T>::kind == 0) encoded at once by the caller.
+template <class T>
+struct Deferred {
+    static constexpr int kind = 0;
+};
+template <>
+struct Deferred<fcswarm_telemetry_t> {
+    static constexpr int kind = 1;
+};
+template <>
+struct Deferred<fcswarm_command_t> {
+    static constexpr int kind = 1;
+};
+template <>
+struct Deferred<fcswarm_truth_t> {
+    static constexpr int kind = 2;
+};
+
 class EventLogWriter {
 public:
-    // threaded = false writes each full chunk in the caller's thread (for comparison).
-    // An empty path: no log (every write returns at once, nothing is encoded).
+    // threaded = false encodes and writes each full chunk in the caller's thread (for
+    // comparison). An empty path: no log (every write returns at once, nothing is copied).
     explicit EventLogWriter(const std::string& path, bool threaded = true)
         : path_(path), f_(path.empty() ? nullptr : std::fopen(path.c_str(), "wb")), threaded_(threaded),
           enabled_(!path.empty())
@@ -86,24 +114,32 @@ public:
     void write(const char* channel, const std::vector<std::uint8_t>& data, std::int64_t timestamp)
     {
         if (!enabled_) return;
-        std::uint8_t* d = frame(channel, data.size(), timestamp);
-        std::memcpy(d, data.data(), data.size());
+        std::memcpy(record(channel, timestamp, emit_bytes, data.size()), data.data(), data.size());
         commit();
     }
-    // Encodes msg (a generated C type T) straight into the log: FCS_LOG(log, ch, type, ptr, ts).
-    template <class T>
-    void write_msg(const char* channel, const T* msg, int (*size)(const T*), int (*enc)(void*, int, int, const T*),
-                   std::int64_t timestamp)
+    // A message of a generated C type T, encoded into the log (by the writer thread for the
+    // Deferred types): FCS_LOG(log, ch, type, ptr, ts).
+    template <class T, int (*Size)(const T*), int (*Enc)(void*, int, int, const T*)>
+    void write_msg(const char* channel, const T* msg, std::int64_t timestamp)
     {
         if (!enabled_) return;
-        const int n = size(msg);
-        if (n < 0) throw std::runtime_error("LCM encoding failed");
-        std::uint8_t* d = frame(channel, static_cast<std::size_t>(n), timestamp);
-        if (enc(d, 0, n, msg) != n) throw std::runtime_error("LCM encoding failed");
+        if constexpr (Deferred<T>::kind == 1) {
+            std::memcpy(record(channel, timestamp, emit_plain<T, Size, Enc>, sizeof(T)), msg, sizeof(T));
+        } else if constexpr (Deferred<T>::kind == 2) {  // truth_t: the struct, then its n records
+            const std::size_t n = msg->n > 0 ? static_cast<std::size_t>(msg->n) : 0;
+            std::uint8_t* d = record(channel, timestamp, emit_truth<Size, Enc>, sizeof(T) + n * sizeof(*msg->uav));
+            std::memcpy(d, msg, sizeof(T));
+            if (n > 0) std::memcpy(d + sizeof(T), msg->uav, n * sizeof(*msg->uav));
+        } else {
+            const int n = Size(msg);
+            if (n < 0) throw std::runtime_error("LCM encoding failed");
+            std::uint8_t* d = record(channel, timestamp, emit_bytes, static_cast<std::size_t>(n));
+            if (Enc(d, 0, n, msg) != n) throw std::runtime_error("LCM encoding failed");
+        }
         commit();
     }
     // Writes what is buffered, waits for the writer thread, closes the file; throws if
-    // any write failed.
+    // any write (or a deferred encoding) failed.
     void close()
     {
         if (f_ == nullptr) return;
@@ -116,6 +152,7 @@ public:
             cv_.notify_all();
             thread_.join();
         }
+        flush_out();
         const bool ok = std::fclose(f_) == 0 && !failed_;
         f_ = nullptr;
         if (!ok) throw std::runtime_error("cannot write the log " + path_);
@@ -124,11 +161,12 @@ public:
 private:
     static constexpr std::size_t kChunk = std::size_t{1} << 20;  // bytes handed to the thread at a time
     static constexpr std::size_t kMaxQueued = 8;                 // chunks in flight before the caller waits
+    static constexpr std::size_t kAlign = 16;                    // of every record and its body
 
     // A byte buffer that grows without zero-filling (std::vector::resize would memset
     // every event's bytes before they are written).
     struct Chunk {
-        std::unique_ptr<std::uint8_t[]> data;
+        std::unique_ptr<std::uint8_t[]> data;  // new[]: aligned for any fundamental type
         std::size_t size = 0, cap = 0;
         std::uint8_t* grow(std::size_t n)
         {
@@ -144,18 +182,80 @@ private:
             return p;
         }
     };
+    // One message waiting for the writer thread: this header, the channel and its NUL,
+    // padding to kAlign, the body (a struct or encoded bytes), padding to kAlign.
+    using Emit = void (*)(EventLogWriter&, const char* channel, std::int64_t ts, const std::uint8_t* body,
+                          std::size_t size);
+    struct Record {
+        Emit emit;
+        std::int64_t timestamp;
+        std::uint64_t channel_len, body_size, total;
+    };
+    static std::size_t padded(std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; }
+
+    std::uint8_t* record(const char* channel, std::int64_t timestamp, Emit emit, std::size_t body)
+    {
+        if (f_ == nullptr) throw std::logic_error("EventLogWriter: write after close of " + path_);
+        if (failed_) throw std::runtime_error("cannot write the log " + path_);
+        const std::size_t cl = std::char_traits<char>::length(channel);
+        const std::size_t head = padded(sizeof(Record) + cl + 1), total = head + padded(body);
+        std::uint8_t* p = cur_.grow(total);
+        const Record r{emit, timestamp, cl, body, total};
+        std::memcpy(p, &r, sizeof r);
+        std::memcpy(p + sizeof r, channel, cl + 1);
+        return p + head;
+    }
+
+    static void emit_bytes(EventLogWriter& w, const char* channel, std::int64_t ts, const std::uint8_t* body,
+                           std::size_t size)
+    {
+        std::memcpy(w.frame(channel, size, ts), body, size);
+    }
+    template <class T, int (*Size)(const T*), int (*Enc)(void*, int, int, const T*)>
+    static void emit_plain(EventLogWriter& w, const char* channel, std::int64_t ts, const std::uint8_t* body,
+                           std::size_t)
+    {
+        T m;
+        std::memcpy(&m, body, sizeof m);
+        w.encode(channel, ts, &m, Size, Enc);
+    }
+    template <int (*Size)(const fcswarm_truth_t*), int (*Enc)(void*, int, int, const fcswarm_truth_t*)>
+    static void emit_truth(EventLogWriter& w, const char* channel, std::int64_t ts, const std::uint8_t* body,
+                           std::size_t size)
+    {
+        fcswarm_truth_t m;
+        std::memcpy(&m, body, sizeof m);
+        const std::size_t n = (size - sizeof m) / sizeof(*m.uav);
+        std::vector<fcswarm_uav_truth_t>& uav = w.uav_scratch_;
+        uav.resize(n);
+        if (n > 0) std::memcpy(uav.data(), body + sizeof m, n * sizeof(*m.uav));
+        m.uav = uav.data();
+        w.encode(channel, ts, &m, Size, Enc);
+    }
+    template <class T>
+    void encode(const char* channel, std::int64_t ts, const T* m, int (*size)(const T*),
+                int (*enc)(void*, int, int, const T*))
+    {
+        const int n = size(m);
+        if (n < 0) {
+            failed_ = true;
+            return;
+        }
+        std::uint8_t* d = frame(channel, static_cast<std::size_t>(n), ts);
+        if (enc(d, 0, n, m) != n) failed_ = true;
+    }
 
     static void put_be(std::uint8_t* p, std::uint64_t v, int bytes)
     {
         for (int i = bytes - 1; i >= 0; --i, v >>= 8) p[i] = static_cast<std::uint8_t>(v & 0xffu);
     }
-    // Appends the event header and channel; returns where the data of length n goes.
+    // Appends an event's header and channel to the output; returns where its data of
+    // length n goes. Called by the thread that emits (the writer's, or the caller's when
+    // not threaded), which alone numbers the events.
     std::uint8_t* frame(const char* channel, std::size_t n, std::int64_t timestamp)
     {
-        if (f_ == nullptr) throw std::logic_error("EventLogWriter: write after close of " + path_);
-        if (failed_) throw std::runtime_error("cannot write the log " + path_);
         const std::size_t cl = std::char_traits<char>::length(channel);
-        std::uint8_t* p = cur_.grow(28 + cl + n);
+        std::uint8_t* p = out_.grow(28 + cl + n);
         put_be(p, 0xEDA1DA01u, 4);
         put_be(p + 4, static_cast<std::uint64_t>(count_++), 8);
         put_be(p + 12, static_cast<std::uint64_t>(timestamp), 8);
@@ -163,6 +263,26 @@ private:
         put_be(p + 24, static_cast<std::uint64_t>(n), 4);
         std::memcpy(p + 28, channel, cl);
         return p + 28 + cl;
+    }
+    // Encodes and frames every record of a chunk into the output, writing the output
+    // whenever it is full.
+    void emit_all(const Chunk& c)
+    {
+        for (std::size_t at = 0; at < c.size;) {
+            Record r;
+            std::memcpy(&r, c.data.get() + at, sizeof r);
+            const char* channel = reinterpret_cast<const char*>(c.data.get() + at + sizeof r);
+            r.emit(*this, channel, r.timestamp, c.data.get() + at + padded(sizeof r + r.channel_len + 1),
+                   static_cast<std::size_t>(r.body_size));
+            at += static_cast<std::size_t>(r.total);
+            if (out_.size >= kChunk) flush_out();
+        }
+    }
+    void flush_out()
+    {
+        if (out_.size == 0) return;
+        if (!failed_ && std::fwrite(out_.data.get(), 1, out_.size, f_) != out_.size) failed_ = true;
+        out_.size = 0;
     }
     void commit()
     {
@@ -172,7 +292,7 @@ private:
     {
         if (cur_.size == 0) return;
         if (!threaded_) {
-            put(cur_);
+            emit_all(cur_);
             cur_.size = 0;
             return;
         }
@@ -190,10 +310,6 @@ private:
         next.size = 0;
         cur_ = std::move(next);
     }
-    void put(const Chunk& c)
-    {
-        if (!failed_ && std::fwrite(c.data.get(), 1, c.size, f_) != c.size) failed_ = true;
-    }
     void drain()
     {
         for (;;) {
@@ -206,7 +322,7 @@ private:
                 queue_.pop_front();
             }
             cv_.notify_all();
-            put(chunk);
+            emit_all(chunk);
             {
                 std::lock_guard<std::mutex> g(mu_);
                 spare_.push_back(std::move(chunk));
@@ -218,8 +334,10 @@ private:
     std::FILE* f_;
     bool threaded_;
     bool enabled_;
-    std::int64_t count_ = 0;
-    Chunk cur_;
+    std::int64_t count_ = 0;  // events framed (by the emitting thread only)
+    Chunk cur_;               // records being filled by the caller
+    Chunk out_;               // framed events being filled by the emitting thread
+    std::vector<fcswarm_uav_truth_t> uav_scratch_;
     std::mutex mu_;
     std::condition_variable cv_;
     std::deque<Chunk> queue_;
@@ -230,7 +348,7 @@ private:
 };
 // FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, &msg, utime)
 #define FCS_LOG(log, channel, type, ptr, ts) \
-    (log).write_msg<type>((channel), (ptr), type##_encoded_size, type##_encode, (ts))
+    (log).write_msg<type, type##_encoded_size, type##_encode>((channel), (ptr), (ts))
 
 // `progress step=1200 t=12.00 rtf=31.5` every `every` steps, and the final
 // `done status=ok steps=20000 t=200.00 wall=0.45`, on stdout, flushed.

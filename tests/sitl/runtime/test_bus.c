@@ -52,13 +52,12 @@ START_TEST(urls_of_the_three_classes)
 }
 END_TEST
 
-/* The (group, port) of every class and id, from its URL: the id back from the address. */
-static void group_port(const fc_bus *b, fc_bus_class cls, int id, int o[4], int *port)
+/* The (group, port) of a class and id; 0 if the group is not a dotted quad. */
+static int group_port(const fc_bus *b, fc_bus_class cls, int id, int o[4], int *port)
 {
     char g[16];
-    ck_assert_int_eq(fc_bus_group(b, cls, id, g, sizeof g), 0);
-    ck_assert_int_eq(sscanf(g, "%d.%d.%d.%d", &o[0], &o[1], &o[2], &o[3]), 4);
     *port = fc_bus_port(b, cls, id);
+    return fc_bus_group(b, cls, id, g, sizeof g) == 0 && sscanf(g, "%d.%d.%d.%d", &o[0], &o[1], &o[2], &o[3]) == 4;
 }
 
 START_TEST(every_group_of_a_run_is_distinct_and_distinct_runs_do_not_meet)
@@ -74,23 +73,26 @@ START_TEST(every_group_of_a_run_is_distinct_and_distinct_runs_do_not_meet)
     ck_assert_int_eq(FC_BUS_MAX_ID, 65535);
     for (r = 0; r < sizeof bases / sizeof bases[0]; ++r) {
         fc_bus b = parse_ok(bases[r]);
-        int o[4], port, c;
-        group_port(&b, FC_BUS_CONTROL, 0, o, &port);
+        int o[4], port, c, bad = 0, first_bad = 0;
+        ck_assert(group_port(&b, FC_BUS_CONTROL, 0, o, &port));
         ck_assert(o[0] == 239 && port == b.port);
         for (c = 0; c < FC_BUS_SPAN; ++c) { /* the runs' port ranges are disjoint */
             ck_assert_msg(!seen_port[b.port + c], "run %u: port %d of another run", (unsigned)r, b.port + c);
             seen_port[b.port + c] = 1;
         }
-        for (id = 1; id <= FC_BUS_MAX_ID; ++id) {
+        for (id = 1; id <= FC_BUS_MAX_ID; ++id) { /* counted, then asserted once (speed) */
             int oi[4], on[4], pi, pn;
-            group_port(&b, FC_BUS_INBOUND, id, oi, &pi);
-            group_port(&b, FC_BUS_NEIGHBOUR, id, on, &pn);
             /* one group per id (the id is its address's low 16 bits), the class apart by port */
-            ck_assert(oi[0] == o[0] && oi[1] == o[1] && oi[2] * 256 + oi[3] == id);
-            ck_assert(memcmp(oi, on, sizeof oi) == 0);
-            ck_assert(pi == b.port + FC_BUS_INBOUND_PORT && pn == b.port + FC_BUS_NEIGHBOUR_PORT);
-            ck_assert(pi != pn && pi != b.port && pn != b.port && pn < b.port + FC_BUS_SPAN);
+            const int ok = group_port(&b, FC_BUS_INBOUND, id, oi, &pi) &&
+                           group_port(&b, FC_BUS_NEIGHBOUR, id, on, &pn) && oi[0] == o[0] && oi[1] == o[1] &&
+                           oi[2] * 256 + oi[3] == id && memcmp(oi, on, sizeof oi) == 0 &&
+                           pi == b.port + FC_BUS_INBOUND_PORT && pn == b.port + FC_BUS_NEIGHBOUR_PORT &&
+                           pi != pn && pi != b.port && pn != b.port && pn < b.port + FC_BUS_SPAN;
+            if (!ok && bad++ == 0) {
+                first_bad = id;
+            }
         }
+        ck_assert_msg(bad == 0, "run %u: %d ids with a wrong group, the first %d", (unsigned)r, bad, first_bad);
     }
     {
         fc_bus a = parse_ok(bases[0]), b = parse_ok(bases[1]), c = parse_ok("udpm://239.9.9.9:30001");
