@@ -32,9 +32,11 @@ def run_mode(args, single):
         [f"{args.bin}/fcswarm-plant", args.scenario, "--bus", url, "--print-layout"] + extra,
         check=True, capture_output=True, text=True).stdout)
     groups = layout["groups"]
-    ports = sorted({g["port"] for g in groups})
+    for g in groups:  # (GROUP:PORT): the class is the port, the UAV the address (fc_bus.h)
+        g["key"] = g["url"][len("udpm://"):].split("?", 1)[0]
+    ports = sorted({g["key"] for g in groups}, key=lambda k: (k != f"{group}:{port}", k))
     tmp = tempfile.mkdtemp(prefix="fcswarm-bench-bus-")
-    counter = subprocess.Popen([args.buscount, group] + [str(p) for p in ports],
+    counter = subprocess.Popen([args.buscount] + ports,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert counter.stderr.readline().strip() == "ready", "buscount did not start"
     logger = subprocess.Popen([args.logger, "-q", "-f", "-l", url, os.path.join(tmp, "run.lcmlog")],
@@ -62,12 +64,12 @@ def run_mode(args, single):
     for line in out.split("\n"):
         if line.strip():
             p, c, _b = line.split()
-            count[int(p)] = int(c)
+            count[p] = int(c)
     # what each process receives: the sum over the groups it joins
     joined = {}
     for g in groups:
         for who in g["joined_by"]:
-            joined.setdefault(who, set()).add(g["port"])
+            joined.setdefault(who, set()).add(g["key"])
     per = {who: sum(count[p] for p in ps) / steps for who, ps in joined.items()}
     nodes_per = [per.get(f"node{i}", count[ports[0]] / steps) for i in ids]
     if single:  # every process is on the one group

@@ -1,7 +1,9 @@
 /*
- * buscount GROUP PORT [PORT ...]: counts the UDP datagrams sent to GROUP on each port,
- * i.e. what any one process that joins that LCM udpm group receives, until SIGINT or
- * SIGTERM; then prints one line "PORT COUNT BYTES" per port. Part of `make bench-bus`.
+ * buscount GROUP:PORT [GROUP:PORT ...]: counts the UDP datagrams sent to each group,
+ * i.e. what any one process that joins that LCM udpm group receives (each socket with
+ * IP_MULTICAST_ALL = 0, as fc_udpm's: the UAVs' groups of a class share a port), until
+ * SIGINT or SIGTERM; then prints one line "GROUP:PORT COUNT BYTES" per group. Part of
+ * `make bench-bus`.
  * Prints "ready" on stderr once every socket has joined.
  */
 #include <arpa/inet.h>
@@ -35,21 +37,30 @@ int main(int argc, char **argv)
     struct sigaction sa;
     int n = 0, i;
 
-    if (argc < 3 || argc - 2 > MAX_PORTS) {
-        fprintf(stderr, "usage: buscount GROUP PORT [PORT ...]\n");
+    if (argc < 2 || argc - 1 > MAX_PORTS) {
+        fprintf(stderr, "usage: buscount GROUP:PORT [GROUP:PORT ...]\n");
         return 2;
     }
-    memset(&mreq, 0, sizeof mreq);
-    if (inet_pton(AF_INET, argv[1], &mreq.imr_multiaddr) != 1) {
-        fprintf(stderr, "buscount: bad group %s\n", argv[1]);
-        return 2;
-    }
-    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
-    for (i = 2; i < argc; ++i, ++n) {
+    for (i = 1; i < argc; ++i, ++n) {
         struct sockaddr_in a;
-        int one = 1, rcvbuf = 8 << 20;
-        int s = socket(AF_INET, SOCK_DGRAM, 0);
-        ports[n] = atoi(argv[i]);
+        int one = 1, zero = 0, rcvbuf = 8 << 20;
+        char addr[32];
+        const char *colon = strrchr(argv[i], ':');
+        int s;
+        if (colon == NULL || (size_t)(colon - argv[i]) >= sizeof addr) {
+            fprintf(stderr, "buscount: %s: expected GROUP:PORT\n", argv[i]);
+            return 2;
+        }
+        memcpy(addr, argv[i], (size_t)(colon - argv[i]));
+        addr[colon - argv[i]] = '\0';
+        memset(&mreq, 0, sizeof mreq);
+        if (inet_pton(AF_INET, addr, &mreq.imr_multiaddr) != 1) {
+            fprintf(stderr, "buscount: %s: bad group %s\n", argv[i], addr);
+            return 2;
+        }
+        mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+        ports[n] = atoi(colon + 1);
+        s = socket(AF_INET, SOCK_DGRAM, 0);
         if (s < 0) {
             perror("socket");
             return 1;
@@ -69,6 +80,10 @@ int main(int argc, char **argv)
         }
         if (setsockopt(s, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) {
             perror("IP_ADD_MEMBERSHIP");
+            return 1;
+        }
+        if (setsockopt(s, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero) != 0) {
+            perror("IP_MULTICAST_ALL");
             return 1;
         }
         fds[n].fd = s;
@@ -96,7 +111,7 @@ int main(int argc, char **argv)
         }
     }
     for (i = 0; i < n; ++i) {
-        printf("%d %lld %lld\n", ports[i], count[i], bytes[i]);
+        printf("%s %lld %lld\n", argv[i + 1], count[i], bytes[i]);
     }
     return 0;
 }
