@@ -24,24 +24,28 @@ _BUS_LAYOUT = {}
 
 def bus_layout():
     """The bus layout of sitl/common/fc_bus.h: {"span": FC_BUS_SPAN (a run holds the ports
-    PORT .. PORT + span - 1), "nbr_offset": FC_BUS_NBR_OFFSET (UAV i's neighbour group is
-    PORT + nbr_offset + i), "max_id": FC_BUS_MAX_ID}, as the build wrote it next to the
-    binaries (sitl/runtime.mk: fc_bus_layout.json)."""
+    PORT .. PORT + span - 1), "inbound_port" / "neighbour_port": FC_BUS_INBOUND_PORT /
+    FC_BUS_NEIGHBOUR_PORT (every UAV's inbound / neighbour group is on PORT + that, the UAV
+    told apart by the group address), "max_id": FC_BUS_MAX_ID}, as the build wrote it next
+    to the binaries (sitl/runtime.mk: fc_bus_layout.json)."""
     path = bin_dir() / "fc_bus_layout.json"
     if str(path) not in _BUS_LAYOUT:
         try:
             layout = json.loads(path.read_text())
         except (OSError, ValueError) as e:
             raise LaunchError(f"{path}: {e} (build it: `make sitl-runtime`)") from None
-        if not all(isinstance(layout.get(k), int) for k in ("span", "nbr_offset", "max_id")):
-            raise LaunchError(f"{path}: expected integers span, nbr_offset, max_id, got {layout}")
+        keys = ("span", "inbound_port", "neighbour_port", "max_id")
+        if not all(isinstance(layout.get(k), int) for k in keys):
+            raise LaunchError(f"{path}: expected integers {', '.join(keys)}, got {layout} "
+                              "(rebuild: `make sitl-runtime`)")
         _BUS_LAYOUT[str(path)] = layout
     return _BUS_LAYOUT[str(path)]
 
 
 class Bus:
     """An udpm URL `udpm://GROUP:PORT?opts`: the control group is the URL itself; the
-    per-UAV groups use ports PORT + id and PORT + nbr_offset + id (bus_layout())."""
+    per-UAV groups are on ports PORT + inbound_port and PORT + neighbour_port (bus_layout()),
+    the UAV told apart by the group's address (fc_bus.h)."""
 
     def __init__(self, url):
         if not url.startswith("udpm://"):
@@ -68,7 +72,8 @@ class Bus:
 
     def uav_ports(self, i):
         """The inbound and the neighbour port of UAV i."""
-        return [self.port + i, self.port + bus_layout()["nbr_offset"] + i]
+        layout = bus_layout()
+        return [self.port + layout["inbound_port"], self.port + layout["neighbour_port"]]
 
     def with_options(self, **opts):
         o = dict(self.options)

@@ -56,9 +56,22 @@ class MultiRun(Launch):
 
     def binaries(self):
         exe = {"plant": tool("fcswarm-plant"), "node": tool("fcswarm-node")}
-        if not self.args.no_plant:
+        if self.logger_wanted():
             exe["logger"] = lcm_logger()
         return exe
+
+    def logger_wanted(self):
+        """A logger process on the control group only when asked (--logger): by default the
+        plant writes the log (its records and their simulated-time timestamps are the
+        logger's) and no process of the control group but the plant receives its traffic.
+        Not with --kernel-loss (a logger would record re-sent datagrams twice)."""
+        a = self.args
+        if not getattr(a, "logger", False) or a.no_plant:
+            return False
+        if getattr(a, "kernel_loss", None) is not None:
+            raise LaunchError("--logger with --kernel-loss: the plant writes the log of a run "
+                              "with kernel loss (a logger would record re-sent datagrams twice)")
+        return True
 
     def after_children(self):
         if self.netns is not None:  # after every child has been stopped
@@ -97,7 +110,7 @@ class MultiRun(Launch):
 
     def _announce(self, bus, ids, local):
         a = self.args
-        what = ([] if a.no_plant else ["plant"] if getattr(a, "kernel_loss", None) is not None or getattr(a, "plant_log", False) else
+        what = ([] if a.no_plant else ["plant"] if not self.logger_wanted() else
                 [f"logger ({os.path.basename(self.exe['logger'])})", "plant"])
         self.ui.info(f"{self.summary}")
         self.ui.info(keys.describe(self.key_file))
@@ -170,7 +183,11 @@ class MultiRun(Launch):
         a = self.args
         plant_log = ["--log", str(self.log_path)] if self.plant_writes_log else []
         if getattr(a, "realtime", None) is not None:
+            if getattr(a, "max_rtf", None) is not None:
+                raise LaunchError("--max-rtf with --realtime: --realtime RATE sets the rate")
             plant_log += ["--realtime", "--max-rtf", f"{a.realtime:g}"]
+        elif getattr(a, "max_rtf", None) is not None:
+            plant_log += ["--max-rtf", f"{a.max_rtf:g}"]
         plant = self.kids.start(Child(
             "plant", self.in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                     "--progress-every", str(self.progress_every(info))] + plant_log),
@@ -195,8 +212,8 @@ class MultiRun(Launch):
         self._announce(bus, ids, local)
         deadline = time.monotonic() + deadline_s
         self._start_kernel_loss()
-        # the plant writes the log itself (and recovers lost datagrams): no logger
-        self.plant_writes_log = self.netns is not None or getattr(a, "plant_log", False)
+        # the plant writes the log itself (and recovers lost datagrams) unless --logger
+        self.plant_writes_log = not self.logger_wanted()
         logger, sim_nice = self._start_logger(bus)
         env_nice = os.environ.get("FCSWARM_SIM_NICE")
         if env_nice:

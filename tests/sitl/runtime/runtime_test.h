@@ -17,6 +17,7 @@ Suite *run_summary_suite(void); /* test_run_summary.cpp: the batch's hull distan
 Suite *rx_suite(void);       /* test_rx.c: the checked-decode layer, every malformed class */
 Suite *netmodel_suite(void); /* test_netmodel.c: the [network] model and fc_node's use of it */
 Suite *node_auth_suite(void); /* test_node_auth.c: signing and verifying in fc_node */
+Suite *udpm_suite(void);     /* test_udpm.cpp: LCM datagrams received without LCM's thread */
 
 #ifdef __cplusplus
 }
