@@ -68,8 +68,10 @@ typedef struct {
     float neighbour_weights[FC_MAX_NEIGHBOURS]; /* a_ij > 0 */
     uint32_t max_neighbour_age; /* steps: data of step k-1 .. k-max_age is used (>= 1) */
     bool predict_neighbours; /* compensate the communication delay: a message of age a
-                                steps is predicted forward, p~ += a dt q~, h += a dt h',
-                                e_p += a dt e_q (project decision D1; default on) */
+                                steps is predicted forward to first order, lead = a dt:
+                                p~ += lead q~, q~ += lead q~', h += lead h',
+                                h' += lead h'', e_p += lead e_q, e_q += lead e_q'
+                                (project decision D1, docs/interpretations.md; default on) */
     float dt;             /* s, fixed step, (0, 1] */
     fc_formation_params formation; /* h_i(t); followers: all zero */
     fc_dfte_params dfte;  /* use_offsets is set from role */
@@ -104,6 +106,12 @@ typedef struct {
     fc_vec3 h_dot;
     fc_vec3 e_p;    /* p - p~ */
     fc_vec3 e_q;    /* q - q~ */
+    /* the rates of the fields above that are not themselves fields, for the receiver's
+     * first-order prediction over the message's age (D1) */
+    fc_vec3 q_est_dot; /* q~' of (16)/(22) at step k (0 when not valid) */
+    fc_vec3 h_ddot;    /* h'' of the formation reference */
+    fc_vec3 e_q_dot;   /* e_q' = q' - q~', q' = u_ach + d^ (p'' = u + d, the FTESO's d^),
+                          each channel clamped to accel_max + estimate_accel_max */
 } fc_neighbour_msg;
 
 typedef struct {
@@ -144,6 +152,8 @@ typedef struct {
     float speed_max;      /* m/s, ground speed bound (docs/firmware.md) */
     float airspeed_max;   /* m/s, the airframe's terminal dive speed */
     float estimate_rate_max; /* m/s, bound of |p~' - q~| of a neighbour's (16)/(22) */
+    float estimate_accel_max; /* m/s^2, bound of |q~'| of (16)/(22) */
+    float accel_max;      /* m/s^2, bound of the airframe's |q'| (and of a flyable h'') */
     fc_neighbour_history history[FC_MAX_NEIGHBOURS];
     fc_formation_state formation;
     fc_dfte_state dfte;

@@ -42,7 +42,7 @@
 
 /* Top-level fields of fc_controller_params. */
 #define FC_PARAMS_CTL(X, A)                                                                  \
-    X(A, ctl, max_neighbour_age, max_neighbour_age, U, 1u, 1u, 1u, 1000u, CC, MAX_AGE, FILE,   \
+    X(A, ctl, max_neighbour_age, max_neighbour_age, U, 100u, 100u, 1u, 1000u, CC, MAX_AGE, FILE, \
       "controller.comms.max_neighbour_age_steps", "")                                         \
     X(A, ctl, predict_neighbours, predict_neighbours, B, true, false, 0, 1, CC, NONE, FILE,    \
       "controller.comms.predict_neighbours", "")                                              \

@@ -125,9 +125,19 @@ static void set_bounds(fc_controller *c)
     c->speed_max = 2.0f * c->airspeed_max;
     /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
+    c->estimate_accel_max = p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
     c->estimate_rate_max =
         p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
-        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
+        c->estimate_accel_max;
+    /* |q'| <= g + (T_max + qbar S (C_L + C_D))/m at the largest lift coefficient and the
+     * dive airspeed, where qbar S = (T_max + m g)/C_D0 (the dive above); h'' of a
+     * flyable formation is inside it too */
+    {
+        float cl = fc_absf(a->cl0) + a->cl_alpha * a->alpha_max;
+        float cd = a->cd0 + a->chord / (FC_PI * a->span) * cl * cl;
+        c->accel_max = a->gravity + (a->thrust_max + (a->thrust_max + a->mass * a->gravity) *
+                                                         (cl + cd) / a->cd0) / a->mass;
+    }
 }
 
 static bool is_initialised(const fc_controller *c)
@@ -208,6 +218,9 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     c->out.h_dot = fc_v3_zero();
     c->out.e_p = fc_v3_zero();
     c->out.e_q = fc_v3_zero();
+    c->out.q_est_dot = fc_v3_zero();
+    c->out.h_ddot = fc_v3_zero();
+    c->out.e_q_dot = fc_v3_zero();
     c->pending_valid = false;
     c->pending_u_eq = fc_v3_zero();
     c->pending_u = fc_v3_zero();
@@ -243,7 +256,9 @@ static bool v3_within(fc_vec3 x, float bound)
 static bool msg_finite(const fc_neighbour_msg *m)
 {
     return fc_v3_isfinite(m->p_est) && fc_v3_isfinite(m->q_est) && fc_v3_isfinite(m->h) &&
-           fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q);
+           fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q) &&
+           fc_v3_isfinite(m->q_est_dot) && fc_v3_isfinite(m->h_ddot) &&
+           fc_v3_isfinite(m->e_q_dot);
 }
 
 /* A neighbour's estimates are states of the same estimator inside the same bounds. */
@@ -252,7 +267,9 @@ static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
     float v = c->speed_max;
     return v3_within(m->p_est, FC_POSITION_BOUND) && v3_within(m->q_est, v) &&
            v3_within(m->h, FC_POSITION_BOUND) && v3_within(m->h_dot, v) &&
-           v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v);
+           v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v) &&
+           v3_within(m->q_est_dot, c->estimate_accel_max) && v3_within(m->h_ddot, c->accel_max) &&
+           v3_within(m->e_q_dot, c->accel_max + c->estimate_accel_max);
 }
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
@@ -438,6 +455,9 @@ static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref 
     c->out.h_dot = ref->h_dot;
     c->out.e_p = fc_v3_zero();
     c->out.e_q = fc_v3_zero();
+    c->out.q_est_dot = fc_v3_zero(); /* held */
+    c->out.h_ddot = ref->h_ddot;
+    c->out.e_q_dot = fc_v3_zero();
     if (tel != 0) {
         for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
             tel->neighbour_age[j] = 0u;
@@ -501,12 +521,14 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
     c->out.h_dot = ref.h_dot;
     c->out.e_p = e_p;
     c->out.e_q = e_q;
+    c->out.h_ddot = ref.h_ddot;
+    c->out.e_q_dot = fc_v3_zero(); /* commit() sets it from u_ach */
 
     /* the sums of (16)/(22) and (26), one neighbour message at a time (no copies) */
     fc_dfte_sums_begin(&c->dfte, &ref, &ds);
     for (j = 0; j < p->n_neighbours; ++j) {
         const fc_neighbour_msg *msg;
-        fc_vec3 pj, hj, epj;
+        fc_vec3 pj, qj, hj, hdj, epj, eqj;
         float w = p->neighbour_weights[j];
         if (chosen[j] < 0) {
             continue;
@@ -516,18 +538,25 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
             tel->neighbour_age[j] = (uint16_t)(k - msg->step); /* <= max age <= 1000 */
         }
         pj = msg->p_est;
+        qj = msg->q_est;
         hj = msg->h;
+        hdj = msg->h_dot;
         epj = msg->e_p;
+        eqj = msg->e_q;
         if (p->predict_neighbours) {
-            /* D1: bring the neighbour's step k - a values to step k (first order) */
+            /* D1: bring every field of the neighbour's step k - a to step k, first order
+             * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a) */
             float lead = (float)(k - msg->step) * p->dt;
             pj = fc_v3_axpy(pj, lead, msg->q_est);
+            qj = fc_v3_axpy(qj, lead, msg->q_est_dot);
             hj = fc_v3_axpy(hj, lead, msg->h_dot);
+            hdj = fc_v3_axpy(hdj, lead, msg->h_ddot);
             epj = fc_v3_axpy(epj, lead, msg->e_q);
+            eqj = fc_v3_axpy(eqj, lead, msg->e_q_dot);
         }
-        fc_dfte_sums_add(&c->dfte, &ds, pj, msg->q_est, hj, msg->h_dot, w);
+        fc_dfte_sums_add(&c->dfte, &ds, pj, qj, hj, hdj, w);
         sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, epj));
-        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, msg->e_q));
+        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, eqj));
     }
     if (p->hears_target) {
         if (target_usable(c, s)) {
@@ -550,6 +579,7 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
     }
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
     rates = fc_dfte_step_sums(&c->dfte, &ds, p->dt);
+    c->out.q_est_dot = rates.q_dot; /* the rate at the step-k state the message carries */
 
     /* lower layer: (26), (25), (27)-(29), (30) */
     u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sum_ep, sum_eq, rates.q_dot);
@@ -633,6 +663,17 @@ fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *te
         return FC_ERR_U_ACH;
     }
     c->pending_valid = false;
+    /* D1: the message's e_q' = q' - q~' with q' = u_ach + d^ (p'' = u + d), the d^ of
+     * step k (before the FTESO step); clamped to the receivers' gate */
+    {
+        float bound = c->accel_max + c->estimate_accel_max;
+        fc_vec3 e = fc_v3_sub(fc_v3_add(u_ach, c->fteso.d_hat), c->out.q_est_dot);
+        int i;
+        for (i = 0; i < 3; ++i) {
+            e.v[i] = fc_minf(fc_maxf(e.v[i], -bound), bound);
+        }
+        c->out.e_q_dot = e;
+    }
     /* E15/E17: the FTESO sees the achieved virtual control unless literal */
     u_obs = c->p.fteso.input == FC_FTESO_INPUT_ACHIEVED ? u_ach : c->pending_u;
     fc_fteso_step(&c->fteso, c->pending_p, u_obs, c->p.dt);

@@ -167,6 +167,9 @@ void fc_neighbour_to_msg(const fc_neighbour_msg *m, int64_t utime, fcswarm_neigh
     v3_to(out->h_dot, m->h_dot);
     v3_to(out->e_p, m->e_p);
     v3_to(out->e_q, m->e_q);
+    v3_to(out->q_est_dot, m->q_est_dot);
+    v3_to(out->h_ddot, m->h_ddot);
+    v3_to(out->e_q_dot, m->e_q_dot);
 }
 
 void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out)
@@ -181,6 +184,9 @@ void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out)
     v3_from(&out->h_dot, m->h_dot);
     v3_from(&out->e_p, m->e_p);
     v3_from(&out->e_q, m->e_q);
+    v3_from(&out->q_est_dot, m->q_est_dot);
+    v3_from(&out->h_ddot, m->h_ddot);
+    v3_from(&out->e_q_dot, m->e_q_dot);
 }
 
 void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswarm_command_t *out)

@@ -60,7 +60,7 @@ static const field t_config[] = {
     END};
 static const field t_sensors[] = {F('l', 1), F('i', 2), F('d', 1), F('f', 9), END};
 static const field t_target[] = {F('l', 1), F('i', 1), F('d', 1), F('f', 6), END};
-static const field t_neighbour[] = {F('l', 1), F('i', 2), F('b', 1), F('f', 18), END};
+static const field t_neighbour[] = {F('l', 1), F('i', 2), F('b', 1), F('f', 27), END};
 static const field t_resend[] = {F('l', 1), F('i', 2), END};
 
 typedef struct {

@@ -37,12 +37,7 @@ class Runner:
         """
         if cache and key in self.results:
             return self.results[key]
-        doc = C.load_doc(scenario_path(base))
-        for param, value in changes:
-            doc = C.derive(doc, param, value)
-        if self.duration:
-            C.set_duration(doc, self.duration)
-        doc["run"]["name"] = key
+        doc = variant(base, changes, key, self.duration)
         d = os.path.join(self.work, "runs", key)
         os.makedirs(d, exist_ok=True)
         path = os.path.join(d, "scenario.toml")
@@ -68,6 +63,18 @@ class Runner:
             if k not in keep:
                 r["log"] = None
                 r["series"] = None
+
+
+def variant(base, changes, name, duration=None):
+    """The scenario document of canonical `base` with [(param, value)] changes, run name
+    `name`, and the report's duration if it has one."""
+    doc = C.load_doc(scenario_path(base))
+    for param, value in changes:
+        doc = C.derive(doc, param, value)
+    if duration:
+        C.set_duration(doc, duration)
+    doc["run"]["name"] = name
+    return doc
 
 
 def loaded(log_path):
