@@ -72,6 +72,9 @@ typedef struct {
                                 p~ += lead q~, q~ += lead q~', h += lead h',
                                 h' += lead h'', e_p += lead e_q, e_q += lead e_q'
                                 (project decision D1, docs/interpretations.md; default on) */
+    uint32_t error_rate_horizon; /* steps: e_q' is followed over at most this much of the
+                                    age, e_q += min(a, horizon) dt e_q' (D1: the lower
+                                    layer's acceleration holds only that long) */
     float dt;             /* s, fixed step, (0, 1] */
     fc_formation_params formation; /* h_i(t); followers: all zero */
     fc_dfte_params dfte;  /* use_offsets is set from role */
@@ -111,7 +114,7 @@ typedef struct {
     fc_vec3 q_est_dot; /* q~' of (16)/(22) at step k (0 when not valid) */
     fc_vec3 h_ddot;    /* h'' of the formation reference */
     fc_vec3 e_q_dot;   /* e_q' = q' - q~', q' = u_ach + d^ (p'' = u + d, the FTESO's d^),
-                          each channel clamped to accel_max + estimate_accel_max */
+                          each channel clamped to accel_gate */
 } fc_neighbour_msg;
 
 typedef struct {
@@ -152,8 +155,8 @@ typedef struct {
     float speed_max;      /* m/s, ground speed bound (docs/firmware.md) */
     float airspeed_max;   /* m/s, the airframe's terminal dive speed */
     float estimate_rate_max; /* m/s, bound of |p~' - q~| of a neighbour's (16)/(22) */
-    float estimate_accel_max; /* m/s^2, bound of |q~'| of (16)/(22) */
-    float accel_max;      /* m/s^2, bound of the airframe's |q'| (and of a flyable h'') */
+    float accel_gate;     /* m/s^2, bound of a neighbour's q~', h'' and e_q' (D1): the
+                             airframe's largest |q'| plus the largest |q~'| of (16)/(22) */
     fc_neighbour_history history[FC_MAX_NEIGHBOURS];
     fc_formation_state formation;
     fc_dfte_state dfte;

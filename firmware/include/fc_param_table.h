@@ -46,6 +46,8 @@
       "controller.comms.max_neighbour_age_steps", "")                                         \
     X(A, ctl, predict_neighbours, predict_neighbours, B, true, false, 0, 1, CC, NONE, FILE,    \
       "controller.comms.predict_neighbours", "")                                              \
+    X(A, ctl, error_rate_horizon, error_rate_horizon, U, 10u, 10u, 1u, 1000u, CC, ERROR_RATE_HORIZON,\
+      FILE, "controller.comms.error_rate_horizon_steps", "")                                  \
     X(A, ctl, dt, dt, F, 0.01f, 0.01f, 0.0f, 1.0f, OC, DT, SET, "run.dt_s", "")
 
 /* fc_formation_params: h_i(t) of Table 4 / SPEC E3; followers: all zero. */

@@ -125,19 +125,18 @@ static void set_bounds(fc_controller *c)
     c->speed_max = 2.0f * c->airspeed_max;
     /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
-    c->estimate_accel_max = p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
-    c->estimate_rate_max =
-        p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
-        c->estimate_accel_max;
+    float estimate_accel = p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
     /* |q'| <= g + (T_max + qbar S (C_L + C_D))/m at the largest lift coefficient and the
      * dive airspeed, where qbar S = (T_max + m g)/C_D0 (the dive above); h'' of a
      * flyable formation is inside it too */
-    {
-        float cl = fc_absf(a->cl0) + a->cl_alpha * a->alpha_max;
-        float cd = a->cd0 + a->chord / (FC_PI * a->span) * cl * cl;
-        c->accel_max = a->gravity + (a->thrust_max + (a->thrust_max + a->mass * a->gravity) *
-                                                         (cl + cd) / a->cd0) / a->mass;
-    }
+    float cl = fc_absf(a->cl0) + a->cl_alpha * a->alpha_max;
+    float cd = a->cd0 + a->chord / (FC_PI * a->span) * cl * cl;
+    float accel = a->gravity +
+                  (a->thrust_max + (a->thrust_max + a->mass * a->gravity) * (cl + cd) / a->cd0) / a->mass;
+    c->estimate_rate_max =
+        p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) + estimate_accel;
+    /* q~' <= estimate_accel, h'' <= accel, e_q' = q' - q~' <= their sum: one gate */
+    c->accel_gate = accel + estimate_accel;
 }
 
 static bool is_initialised(const fc_controller *c)
@@ -268,8 +267,8 @@ static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
     return v3_within(m->p_est, FC_POSITION_BOUND) && v3_within(m->q_est, v) &&
            v3_within(m->h, FC_POSITION_BOUND) && v3_within(m->h_dot, v) &&
            v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v) &&
-           v3_within(m->q_est_dot, c->estimate_accel_max) && v3_within(m->h_ddot, c->accel_max) &&
-           v3_within(m->e_q_dot, c->accel_max + c->estimate_accel_max);
+           v3_within(m->q_est_dot, c->accel_gate) && v3_within(m->h_ddot, c->accel_gate) &&
+           v3_within(m->e_q_dot, c->accel_gate);
 }
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
@@ -545,14 +544,18 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
         eqj = msg->e_q;
         if (p->predict_neighbours) {
             /* D1: bring every field of the neighbour's step k - a to step k, first order
-             * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a) */
-            float lead = (float)(k - msg->step) * p->dt;
+             * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a);
+             * e_q' (the lower layer's acceleration, which its switching control changes
+             * within a few steps) over at most error_rate_horizon steps of it */
+            uint32_t age = k - msg->step;
+            float lead = (float)age * p->dt;
+            float lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
             pj = fc_v3_axpy(pj, lead, msg->q_est);
             qj = fc_v3_axpy(qj, lead, msg->q_est_dot);
             hj = fc_v3_axpy(hj, lead, msg->h_dot);
             hdj = fc_v3_axpy(hdj, lead, msg->h_ddot);
             epj = fc_v3_axpy(epj, lead, msg->e_q);
-            eqj = fc_v3_axpy(eqj, lead, msg->e_q_dot);
+            eqj = fc_v3_axpy(eqj, lead_eq, msg->e_q_dot);
         }
         fc_dfte_sums_add(&c->dfte, &ds, pj, qj, hj, hdj, w);
         sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, epj));
@@ -666,7 +669,7 @@ fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *te
     /* D1: the message's e_q' = q' - q~' with q' = u_ach + d^ (p'' = u + d), the d^ of
      * step k (before the FTESO step); clamped to the receivers' gate */
     {
-        float bound = c->accel_max + c->estimate_accel_max;
+        float bound = c->accel_gate;
         fc_vec3 e = fc_v3_sub(fc_v3_add(u_ach, c->fteso.d_hat), c->out.q_est_dot);
         int i;
         for (i = 0; i < 3; ++i) {

@@ -202,9 +202,8 @@ void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswa
     out->saturated = (int32_t)tel->saturated;
 }
 
-/* The counters are uint32 (saturating); the int32 fields saturate at INT32_MAX instead
- * of showing a negative count after 2^31 (31 days of 8 neighbours at 100 Hz). */
-static int32_t count_to(uint32_t n)
+/* The counters are uint32 (saturating); the int32 fields saturate (fc_msgmap.h). */
+int32_t fc_count_to_i32(uint32_t n)
 {
     return n > (uint32_t)INT32_MAX ? INT32_MAX : (int32_t)n;
 }
@@ -212,11 +211,11 @@ static int32_t count_to(uint32_t n)
 static void counts_to(const fc_neighbour_counts *c, int32_t *used, int32_t *missing, int32_t *stale,
                       int32_t *unknown, int32_t *nonfinite)
 {
-    *used = count_to(c->used);
-    *missing = count_to(c->missing);
-    *stale = count_to(c->stale);
-    *unknown = count_to(c->unknown);
-    *nonfinite = count_to(c->nonfinite);
+    *used = fc_count_to_i32(c->used);
+    *missing = fc_count_to_i32(c->missing);
+    *stale = fc_count_to_i32(c->stale);
+    *unknown = fc_count_to_i32(c->unknown);
+    *nonfinite = fc_count_to_i32(c->nonfinite);
 }
 
 void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,

@@ -79,6 +79,10 @@ void fc_sensors_from_msgs(const fcswarm_sensors_t *s, const fcswarm_target_t *t,
 void fc_neighbour_to_msg(const fc_neighbour_msg *m, int64_t utime, fcswarm_neighbour_t *out);
 void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out);
 
+/* A uint32 counter as an int32 field: saturates at INT32_MAX instead of showing a negative
+ * count after 2^31 (31 days of 8 neighbours at 100 Hz). */
+int32_t fc_count_to_i32(uint32_t n);
+
 /* The command and the telemetry of a step, from the step's fc_telemetry. p (the
  * controller's parameters, may be NULL: no neighbours) gives the telemetry's
  * n_neighbours and neighbour_ids; neighbour_age is tel's, in the same order. */

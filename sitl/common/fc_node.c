@@ -29,6 +29,7 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
     /* the same controller state whatever ran before (a fresh process or the batch) */
     memset(&n->ctl, 0, sizeof n->ctl);
     memset(n->have_latest, 0, sizeof n->have_latest);
+    memset(n->link_tel, 0, sizeof n->link_tel);
     n->start_step = (int64_t)s->step;
     /* nothing of a step before the restart is used: drop it from the history (a message
      * of a later step, which may come before our own sensors, is kept) */
@@ -109,6 +110,46 @@ bool fc_node_has_neighbour(const fc_node *n, int slot, uint32_t step)
     return n->have[slot][h] && n->hist[slot][h].step == step;
 }
 
+static uint32_t sat_inc(uint32_t c)
+{
+    return c == UINT32_MAX ? c : c + 1u;
+}
+
+/* The message of step k - 1 of slot j: delivered (late if beyond the controller's max
+ * age) or lost; not stored by now (a transport loss outside lockstep) counts as lost. */
+static void account_sent(fc_node *n, int j, uint32_t k)
+{
+    const uint32_t step = k - 1u;
+    const int h = hist_index(step);
+    fc_node_link_telemetry *a = &n->link_tel[j];
+    if (k == 0u || (n->start_step > 0 && !fc_step_after(k, (uint32_t)n->start_step))) {
+        return; /* no message of a step before the (re)start is this node's */
+    }
+    if (!(n->have[j][h] && n->hist[j][h].step == step) || n->due[j][h] < 0) {
+        a->lost = sat_inc(a->lost);
+        return;
+    }
+    a->received = sat_inc(a->received);
+    if (n->due[j][h] - (int64_t)step > (int64_t)n->ctl.p.max_neighbour_age) {
+        a->late = sat_inc(a->late);
+    }
+}
+
+/* The link's message in use moved from step `from` to the newer step `to` at step k: every
+ * delivered message between them is overtaken, never used (it is due at k, with `to`, or
+ * later: one due before k would have been in use before). */
+static void account_overtaken(fc_node *n, int j, uint32_t from, uint32_t to)
+{
+    /* only the ring's depth before `to` can still be stored */
+    uint32_t step = to - from > FC_NODE_HISTORY ? to - FC_NODE_HISTORY : from + 1u;
+    for (; step != to; ++step) {
+        const int h = hist_index(step);
+        if (n->have[j][h] && n->hist[j][h].step == step && n->due[j][h] >= 0) {
+            n->link_tel[j].reordered = sat_inc(n->link_tel[j].reordered);
+        }
+    }
+}
+
 void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_target_t *t,
                      fcswarm_neighbour_t *nbr_out, fcswarm_telemetry_t *tel_out,
                      fcswarm_command_t *cmd_out)
@@ -138,6 +179,9 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
             cand = &n->hist[j][h];
             if (n->have[j][h] && cand->step == step && n->due[j][h] >= 0 &&
                 (int64_t)(back + 1u) >= n->due[j][h] - (int64_t)cand->step) {
+                if (n->have_latest[j]) {
+                    account_overtaken(n, j, n->latest[j].step, step);
+                }
                 n->latest[j] = *cand;
                 n->have_latest[j] = true;
                 break;
@@ -146,6 +190,7 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
         if (n->have_latest[j]) {
             in[m++] = n->latest[j];
         }
+        account_sent(n, j, k);
     }
     memset(&tel, 0, sizeof tel);
     (void)fc_controller_step(&n->ctl, &sens, m > 0 ? in : NULL, m, &tel);
@@ -153,5 +198,11 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
     fc_controller_message(&n->ctl, &out);
     fc_neighbour_to_msg(&out, s->utime, nbr_out);
     fc_telemetry_to_msg(&tel, &n->ctl.p, n->id, s->utime, tel_out);
+    for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {
+        tel_out->link_received[j] = fc_count_to_i32(n->link_tel[j].received);
+        tel_out->link_lost[j] = fc_count_to_i32(n->link_tel[j].lost);
+        tel_out->link_late[j] = fc_count_to_i32(n->link_tel[j].late);
+        tel_out->link_reordered[j] = fc_count_to_i32(n->link_tel[j].reordered);
+    }
     fc_command_to_msg(&tel, n->id, s->utime, cmd_out);
 }

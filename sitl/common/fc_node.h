@@ -41,6 +41,14 @@ typedef struct {
     uint32_t lost_random, lost_outage, lost_crash;
 } fc_node_link_stats;
 
+/* The per-link statistics of telemetry_t (link_*), counted by fc_node_compute at step k for
+ * the message of step k - 1 (which the lockstep has stored by then in both modes), and for
+ * the messages a newer one overtook when the link's message in use advances; zeroed at a
+ * restart, like a fresh node process. */
+typedef struct {
+    uint32_t received, lost, late, reordered;
+} fc_node_link_telemetry;
+
 typedef struct {
     fc_controller ctl;
     int32_t id;
@@ -56,6 +64,7 @@ typedef struct {
     bool have_latest[FC_MAX_NEIGHBOURS];
     fc_net_link link[FC_MAX_NEIGHBOURS];
     fc_node_link_stats stats[FC_MAX_NEIGHBOURS];
+    fc_node_link_telemetry link_tel[FC_MAX_NEIGHBOURS];
 } fc_node;
 
 /* fc_controller_init with these parameters, an ideal network; the node's id is p->id. */

@@ -27,8 +27,9 @@ static fc_neighbour_msg moving_neighbour(int which)
     return m;
 }
 
-/* The same neighbour's values at step K, sent at K - 1 (each field moved by lead x'). */
-static fc_neighbour_msg at_step_k(const fc_neighbour_msg *m, float dt)
+/* The same neighbour's values at step K, sent at K - 1 (each field moved by lead x';
+ * e_q by eq_steps dt e_q'). */
+static fc_neighbour_msg at_step_k(const fc_neighbour_msg *m, float dt, int eq_steps)
 {
     fc_neighbour_msg n = *m;
     float lead = (float)AGE * dt;
@@ -38,7 +39,7 @@ static fc_neighbour_msg at_step_k(const fc_neighbour_msg *m, float dt)
     n.h = fc_v3_axpy(m->h, lead, m->h_dot);
     n.h_dot = fc_v3_axpy(m->h_dot, lead, m->h_ddot);
     n.e_p = fc_v3_axpy(m->e_p, lead, m->e_q);
-    n.e_q = fc_v3_axpy(m->e_q, lead, m->e_q_dot);
+    n.e_q = fc_v3_axpy(m->e_q, (float)eq_steps * dt, m->e_q_dot);
     return n;
 }
 
@@ -46,7 +47,9 @@ typedef struct {
     fc_vec3 u, p_est, q_est; /* the law's output and the DFTE state after it */
 } law_out;
 
-static law_out run_law(bool predict, const fc_neighbour_msg *m)
+/* The law of the receiver at step K on message m; e_q' followed over at most `horizon`
+ * steps of the message's age. */
+static law_out run_law(bool predict, const fc_neighbour_msg *m, uint32_t horizon)
 {
     fc_controller c;
     fc_controller_params p = canon_params(RECEIVER);
@@ -54,6 +57,7 @@ static law_out run_law(bool predict, const fc_neighbour_msg *m)
     law_out o;
     p.max_neighbour_age = 2u * AGE;
     p.predict_neighbours = predict;
+    p.error_rate_horizon = horizon;
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
     c.next_step = (uint32_t)K; /* as after steps 0 .. K - 1 */
     ck_assert_int_eq(fc_controller_law(&c, &s, m, 1, &o.u, 0), FC_OK);
@@ -74,21 +78,22 @@ static float max_abs_diff(const law_out *a, const law_out *b)
     return d;
 }
 
-/* Case i's message of age AGE, and the law on the neighbour's true step-k values. */
-static law_out truth_of_case(int i, fc_neighbour_msg *old)
+/* Case i's message of age AGE, and the law on the neighbour's true step-k values (e_q
+ * moved over eq_steps). */
+static law_out truth_of_case(int i, fc_neighbour_msg *old, int eq_steps)
 {
     fc_controller_params p = canon_params(RECEIVER);
     fc_neighbour_msg now;
     *old = moving_neighbour(i);
-    now = at_step_k(old, p.dt);
-    return run_law(false, &now);
+    now = at_step_k(old, p.dt, eq_steps);
+    return run_law(false, &now, 1u); /* predict off: the horizon is unused */
 }
 
 START_TEST(every_field_is_predicted_to_first_order)
 {
     fc_neighbour_msg old;
-    law_out truth = truth_of_case(_i, &old);
-    law_out predicted = run_law(true, &old);
+    law_out truth = truth_of_case(_i, &old, AGE);
+    law_out predicted = run_law(true, &old, 2u * AGE); /* the horizon does not bind */
     /* the same float operations (the prediction's axpy with the same lead): bit for bit */
     ck_assert_msg(max_abs_diff(&predicted, &truth) == 0.0f,
                   "%s: the prediction of an age-%d message differs from the true step-k values "
@@ -101,16 +106,31 @@ END_TEST
 START_TEST(the_motion_of_each_case_matters)
 {
     fc_neighbour_msg old, no_rate;
-    law_out truth = truth_of_case(_i, &old);
-    law_out unpredicted = run_law(false, &old);
+    law_out truth = truth_of_case(_i, &old, AGE);
+    law_out unpredicted = run_law(false, &old, 1u);
     if (_i != RATE_NONE) {
         /* the same message but for the one rate: without its term the law differs */
-        law_out without = truth_of_case(RATE_NONE, &no_rate);
+        law_out without = truth_of_case(RATE_NONE, &no_rate, AGE);
         ck_assert_msg(max_abs_diff(&without, &truth) > 0.0f, "%s: the rate has no effect",
                       case_name[_i]);
     }
     ck_assert_msg(max_abs_diff(&unpredicted, &truth) > 0.0f, "%s: the age has no effect",
                   case_name[_i]);
+}
+END_TEST
+
+/* e_q' is followed over at most error_rate_horizon steps of the age: a message of age AGE
+ * with horizon H acts as the neighbour's e_q moved by H dt e_q' (and every other field by
+ * AGE dt of its rate). */
+START_TEST(the_error_rate_is_followed_over_its_horizon_only)
+{
+    static const int horizons[] = {1, 5, AGE - 1, AGE};
+    const int horizon = horizons[_i];
+    fc_neighbour_msg old;
+    law_out truth = truth_of_case(RATE_E_Q_DOT, &old, horizon);
+    law_out predicted = run_law(true, &old, (uint32_t)horizon);
+    ck_assert_msg(max_abs_diff(&predicted, &truth) == 0.0f, "horizon %d: off by %g", horizon,
+                  (double)max_abs_diff(&predicted, &truth));
 }
 END_TEST
 
@@ -127,9 +147,9 @@ START_TEST(implausible_rates_are_refused)
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
     c.next_step = (uint32_t)K;
     switch (_i) {
-    case 0: m.q_est_dot.v[1] = 1.01f * c.estimate_accel_max; break;
-    case 1: m.h_ddot.v[2] = -1.01f * c.accel_max; break;
-    default: m.e_q_dot.v[0] = 1.01f * (c.accel_max + c.estimate_accel_max); break;
+    case 0: m.q_est_dot.v[1] = 1.01f * c.accel_gate; break;
+    case 1: m.h_ddot.v[2] = -1.01f * c.accel_gate; break;
+    default: m.e_q_dot.v[0] = 1.01f * c.accel_gate; break;
     }
     ck_assert_int_eq(fc_controller_law(&c, &s, &m, 1, &u, &t), FC_OK);
     ck_assert_uint_eq(t.step_counts.implausible, 1u);
@@ -190,6 +210,7 @@ Suite *predict_suite(void)
     tcase_add_loop_test(tc, every_field_is_predicted_to_first_order, 0, N_RATE_CASES);
     tcase_add_loop_test(tc, the_motion_of_each_case_matters, 0, N_RATE_CASES);
     tcase_add_loop_test(tc, implausible_rates_are_refused, 0, 3);
+    tcase_add_loop_test(tc, the_error_rate_is_followed_over_its_horizon_only, 0, 4);
     tcase_add_test(tc, the_message_carries_the_rates_of_its_step);
     suite_add_tcase(su, tc);
     return su;

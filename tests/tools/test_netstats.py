@@ -7,6 +7,8 @@ from fcswarm import analysis, kernelloss, launch
 from fcswarm.lcmlog import read_log
 from synthetic import STEPS, SyntheticRun
 
+RESTART = 200  # the step UAV 1's per-link counters restart from 0
+
 
 class NetworkRun(SyntheticRun):
     """The synthetic run (leaders' formation error 10 m before t = 1 s, 1 m after) with a
@@ -25,6 +27,14 @@ class NetworkRun(SyntheticRun):
             tm.n_neighbours = 1
             tm.neighbour_ids = [2] + [0] * 7
             tm.neighbour_age = [6 if k % 2 == 0 else 5] + [0] * 7
+            # the node's per-link counters, cumulative, restarting from 0 at step 200
+            # (UAV 1's node restarted): one message a step, every 5th lost, every 10th of
+            # the received ones reordered, one late at step 50
+            j = k if k < RESTART else k - RESTART
+            tm.link_lost = [(j + 1) // 5] + [0] * 7
+            tm.link_received = [(j + 1) - (j + 1) // 5] + [0] * 7
+            tm.link_reordered = [(j + 1) // 10] + [0] * 7
+            tm.link_late = [1 if 50 <= k < RESTART else 0] + [0] * 7
         return tm
 
 
@@ -58,6 +68,20 @@ def test_link_ages(net_metrics):
     assert link["steps_reusing_an_older_message"] == STEPS // 2 - 1
     # UAVs without neighbours in their telemetry have no links
     assert not any(key.startswith("2<-") for key in net_metrics["links"])
+
+
+def test_per_link_counters_are_totalled_across_a_restart(net_metrics):
+    link = net_metrics["links"]["1<-2"]
+    # two segments of 200 steps: 40 + 40 lost, 160 + 160 received, 20 + 20 reordered, 1 late
+    assert (link["lost"], link["received"], link["reordered"], link["late"]) == (80, 320, 40, 1)
+    assert link["loss_fraction"] == pytest.approx(0.2)
+
+
+def test_counter_total():
+    from fcswarm.netstats import counter_total
+    assert counter_total([0, 1, 3, 3, 0, 2, 5]) == 8     # 3, then a restart and 5 more
+    assert counter_total([float("nan"), 2, 4]) == 4       # a sample without telemetry
+    assert counter_total([]) == 0
 
 
 def test_kernel_loss_probability():

@@ -21,12 +21,30 @@ def scenario_network(log):
         return {}
 
 
+LINK_COUNTERS = ("received", "lost", "late", "reordered")
+
+
+def counter_total(c):
+    """The total of a cumulative counter sampled over a run (K,), which restarts from 0 when
+    its node restarts: the first value plus every increase, a drop being a restart (its
+    new value all counted). Samples where it is absent are NaN and skipped."""
+    c = np.asarray(c, float)
+    c = c[np.isfinite(c)]
+    if not c.size:
+        return 0
+    d = np.diff(c)
+    return int(c[0] + np.sum(np.where(d >= 0, d, c[1:])))
+
+
 def link_stats(log):
     """{"R<-S": {...}} per directed link the controller of R listens on: steps R computed,
     steps it used a message of S, the fraction without one (lost, late beyond
     max_neighbour_age, or not yet arrived), the age distribution (steps) of the used ones,
-    and how often the used message was older than the one of the step before
-    (a reordered or repeated message: the newer one was lost or is still on its way)."""
+    how often the used message was older than the one of the step before
+    (a reordered or repeated message: the newer one was lost or is still on its way), and
+    the node's own per-link counters (telemetry_t link_*: messages received, lost, late
+    and reordered, each message counted once; with the loss fraction lost / (received +
+    lost)), when the log has them."""
     te = log.telemetry
     out = {}
     if te is None or "neighbour_age" not in te:
@@ -53,6 +71,11 @@ def link_stats(log):
                 "age_hist": {str(a): int(c) for a, c in enumerate(hist) if c},
                 "steps_reusing_an_older_message": stale_repeat,
             }
+            if "link_received" in te:
+                counts = {c: counter_total(te[f"link_{c}"][rows, n, j]) for c in LINK_COUNTERS}
+                sent = counts["received"] + counts["lost"]
+                counts["loss_fraction"] = counts["lost"] / sent if sent else None
+                out[f"{rid}<-{sid}"].update(counts)
     return out
 
 

@@ -416,6 +416,46 @@ def neighbour_drops_png(log, path, pdf=False):
     return _save(fig, path, pdf)
 
 
+def links_png(log, path, pdf=False):
+    """Per directed link (receiver row, sender column), one figure of three matrices: the
+    share of its messages the radio lost, the mean and largest age of the messages used,
+    and the messages that came after a newer one (netstats.link_stats)."""
+    from .netstats import link_stats
+    links = link_stats(log)
+    ids = [int(i) for i in log.ids]
+    N = len(ids)
+    loss, age, reord = (np.full((N, N), np.nan) for _ in range(3))
+    oldest = np.zeros((N, N), int)
+    for key, st in links.items():
+        r, snd = (ids.index(int(x)) for x in key.split("<-"))
+        lf = st.get("loss_fraction", st["fraction_without"])
+        loss[r, snd] = np.nan if lf is None else 100.0 * lf
+        age[r, snd] = np.nan if st["age_mean_steps"] is None else st["age_mean_steps"]
+        oldest[r, snd] = st["age_max_steps"] or 0
+        reord[r, snd] = st.get("reordered", st["steps_reusing_an_older_message"])
+    fig, axs = plt.subplots(1, 3, figsize=(17, 5.6))
+    what = (("lost [% of sent]" if any("loss_fraction" in v for v in links.values())
+             else "steps without a usable message [%]", loss, "Reds", "{:.0f}"),
+            ("age of the messages used: mean (max) [steps]", age, "Blues", "{:.1f}"),
+            ("messages after a newer one (reordered)" if any("reordered" in v for v in links.values())
+             else "steps reusing an older message", reord, "Purples", "{:.0f}"))
+    for ax, (title, m, cmap, f) in zip(axs, what):
+        im = ax.imshow(np.ma.masked_invalid(m), cmap=cmap, vmin=0)
+        fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04).set_label(title.split(" [")[0], fontsize=7)
+        for r in range(N):
+            for c in range(N):
+                if np.isfinite(m[r, c]):
+                    text = f.format(m[r, c]) + (f"\n({oldest[r, c]})" if m is age else "")
+                    ax.text(c, r, text, ha="center", va="center", fontsize=6)
+        ax.set_xticks(range(N), ids, fontsize=7)
+        ax.set_yticks(range(N), ids, fontsize=7)
+        ax.set_xlabel("sender")
+        ax.set_ylabel("receiver")
+        ax.set_title(title, fontsize=9)
+    fig.suptitle("per directed link, over the run" + ("" if links else " - no neighbour telemetry in this log"))
+    return _save(fig, path, pdf)
+
+
 # name (without extension) -> what it shows; the order analyze writes and prints them in
 FIGURES = {
     "trajectory": "3-D trajectories of the target, leaders and followers",
@@ -428,6 +468,7 @@ FIGURES = {
     "sliding": "sliding variables s per UAV and channel",
     "neighbour_age": "oldest neighbour message used, and the share of none usable, per UAV",
     "neighbour_drops": "neighbour messages not used over the run, per UAV",
+    "links": "per directed link: messages lost, age of those used, reordered",
 }
 
 
@@ -447,4 +488,5 @@ def run_figures(log, series, out_dir, threshold=None, pdf=False):
     out += sliding_png(log, p("sliding"), pdf)
     out += neighbour_age_png(log, p("neighbour_age"), pdf)
     out += neighbour_drops_png(log, p("neighbour_drops"), pdf)
+    out += links_png(log, p("links"), pdf)
     return out

@@ -309,6 +309,65 @@ START_TEST(node_uses_what_the_model_delivered_by_each_step)
 }
 END_TEST
 
+/* The node's per-link counters of telemetry_t (link_*) against the model's own decisions:
+ * each message counted once, received or lost, and as reordered when a newer message of
+ * the link was due no later than it (so it is never used). Jitter of 4 steps reorders often. */
+START_TEST(per_link_counters_match_the_models_decisions)
+{
+    enum { STEPS = 300, LAG_MAX = 7 };
+    static fc_node n;
+    fc_netmodel m = model(0.2, 0.0, 3.0, 4.0);
+    fcswarm_neighbour_t out;
+    fcswarm_telemetry_t tel;
+    fcswarm_command_t cmd;
+    fcswarm_sensors_t sen;
+    int64_t due[2][STEPS];
+    int32_t k, s2;
+    int j;
+    node_with_neighbours(&n);
+    fc_node_set_network(&n, &m);
+    for (k = 0; k < STEPS; ++k) {
+        for (j = 0; j < 2; ++j) {
+            fcswarm_neighbour_t a = nbr_msg(2 + j, k);
+            ck_assert_int_eq(fc_node_put_neighbour(&n, &a), j);
+        }
+        sen = sensors_at(k);
+        fc_node_compute(&n, &sen, NULL, &out, &tel, &cmd);
+    }
+    for (j = 0; j < 2; ++j) {
+        fc_net_link link = {-1, 0};
+        long received = 0, lost = 0, reordered = 0;
+        for (k = 0; k < STEPS; ++k) {
+            int64_t d;
+            fc_net_fate f = fc_net_decide(&m, &link, 2 + j, 1, k, &d);
+            due[j][k] = f == FC_NET_DELIVERED ? d : -1;
+        }
+        /* counted at step k + 1: the messages of steps 0 .. STEPS - 2 */
+        for (k = 0; k + 1 < STEPS; ++k) {
+            bool overtaken = false;
+            if (due[j][k] < 0) {
+                ++lost;
+                continue;
+            }
+            ++received;
+            ck_assert(due[j][k] - k <= LAG_MAX);
+            for (s2 = k + 1; s2 < STEPS && s2 <= k + LAG_MAX; ++s2) {
+                /* a newer one due first or with it, by the last step computed */
+                overtaken = overtaken || (due[j][s2] >= 0 && due[j][s2] <= due[j][k] &&
+                                          due[j][s2] <= STEPS - 1);
+            }
+            reordered += overtaken;
+        }
+        ck_assert_int_eq(tel.link_received[j], received);
+        ck_assert_int_eq(tel.link_lost[j], lost);
+        ck_assert_int_eq(tel.link_late[j], 0); /* lag <= 7 <= max_neighbour_age = 20 */
+        ck_assert_int_eq(tel.link_reordered[j], reordered);
+        ck_assert(reordered > 10 && lost > 20); /* the case is exercised */
+    }
+    ck_assert_int_eq(tel.link_received[2], 0); /* not a configured slot */
+}
+END_TEST
+
 START_TEST(a_restarted_node_ignores_what_came_before)
 {
     static fc_node n;
@@ -353,6 +412,7 @@ Suite *netmodel_suite(void)
     tcase_add_test(tc, model_travels_in_the_config_message);
     tcase_add_test(tc, node_uses_what_the_model_delivered_by_each_step);
     tcase_add_test(tc, a_restarted_node_ignores_what_came_before);
+    tcase_add_test(tc, per_link_counters_match_the_models_decisions);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -4,6 +4,7 @@ table and the paper's claims with the test each is held to (claims.Claim)."""
 from . import measures as MS
 from . import plotting as PL
 from .claims import Claim, Experiment, Row
+from .degradation import NETWORK
 from .measures import FORMATION_CLAIM_M, HULL_TOL_M, LAWS, REPAIRS, SIGMA0, SIGMA1
 from .runs import batch_command
 
@@ -251,5 +252,5 @@ FIG15 = Experiment(
      "controller itself rotates with the bank angle; the FTESO must carry it as disturbance, and the bank "
      "command ends up alternating between its limits. Table 3's canonical bias is 0.5 deg."])
 
-EXPERIMENTS = [FIG5, FIG6, FIG7, FIG8, FIG9, FIG10, FIG11, FIG12, FIG13, FIG14, LITERAL, PLANAR, FIG15]
+EXPERIMENTS = [FIG5, FIG6, FIG7, FIG8, FIG9, FIG10, FIG11, FIG12, FIG13, FIG14, LITERAL, PLANAR, FIG15, NETWORK]
 IDS = [e.id for e in EXPERIMENTS]
