@@ -213,7 +213,7 @@ def plot(runs, n, path):
                 ax = axs[row, col]
                 ax.semilogy([scale * x for x in xs], y, color=color, ls=ls, marker="o", label=lab)
                 ax.set_xlabel(unit)
-                ax.set_ylabel(f"leaders' formation error, {what.upper()} over the last quarter [m]")
+                ax.set_ylabel(f"formation error, {what.upper()} [m]")
     for ax in axs[:, :2].ravel():
         ax.axhline(n["cubic_lossy_bound"] or np.nan, color="black", ls=":", lw=1,
                    label=f"{TARGET_RATIO:g}x the loss-free cubic")
@@ -234,7 +234,8 @@ def plot(runs, n, path):
     for ax in axs.ravel():
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-    fig.suptitle("Degradation under a lossy, late radio (solid: D1 prediction on, dashed: off)")
+    fig.suptitle("Degradation under a lossy, late radio: the leaders' formation error over the last quarter "
+                 "(loss at delay 0, delay at loss 0; solid: D1 prediction on, dashed: off)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
