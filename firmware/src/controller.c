@@ -527,39 +527,31 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
     fc_dfte_sums_begin(&c->dfte, &ref, &ds);
     for (j = 0; j < p->n_neighbours; ++j) {
         const fc_neighbour_msg *msg;
-        fc_vec3 pj, qj, hj, hdj, epj, eqj;
         float w = p->neighbour_weights[j];
+        uint32_t age;
+        float lead = 0.0f, lead_eq = 0.0f; /* no prediction: x + 0 x' = x */
         if (chosen[j] < 0) {
             continue;
         }
         msg = &nbrs[chosen[j]];
+        age = k - msg->step; /* <= max age <= 1000 */
         if (tel != 0) {
-            tel->neighbour_age[j] = (uint16_t)(k - msg->step); /* <= max age <= 1000 */
+            tel->neighbour_age[j] = (uint16_t)age;
         }
-        pj = msg->p_est;
-        qj = msg->q_est;
-        hj = msg->h;
-        hdj = msg->h_dot;
-        epj = msg->e_p;
-        eqj = msg->e_q;
         if (p->predict_neighbours) {
             /* D1: bring every field of the neighbour's step k - a to step k, first order
              * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a);
              * e_q' (the lower layer's acceleration, which its switching control changes
              * within a few steps) over at most error_rate_horizon steps of it */
-            uint32_t age = k - msg->step;
-            float lead = (float)age * p->dt;
-            float lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
-            pj = fc_v3_axpy(pj, lead, msg->q_est);
-            qj = fc_v3_axpy(qj, lead, msg->q_est_dot);
-            hj = fc_v3_axpy(hj, lead, msg->h_dot);
-            hdj = fc_v3_axpy(hdj, lead, msg->h_ddot);
-            epj = fc_v3_axpy(epj, lead, msg->e_q);
-            eqj = fc_v3_axpy(eqj, lead_eq, msg->e_q_dot);
+            lead = (float)age * p->dt;
+            lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
         }
-        fc_dfte_sums_add(&c->dfte, &ds, pj, qj, hj, hdj, w);
-        sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, epj));
-        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, eqj));
+        /* the predicted fields go straight into the sums (no copies: stack budget) */
+        fc_dfte_sums_add(&c->dfte, &ds, fc_v3_axpy(msg->p_est, lead, msg->q_est),
+                         fc_v3_axpy(msg->q_est, lead, msg->q_est_dot), fc_v3_axpy(msg->h, lead, msg->h_dot),
+                         fc_v3_axpy(msg->h_dot, lead, msg->h_ddot), w);
+        sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_axpy(msg->e_p, lead, msg->e_q)));
+        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_axpy(msg->e_q, lead_eq, msg->e_q_dot)));
     }
     if (p->hears_target) {
         if (target_usable(c, s)) {

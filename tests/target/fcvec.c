@@ -208,6 +208,9 @@ void fcv_message(fcv_io *io, fc_neighbour_msg *m)
     fcv_vec3(io, &m->h_dot);
     fcv_vec3(io, &m->e_p);
     fcv_vec3(io, &m->e_q);
+    fcv_vec3(io, &m->q_est_dot);
+    fcv_vec3(io, &m->h_ddot);
+    fcv_vec3(io, &m->e_q_dot);
 }
 
 void fcv_counts(fcv_io *io, fc_neighbour_counts *c)
@@ -235,6 +238,7 @@ void fcv_controller_const(fcv_io *io, fc_controller *c)
     fcv_f32(io, &c->speed_max);
     fcv_f32(io, &c->airspeed_max);
     fcv_f32(io, &c->estimate_rate_max);
+    fcv_f32(io, &c->accel_gate);
     fcv_formation_params(io, &c->formation.p);
     fcv_f32(io, &c->formation.dt);
     fcv_u32(io, &c->formation.turn_hi);

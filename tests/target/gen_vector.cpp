@@ -54,8 +54,9 @@ struct Window {
     std::uint32_t first, n;
 };
 // Start-up (saturation, largest transients), actuator faults from t = 60 s (step 6000),
-// sensor faults from t = 120 s (step 12000).
-const std::array<Window, 3> kWindows{{{0, 400}, {5800, 1000}, {11900, 600}}};
+// sensor faults from t = 120 s (step 12000). 1700 steps: the input vector (~2.2 kB per
+// step with D1's message rates) must fit in SSRAM1's 4 MiB beside the code.
+const std::array<Window, 3> kWindows{{{0, 400}, {5800, 800}, {11900, 500}}};
 const std::array<int, 3> kRecorded{{1, 3, 10}};  // leader + target, leader, follower
 
 // A growing byte stream written through fcvec's io functions.
