@@ -5,7 +5,8 @@
  *   offset 0  id      u16
  *          2  step    u32
  *          6  valid   u8 (0 or 1)
- *          7  p_est, q_est, h, h_dot, e_p, e_q: 18 x IEEE-754 binary32 (their bits, x y z)
+ *          7  p_est, q_est, h, h_dot, e_p, e_q, q_est_dot, h_ddot, e_q_dot:
+ *             27 x IEEE-754 binary32 (their bits, x y z)
  * A transport may carry the message in any encoding (the SITL's neighbour_t); the tag is
  * over this layout of the decoded values, so any change of a field changes the bytes.
  *
@@ -23,8 +24,8 @@
 extern "C" {
 #endif
 
-#define FC_NEIGHBOUR_WIRE_FLOATS 18
-#define FC_NEIGHBOUR_WIRE_BYTES (2 + 4 + 1 + 4 * FC_NEIGHBOUR_WIRE_FLOATS) /* 79 */
+#define FC_NEIGHBOUR_WIRE_FLOATS 27
+#define FC_NEIGHBOUR_WIRE_BYTES (2 + 4 + 1 + 4 * FC_NEIGHBOUR_WIRE_FLOATS) /* 115 */
 
 /* m -> out (every byte written). Returns FC_NEIGHBOUR_WIRE_BYTES, or 0 for NULL pointers. */
 size_t fc_neighbour_pack(const fc_neighbour_msg *m, uint8_t out[FC_NEIGHBOUR_WIRE_BYTES]);

@@ -22,7 +22,9 @@ static uint32_t fc_wire_get32(const uint8_t *p)
 /* The vector fields in wire order (fc_wire.h). */
 static const size_t fc_wire_vectors[FC_NEIGHBOUR_WIRE_FLOATS / 3] = {
     offsetof(fc_neighbour_msg, p_est), offsetof(fc_neighbour_msg, q_est), offsetof(fc_neighbour_msg, h),
-    offsetof(fc_neighbour_msg, h_dot), offsetof(fc_neighbour_msg, e_p),   offsetof(fc_neighbour_msg, e_q)};
+    offsetof(fc_neighbour_msg, h_dot), offsetof(fc_neighbour_msg, e_p),   offsetof(fc_neighbour_msg, e_q),
+    offsetof(fc_neighbour_msg, q_est_dot), offsetof(fc_neighbour_msg, h_ddot),
+    offsetof(fc_neighbour_msg, e_q_dot)};
 
 size_t fc_neighbour_pack(const fc_neighbour_msg *m, uint8_t out[FC_NEIGHBOUR_WIRE_BYTES])
 {

@@ -167,6 +167,9 @@ void fc_neighbour_to_msg(const fc_neighbour_msg *m, int64_t utime, fcswarm_neigh
     v3_to(out->h_dot, m->h_dot);
     v3_to(out->e_p, m->e_p);
     v3_to(out->e_q, m->e_q);
+    v3_to(out->q_est_dot, m->q_est_dot);
+    v3_to(out->h_ddot, m->h_ddot);
+    v3_to(out->e_q_dot, m->e_q_dot);
 }
 
 void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out)
@@ -181,6 +184,9 @@ void fc_neighbour_from_msg(const fcswarm_neighbour_t *m, fc_neighbour_msg *out)
     v3_from(&out->h_dot, m->h_dot);
     v3_from(&out->e_p, m->e_p);
     v3_from(&out->e_q, m->e_q);
+    v3_from(&out->q_est_dot, m->q_est_dot);
+    v3_from(&out->h_ddot, m->h_ddot);
+    v3_from(&out->e_q_dot, m->e_q_dot);
 }
 
 void fc_command_to_msg(const fc_telemetry *tel, int32_t id, int64_t utime, fcswarm_command_t *out)
@@ -209,9 +215,8 @@ void fc_command_from_telemetry_msg(const fcswarm_telemetry_t *m, fcswarm_command
     out->saturated = m->saturated;
 }
 
-/* The counters are uint32 (saturating); the int32 fields saturate at INT32_MAX instead
- * of showing a negative count after 2^31 (31 days of 8 neighbours at 100 Hz). */
-static int32_t count_to(uint32_t n)
+/* The counters are uint32 (saturating); the int32 fields saturate (fc_msgmap.h). */
+int32_t fc_count_to_i32(uint32_t n)
 {
     return n > (uint32_t)INT32_MAX ? INT32_MAX : (int32_t)n;
 }
@@ -219,11 +224,11 @@ static int32_t count_to(uint32_t n)
 static void counts_to(const fc_neighbour_counts *c, int32_t *used, int32_t *missing, int32_t *stale,
                       int32_t *unknown, int32_t *nonfinite)
 {
-    *used = count_to(c->used);
-    *missing = count_to(c->missing);
-    *stale = count_to(c->stale);
-    *unknown = count_to(c->unknown);
-    *nonfinite = count_to(c->nonfinite);
+    *used = fc_count_to_i32(c->used);
+    *missing = fc_count_to_i32(c->missing);
+    *stale = fc_count_to_i32(c->stale);
+    *unknown = fc_count_to_i32(c->unknown);
+    *nonfinite = fc_count_to_i32(c->nonfinite);
 }
 
 void fc_telemetry_to_msg(const fc_telemetry *tel, const fc_controller_params *p, int32_t id,

@@ -42,6 +42,14 @@ typedef struct {
     uint32_t lost_random, lost_outage, lost_crash;
 } fc_node_link_stats;
 
+/* The per-link statistics of telemetry_t (link_*), counted by fc_node_compute at step k for
+ * the message of step k - 1 (which the lockstep has stored by then in both modes), and for
+ * the messages a newer one overtook when the link's message in use advances; zeroed at a
+ * restart, like a fresh node process. */
+typedef struct {
+    uint32_t received, lost, late, reordered;
+} fc_node_link_telemetry;
+
 typedef struct {
     fc_controller ctl;
     int32_t id;
@@ -62,6 +70,7 @@ typedef struct {
     fc_auth auth;       /* own key, neighbours' keys and replay windows, counts per result */
     uint8_t tag[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY][FC_AUTH_TAG_BYTES]; /* of hist */
     uint32_t duplicates; /* a stored message again, bit for bit (a resend): not verified */
+    fc_node_link_telemetry link_tel[FC_MAX_NEIGHBOURS];
 } fc_node;
 
 /* The replay window's freshness bound, in steps of the receiver's clock: a message

@@ -298,18 +298,18 @@ START_TEST(wire_packs_the_documented_little_endian_layout)
     m.step = 0x03040506u;
     m.valid = true;
     m.p_est.v[0] = 1.0f;   /* 0x3f800000 */
-    m.e_q.v[2] = -2.0f;    /* 0xc0000000, the last float */
+    m.e_q_dot.v[2] = -2.0f; /* 0xc0000000, the last float */
     m.q_est.v[1] = 0.5f;   /* 0x3f000000, float 4 */
-    ck_assert_uint_eq(FC_NEIGHBOUR_WIRE_BYTES, 79u);
+    ck_assert_uint_eq(FC_NEIGHBOUR_WIRE_BYTES, 115u);
     ck_assert_uint_eq(fc_neighbour_pack(&m, b), FC_NEIGHBOUR_WIRE_BYTES);
     hex_eq(b, "020106050403" "01" "0000803f", 11);
     hex_eq(b + 7 + 4 * 4, "0000003f", 4);
-    hex_eq(b + 7 + 4 * 17, "000000c0", 4);
+    hex_eq(b + 7 + 4 * 26, "000000c0", 4);
     ck_assert_int_eq(fc_neighbour_unpack(b, &back), 0);
     ck_assert_uint_eq(back.id, m.id);
     ck_assert_uint_eq(back.step, m.step);
     ck_assert(back.valid);
-    ck_assert(back.p_est.v[0] == 1.0f && back.q_est.v[1] == 0.5f && back.e_q.v[2] == -2.0f);
+    ck_assert(back.p_est.v[0] == 1.0f && back.q_est.v[1] == 0.5f && back.e_q_dot.v[2] == -2.0f);
 }
 END_TEST
 
@@ -331,6 +331,9 @@ START_TEST(wire_every_field_changes_its_bytes_and_round_trips_bit_for_bit)
     f[9] = &m.h_dot.v[0]; f[10] = &m.h_dot.v[1]; f[11] = &m.h_dot.v[2];
     f[12] = &m.e_p.v[0]; f[13] = &m.e_p.v[1]; f[14] = &m.e_p.v[2];
     f[15] = &m.e_q.v[0]; f[16] = &m.e_q.v[1]; f[17] = &m.e_q.v[2];
+    f[18] = &m.q_est_dot.v[0]; f[19] = &m.q_est_dot.v[1]; f[20] = &m.q_est_dot.v[2];
+    f[21] = &m.h_ddot.v[0]; f[22] = &m.h_ddot.v[1]; f[23] = &m.h_ddot.v[2];
+    f[24] = &m.e_q_dot.v[0]; f[25] = &m.e_q_dot.v[1]; f[26] = &m.e_q_dot.v[2];
     for (i = 0; i < FC_NEIGHBOUR_WIRE_FLOATS; ++i) *f[i] = (float)(i + 1) * 0.25f;
     (void)fc_neighbour_pack(&m, ref);
     for (i = 0; i < FC_NEIGHBOUR_WIRE_FLOATS; ++i) {
@@ -382,7 +385,7 @@ START_TEST(auth_tag_of_a_neighbour_message_matches_hashlib)
     (void)fc_neighbour_pack(&m, bytes);
     ck_assert_int_eq(fc_auth_init(&a, 1u, 3u, key, NULL, 0, SKEW), 0);
     ck_assert_int_eq(fc_auth_sign(&a, 5u, 50000, bytes, sizeof bytes, tag, NULL), 0);
-    hex_eq(tag, "847f95d3ab8ccbf7e6d3c9217a0d3a6d", FC_AUTH_TAG_BYTES);
+    hex_eq(tag, "d3bdc45c9fe84b5417422b08b742f809", FC_AUTH_TAG_BYTES);
     ck_assert_int_eq(fc_auth_sign(&a, 5u, 50000, bytes, sizeof bytes, again, NULL), 0);
     ck_assert_mem_eq(tag, again, FC_AUTH_TAG_BYTES); /* the cached state is not consumed */
     {   /* the cached keyed state gives the one-shot keyed hash */

@@ -1,6 +1,6 @@
 /* The cost of the neighbour-link authentication on the target (`make bench-auth-arm`,
  * part of `make bench`): instructions per fc_neighbour_pack, fc_auth_sign and
- * fc_auth_verify of one neighbour message (fc_wire.h's 79 bytes), counted with the port's
+ * fc_auth_verify of one neighbour message (fc_wire.h's 115 bytes), counted with the port's
  * SysTick counter under QEMU -icount shift=0 (one instruction per ns), averaged over
  * N_CALLS calls of each. Prints figures only; exits 1 if a verify fails. */
 #include <stdio.h>

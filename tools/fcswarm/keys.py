@@ -79,9 +79,11 @@ def uav_key(master, uav_id):
 
 def neighbour_bytes(m):
     """fc_wire.h's canonical bytes of a neighbour_t (an lcm object or any object with its
-    fields): id u16, step u32, valid u8, then p_est, q_est, h, h_dot, e_p, e_q as float32."""
-    floats = [*m.p_est, *m.q_est, *m.h, *m.h_dot, *m.e_p, *m.e_q]
-    return struct.pack("<HIB18f", m.id & 0xFFFF, m.step & 0xFFFFFFFF, 1 if m.valid else 0, *floats)
+    fields): id u16, step u32, valid u8, then p_est, q_est, h, h_dot, e_p, e_q, q_est_dot,
+    h_ddot, e_q_dot as float32."""
+    floats = [*m.p_est, *m.q_est, *m.h, *m.h_dot, *m.e_p, *m.e_q, *m.q_est_dot, *m.h_ddot,
+              *m.e_q_dot]
+    return struct.pack("<HIB27f", m.id & 0xFFFF, m.step & 0xFFFFFFFF, 1 if m.valid else 0, *floats)
 
 
 def neighbour_tag(key, m):
