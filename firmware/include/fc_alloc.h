@@ -105,11 +105,14 @@ typedef struct {
     fc_command cmd;       /* saturated, always finite and inside the limits */
     fc_command unsat;     /* before saturation (may be large; finite unless the input is not) */
     fc_vec3 u_ach;        /* virtual control the saturated command achieves */
+    fc_vec3 lift_sensitivity; /* du/dC_L0 = (qS/m) R [0, cos phi, sin phi] of the command
+                                 (m/s^2 per unit C_L; 0 when held): for fc_liftest.h */
     uint32_t saturated;   /* FC_SAT_* flags */
 } fc_alloc_result;
 
 typedef struct {
-    fc_alloc_params p;
+    fc_alloc_params p;    /* the model in force: with X1 (fc_liftest.h) the controller sets
+                             p.cl0 = its nominal C_L0 + the estimated offset each step */
     float induced_k;      /* l_c / (pi l_b) */
     fc_command last;      /* last valid saturated command (the safe fallback) */
 } fc_alloc_state;

@@ -34,6 +34,7 @@
 #include "fc_dfte.h"
 #include "fc_formation.h"
 #include "fc_fteso.h"
+#include "fc_liftest.h"
 #include "fc_math.h"
 #include "fc_nitsm.h"
 #include "fc_status.h"
@@ -77,6 +78,7 @@ typedef struct {
     fc_nitsm_params nitsm;
     fc_switching_params switching;
     fc_alloc_params alloc;
+    fc_liftest_params liftest; /* X1: the lift-coefficient offset estimate (issue 13) */
 } fc_controller_params;
 
 /* Sensors of step k (SPEC E14, E19), and the target for a leader that hears it. */
@@ -151,6 +153,7 @@ typedef struct {
     fc_nitsm_state nitsm;
     fc_switching_state switching;
     fc_alloc_state alloc;
+    fc_liftest_state liftest;
     uint32_t next_step;
     /* step k's values, for the outgoing message and the commit */
     fc_neighbour_msg out;

@@ -169,6 +169,17 @@
     X(A, alloc, trim_airspeed, alloc_trim_airspeed, F, 20.0f, 20.0f, 0.0f, FLT_MAX, OC,        \
       AL_TRIM_AIRSPEED, FILE, "controller.alloc.trim_airspeed_mps", "")
 
+/* fc_liftest_params: project extension X1 (issue 13, docs/interpretations.md): the lift-
+ * coefficient offset estimated from d^ and put into the allocation's model. Off in the
+ * literal preset (E20). */
+#define FC_PARAMS_LIFTEST(X, A)                                                              \
+    X(A, liftest, enabled, liftest_enabled, B, true, false, 0, 1, CC, NONE, FILE,              \
+      "controller.fault_estimation.enabled", "")                                              \
+    X(A, liftest, rate, liftest_rate, F, 0.2f, 0.2f, 0.0f, 10.0f, OC, LIFTEST_RATE, FILE,      \
+      "controller.fault_estimation.rate_per_s", "")                                           \
+    X(A, liftest, max_offset, liftest_max_offset, F, 1.5f, 1.5f, 0.0f, 10.0f, OC,              \
+      LIFTEST_MAX_OFFSET, FILE, "controller.fault_estimation.max_cl_offset", "")
+
 /* The whole table, in the order of fc_controller_params. */
 #define FC_PARAM_TABLE(X, A)                                                                 \
     FC_PARAMS_CTL(X, A)                                                                      \
@@ -177,7 +188,8 @@
     FC_PARAMS_FTESO(X, A)                                                                    \
     FC_PARAMS_NITSM(X, A)                                                                    \
     FC_PARAMS_SWITCHING(X, A)                                                                \
-    FC_PARAMS_ALLOC(X, A)
+    FC_PARAMS_ALLOC(X, A)                                                                    \
+    FC_PARAMS_LIFTEST(X, A)
 
 /* The field of a row in an fc_controller_params *p: FC_PARAM_REF(p, block, field). */
 #define FC_PARAM_REF(p, block, field) (FC_PARAM_BLOCK_##block(p).field)
@@ -188,6 +200,7 @@
 #define FC_PARAM_BLOCK_nitsm(p) ((p)->nitsm)
 #define FC_PARAM_BLOCK_switching(p) ((p)->switching)
 #define FC_PARAM_BLOCK_alloc(p) ((p)->alloc)
+#define FC_PARAM_BLOCK_liftest(p) ((p)->liftest)
 
 /* The field's path in fc_controller_params as a string, "switching.leak_rate", "dt". */
 #define FC_PARAM_PATH(block, field) FC_PARAM_PREFIX_##block #field
@@ -198,6 +211,7 @@
 #define FC_PARAM_PREFIX_nitsm "nitsm."
 #define FC_PARAM_PREFIX_switching "switching."
 #define FC_PARAM_PREFIX_alloc "alloc."
+#define FC_PARAM_PREFIX_liftest "liftest."
 
 /* Range ends: FC_PARAM_LO_OPEN_<range>, FC_PARAM_HI_OPEN_<range>. */
 #define FC_PARAM_LO_OPEN_CC 0

@@ -101,6 +101,7 @@ fc_alloc_result fc_alloc_hold(const fc_alloc_state *st)
     res.cmd = st->last;
     res.unsat = st->last;
     res.u_ach = fc_alloc_forward(st, st->last, 0.0f, 0.0f, st->p.trim_airspeed);
+    res.lift_sensitivity = fc_v3_zero();
     return res;
 }
 
@@ -236,6 +237,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
          * limit (fc_satf passes the NaN through to this check) */
         res.cmd = st->last;
         res.saturated = FC_SAT_INVALID | FC_SAT_OVERFLOW;
+        res.lift_sensitivity = fc_v3_zero();
         res.u_ach = fc_alloc_forward(st, st->last, theta_m, psi_m, airspeed);
         return res;
     }
@@ -252,6 +254,11 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
         res.saturated |= FC_SAT_PHI;
     }
     st->last = res.cmd;
+    /* du/dC_L0 = (qS/m) R [0, cos phi, sin phi] (eq (2), (4)): the lift direction (X1) */
+    {
+        float qs_m = qs / p->mass;
+        res.lift_sensitivity = fc_m3_mul(&r, fc_v3(0.0f, qs_m * cphi, qs_m * sphi));
+    }
     res.u_ach = res.saturated == 0u ? u
                                     : forward_model(st, &r, qs, res.cmd.thrust, c.alpha, ca, sa,
                                                     cphi, sphi);

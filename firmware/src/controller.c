@@ -190,6 +190,10 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     if (st != FC_OK) {
         return st;
     }
+    st = fc_liftest_init(&c->liftest, &p->liftest);
+    if (st != FC_OK) {
+        return st;
+    }
     c->p = *p;
     c->p.dfte.use_offsets = dp.use_offsets;
     set_bounds(c);
@@ -404,6 +408,10 @@ static bool repair_state(fc_controller *c, const fc_sensors *s)
     if (!fc_isfinite(c->alloc.last.thrust) || !fc_isfinite(c->alloc.last.alpha) ||
         !fc_isfinite(c->alloc.last.phi)) {
         (void)fc_alloc_init(&c->alloc, &c->alloc.p); /* the safe command: trim */
+        repaired = true;
+    }
+    if (!fc_isfinite(c->liftest.offset)) {
+        fc_liftest_reset(&c->liftest); /* X1: the nominal model again */
         repaired = true;
     }
     return repaired;
@@ -673,8 +681,11 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         t->u_ach = a.u_ach;
         return a.cmd;
     }
+    /* X1: the allocation inverts the model with the estimated lift-coefficient offset */
+    c->alloc.p.cl0 = c->p.alloc.cl0 + c->liftest.offset;
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
     (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
+    fc_liftest_step(&c->liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);
     t->saturated = a.saturated;
     t->cmd = a.cmd;
     return a.cmd;

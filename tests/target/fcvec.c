@@ -168,6 +168,7 @@ FCV_BLOCK(fteso, fc_fteso_params, FC_PARAMS_FTESO)
 FCV_BLOCK(nitsm, fc_nitsm_params, FC_PARAMS_NITSM)
 FCV_BLOCK(switching, fc_switching_params, FC_PARAMS_SWITCHING)
 FCV_BLOCK(alloc, fc_alloc_params, FC_PARAMS_ALLOC)
+FCV_BLOCK(liftest, fc_liftest_params, FC_PARAMS_LIFTEST)
 
 void fcv_params(fcv_io *io, fc_controller_params *p)
 {
@@ -188,6 +189,7 @@ void fcv_params(fcv_io *io, fc_controller_params *p)
     fcv_nitsm_params(io, &p->nitsm);
     fcv_switching_params(io, &p->switching);
     fcv_alloc_params(io, &p->alloc);
+    fcv_liftest_params(io, &p->liftest);
 }
 
 void fcv_command(fcv_io *io, fc_command *c)

@@ -758,7 +758,7 @@ ControllerBase read_controller(const Table& c, const Airframe& af, double cl_alp
     // Every [controller.x] table: the FILE rows of fc_param_table.h, then the keys the
     // table sets by rule (dfte m1..m4, the STA/FSTA gain arrays).
     std::map<std::string, Table> sub;
-    for (const char* name : {"dfte", "fteso", "nitsm", "switching", "alloc", "comms"}) {
+    for (const char* name : {"dfte", "fteso", "nitsm", "switching", "alloc", "comms", "fault_estimation"}) {
         const std::string table = std::string("controller.") + name;
         const std::vector<std::string> keys =
             std::string(name) == "dfte" ? table_keys(table, {"m3", "m4"}) : table_keys(table);
@@ -1163,7 +1163,7 @@ Scenario build(const toml::table& root_table, const std::string& file)
 
     // [controller]
     const ControllerBase cbase =
-        read_controller(root.table("controller", {"preset", "dfte", "fteso", "nitsm", "switching", "alloc", "comms"}),
+        read_controller(root.table("controller", {"preset", "dfte", "fteso", "nitsm", "switching", "alloc", "comms", "fault_estimation"}),
                         airframe, airframe_table.number("cl_alpha_per_deg"), limits, sc.dt_s, sc.preset);
 
     // [target], [wind], [disturbance], [faults]
