@@ -30,6 +30,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "fc_accest.h"
 #include "fc_alloc.h"
 #include "fc_dfte.h"
 #include "fc_formation.h"
@@ -79,6 +80,7 @@ typedef struct {
     fc_switching_params switching;
     fc_alloc_params alloc;
     fc_liftest_params liftest; /* X1: the lift-coefficient offset estimate (issue 13) */
+    fc_accest_params accest;   /* X2: the reference acceleration estimate (issue 13) */
 } fc_controller_params;
 
 /* Sensors of step k (SPEC E14, E19), and the target for a leader that hears it. */
@@ -154,6 +156,7 @@ typedef struct {
     fc_switching_state switching;
     fc_alloc_state alloc;
     fc_liftest_state liftest;
+    fc_accest_state accest;
     uint32_t next_step;
     /* step k's values, for the outgoing message and the commit */
     fc_neighbour_msg out;

@@ -44,8 +44,9 @@ typedef struct {
     float max_offset; /* c_max > 0: bound of |c^| */
 } fc_liftest_params;
 
+/* The parameters live in the caller's (fc_controller_params): the state is c^ alone
+ * (fc_controller's state must fit in 1 KiB). */
 typedef struct {
-    fc_liftest_params p;
     float offset; /* c^: lift-coefficient offset added to the model's C_L0 */
 } fc_liftest_state;
 
@@ -57,7 +58,8 @@ fc_status fc_liftest_init(fc_liftest_state *st, const fc_liftest_params *p);
 void fc_liftest_reset(fc_liftest_state *st);
 /* One step with the lumped estimate d_hat (m/s^2) and the allocation's sensitivity
  * s = du/dC_L0 (m/s^2) of the command just allocated; non-finite inputs leave c^ as is. */
-void fc_liftest_step(fc_liftest_state *st, fc_vec3 d_hat, fc_vec3 sensitivity, float dt);
+void fc_liftest_step(fc_liftest_state *st, const fc_liftest_params *p, fc_vec3 d_hat,
+                     fc_vec3 sensitivity, float dt);
 
 #ifdef __cplusplus
 }

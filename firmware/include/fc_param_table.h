@@ -180,6 +180,17 @@
     X(A, liftest, max_offset, liftest_max_offset, F, 1.5f, 1.5f, 0.0f, 10.0f, OC,              \
       LIFTEST_MAX_OFFSET, FILE, "controller.fault_estimation.max_cl_offset", "")
 
+/* fc_accest_params: project extension X2 (issue 13, docs/interpretations.md): the DFTE
+ * integrates its own velocity correction into an acceleration estimate. Off in the
+ * literal preset (E20). */
+#define FC_PARAMS_ACCEST(X, A)                                                               \
+    X(A, accest, enabled, accest_enabled, B, true, false, 0, 1, CC, NONE, FILE,                \
+      "controller.dfte.acceleration_estimate", "")                                            \
+    X(A, accest, rate, accest_rate, F, 0.5f, 0.5f, 0.0f, 100.0f, OC, ACCEST_RATE, FILE,        \
+      "controller.dfte.acceleration_rate_per_s", "")                                          \
+    X(A, accest, max_accel, accest_max_accel, F, 10.0f, 10.0f, 0.0f, 1000.0f, OC,             \
+      ACCEST_MAX_ACCEL, FILE, "controller.dfte.acceleration_max_mps2", "")
+
 /* The whole table, in the order of fc_controller_params. */
 #define FC_PARAM_TABLE(X, A)                                                                 \
     FC_PARAMS_CTL(X, A)                                                                      \
@@ -189,7 +200,8 @@
     FC_PARAMS_NITSM(X, A)                                                                    \
     FC_PARAMS_SWITCHING(X, A)                                                                \
     FC_PARAMS_ALLOC(X, A)                                                                    \
-    FC_PARAMS_LIFTEST(X, A)
+    FC_PARAMS_LIFTEST(X, A)                                                                  \
+    FC_PARAMS_ACCEST(X, A)
 
 /* The field of a row in an fc_controller_params *p: FC_PARAM_REF(p, block, field). */
 #define FC_PARAM_REF(p, block, field) (FC_PARAM_BLOCK_##block(p).field)
@@ -201,6 +213,7 @@
 #define FC_PARAM_BLOCK_switching(p) ((p)->switching)
 #define FC_PARAM_BLOCK_alloc(p) ((p)->alloc)
 #define FC_PARAM_BLOCK_liftest(p) ((p)->liftest)
+#define FC_PARAM_BLOCK_accest(p) ((p)->accest)
 
 /* The field's path in fc_controller_params as a string, "switching.leak_rate", "dt". */
 #define FC_PARAM_PATH(block, field) FC_PARAM_PREFIX_##block #field
@@ -212,6 +225,7 @@
 #define FC_PARAM_PREFIX_switching "switching."
 #define FC_PARAM_PREFIX_alloc "alloc."
 #define FC_PARAM_PREFIX_liftest "liftest."
+#define FC_PARAM_PREFIX_accest "accest."
 
 /* Range ends: FC_PARAM_LO_OPEN_<range>, FC_PARAM_HI_OPEN_<range>. */
 #define FC_PARAM_LO_OPEN_CC 0

@@ -127,7 +127,8 @@ static void set_bounds(fc_controller *c)
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
     c->estimate_rate_max =
         p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
-        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
+        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0) +
+        (p->accest.enabled ? p->accest.max_accel : 0.0f); /* X2's a^ moves q~ too */
 }
 
 static bool is_initialised(const fc_controller *c)
@@ -191,6 +192,10 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
         return st;
     }
     st = fc_liftest_init(&c->liftest, &p->liftest);
+    if (st != FC_OK) {
+        return st;
+    }
+    st = fc_accest_init(&c->accest, &p->accest);
     if (st != FC_OK) {
         return st;
     }
@@ -410,6 +415,10 @@ static bool repair_state(fc_controller *c, const fc_sensors *s)
         (void)fc_alloc_init(&c->alloc, &c->alloc.p); /* the safe command: trim */
         repaired = true;
     }
+    if (!fc_v3_isfinite(c->accest.accel)) {
+        fc_accest_reset(&c->accest); /* X2: (16)/(22) as printed until it builds up again */
+        repaired = true;
+    }
     if (!fc_isfinite(c->liftest.offset)) {
         fc_liftest_reset(&c->liftest); /* X1: the nominal model again */
         repaired = true;
@@ -558,6 +567,12 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
     }
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
     rates = fc_dfte_step_sums(&c->dfte, &ds, p->dt);
+    {
+        /* X2: q~' = -kv sig(sum_q) + a^ (fc_accest.h); E7 then sees the full q~' */
+        fc_vec3 acc = fc_accest_step(&c->accest, &p->accest, rates.q_dot, p->dt);
+        c->dfte.q_est = fc_v3_axpy(c->dfte.q_est, p->dt, acc);
+        rates.q_dot = fc_v3_add(rates.q_dot, acc);
+    }
 
     /* lower layer: (26), (25), (27)-(29), (30) */
     u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sum_ep, sum_eq, rates.q_dot);
@@ -685,7 +700,7 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
     c->alloc.p.cl0 = c->p.alloc.cl0 + c->liftest.offset;
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
     (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
-    fc_liftest_step(&c->liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);
+    fc_liftest_step(&c->liftest, &c->p.liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);
     t->saturated = a.saturated;
     t->cmd = a.cmd;
     return a.cmd;

@@ -13,7 +13,6 @@ fc_status fc_liftest_init(fc_liftest_state *st, const fc_liftest_params *p)
             return range;
         }
     }
-    st->p = *p;
     fc_liftest_reset(st);
     return FC_OK;
 }
@@ -23,16 +22,16 @@ void fc_liftest_reset(fc_liftest_state *st)
     st->offset = 0.0f;
 }
 
-void fc_liftest_step(fc_liftest_state *st, fc_vec3 d_hat, fc_vec3 sensitivity, float dt)
+void fc_liftest_step(fc_liftest_state *st, const fc_liftest_params *p, fc_vec3 d_hat,
+                     fc_vec3 sensitivity, float dt)
 {
     /* X1.2: c^' = gamma (s . d^) / (s . s), |c^'| <= gamma c_max, |c^| <= c_max */
     float ss = fc_v3_dot(sensitivity, sensitivity);
     float rate;
-    if (!st->p.enabled || !(ss >= FC_LIFTEST_MIN_SENSITIVITY * FC_LIFTEST_MIN_SENSITIVITY) ||
+    if (!p->enabled || !(ss >= FC_LIFTEST_MIN_SENSITIVITY * FC_LIFTEST_MIN_SENSITIVITY) ||
         !fc_v3_isfinite(d_hat) || !fc_isfinite(ss)) {
         return;
     }
-    rate = fc_satf(fc_v3_dot(sensitivity, d_hat) / ss, -st->p.max_offset, st->p.max_offset) *
-           st->p.rate;
-    st->offset = fc_satf(st->offset + dt * rate, -st->p.max_offset, st->p.max_offset);
+    rate = fc_satf(fc_v3_dot(sensitivity, d_hat) / ss, -p->max_offset, p->max_offset) * p->rate;
+    st->offset = fc_satf(st->offset + dt * rate, -p->max_offset, p->max_offset);
 }

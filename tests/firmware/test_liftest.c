@@ -39,8 +39,8 @@ START_TEST(offset_follows_the_derived_first_order_response_at_any_airspeed)
         double v = 30.0 + 15.0 * sin(0.05 * k * dt);
         fc_vec3 sa = sensitivity_at(v, n), sb = sensitivity_at(30.0, n);
         double bound;
-        fc_liftest_step(&a, fc_v3_scale(sa, (float)(c - a.offset)), sa, dt);
-        fc_liftest_step(&b, fc_v3_scale(sb, (float)(c - b.offset)), sb, dt);
+        fc_liftest_step(&a, &lp, fc_v3_scale(sa, (float)(c - a.offset)), sa, dt);
+        fc_liftest_step(&b, &lp, fc_v3_scale(sb, (float)(c - b.offset)), sb, dt);
         bound = c * pow(1.0 - lp.rate * dt, k) + 1e-5 * c;
         ck_assert_msg(fabs(c - a.offset) <= bound, "step %d: |c - c^| = %g > %g", k,
                       fabs(c - a.offset), bound);
@@ -66,7 +66,7 @@ START_TEST(offset_and_its_rate_stay_inside_their_bounds)
     for (k = 0; k < 5000; ++k) {
         /* a huge residual (1000 m/s^2) along s, then against it */
         fc_vec3 d = fc_v3_scale(s, k < 2500 ? 1.0e3f : -1.0e3f);
-        fc_liftest_step(&st, d, s, dt);
+        fc_liftest_step(&st, &lp, d, s, dt);
         ck_assert(fabsf(st.offset) <= lp.max_offset);
         /* |c^'| <= gamma c_max (rounding of one addition allowed) */
         ck_assert(fabsf(st.offset - last) <= lp.rate * lp.max_offset * dt * (1.0f + 1e-5f));
@@ -83,19 +83,19 @@ START_TEST(no_update_without_sensitivity_finite_input_or_enable)
     const float nan = (float)NAN;
     fc_vec3 s = sensitivity_at(30.0, fc_v3(0.0f, 1.0f, 0.0f));
     ck_assert_int_eq(fc_liftest_init(&st, &lp), FC_OK);
-    fc_liftest_step(&st, s, s, 0.01f);
+    fc_liftest_step(&st, &lp, s, s, 0.01f);
     ck_assert(st.offset > 0.0f);
     st.offset = 0.25f;
-    fc_liftest_step(&st, s, fc_v3_zero(), 0.01f); /* the allocation held: s = 0 */
-    fc_liftest_step(&st, fc_v3(nan, 0.0f, 0.0f), s, 0.01f);
-    fc_liftest_step(&st, s, fc_v3(0.0f, nan, 0.0f), 0.01f);
-    fc_liftest_step(&st, s, fc_v3(0.0f, 1.0e30f, 0.0f), 0.01f); /* s . s overflows */
+    fc_liftest_step(&st, &lp, s, fc_v3_zero(), 0.01f); /* the allocation held: s = 0 */
+    fc_liftest_step(&st, &lp, fc_v3(nan, 0.0f, 0.0f), s, 0.01f);
+    fc_liftest_step(&st, &lp, s, fc_v3(0.0f, nan, 0.0f), 0.01f);
+    fc_liftest_step(&st, &lp, s, fc_v3(0.0f, 1.0e30f, 0.0f), 0.01f); /* s . s overflows */
     ck_assert(st.offset == 0.25f);
     fc_liftest_reset(&st);
     ck_assert(st.offset == 0.0f);
     lp.enabled = false;
     ck_assert_int_eq(fc_liftest_init(&st, &lp), FC_OK);
-    fc_liftest_step(&st, s, s, 0.01f);
+    fc_liftest_step(&st, &lp, s, s, 0.01f);
     ck_assert(st.offset == 0.0f);
 }
 END_TEST

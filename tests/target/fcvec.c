@@ -169,6 +169,7 @@ FCV_BLOCK(nitsm, fc_nitsm_params, FC_PARAMS_NITSM)
 FCV_BLOCK(switching, fc_switching_params, FC_PARAMS_SWITCHING)
 FCV_BLOCK(alloc, fc_alloc_params, FC_PARAMS_ALLOC)
 FCV_BLOCK(liftest, fc_liftest_params, FC_PARAMS_LIFTEST)
+FCV_BLOCK(accest, fc_accest_params, FC_PARAMS_ACCEST)
 
 void fcv_params(fcv_io *io, fc_controller_params *p)
 {
@@ -190,6 +191,7 @@ void fcv_params(fcv_io *io, fc_controller_params *p)
     fcv_switching_params(io, &p->switching);
     fcv_alloc_params(io, &p->alloc);
     fcv_liftest_params(io, &p->liftest);
+    fcv_accest_params(io, &p->accest);
 }
 
 void fcv_command(fcv_io *io, fc_command *c)
