@@ -127,8 +127,23 @@ def _estimator(doc, v):
         set_key(doc, "controller.dfte.sigma0", 0.0)
 
 
+# The project's extensions beyond the paper (issue 13, docs/interpretations.md): X1 the
+# lift-coefficient offset estimate, X2 the DFTE's acceleration estimate.
+EXTENSION_KEYS = ("controller.fault_estimation.enabled", "controller.dfte.acceleration_estimate")
+
+
+def _extensions(doc, value):
+    """`extensions on|off`: every key of EXTENSION_KEYS at once."""
+    words = {"on": True, "true": True, "1": True, "off": False, "false": False, "0": False}
+    if str(value).lower() not in words:
+        raise ValueError(f"extensions: {value!r} is not on or off")
+    for key in EXTENSION_KEYS:
+        set_key(doc, key, words[str(value).lower()])
+
+
 # Named parameters of `fcswarm sweep`; anything else is a dotted scenario key.
 ALIASES = {
+    "extensions": _extensions,
     "sigma0": lambda d, v: set_key(d, "controller.dfte.sigma0", float(v)),
     "sigma1": _sigma1,
     "estimator": _estimator,

@@ -70,6 +70,7 @@ class Experiment:
     claims: list            # [Claim]
     commands: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    closing: list = field(default_factory=list)  # templates of the report's closing note
 
 
 def _decide(claim, numbers):
@@ -96,7 +97,8 @@ def section(exp, numbers):
             "rows": [(render(r.quantity, numbers), render(r.measured, numbers), r.paper)
                      for r in exp.rows(numbers)],
             "verdicts": [verdict(c, numbers, exp.id) for c in exp.claims],
-            "notes": [render(n, numbers) for n in exp.notes]}
+            "notes": [render(n, numbers) for n in exp.notes],
+            "closing": [render(n, numbers) for n in exp.closing]}
 
 
 def _plain(x):

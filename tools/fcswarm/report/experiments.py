@@ -4,7 +4,8 @@ table and the paper's claims with the test each is held to (claims.Claim)."""
 from . import measures as MS
 from . import plotting as PL
 from .claims import Claim, Experiment, Row
-from .measures import FORMATION_CLAIM_M, HULL_TOL_M, LAWS, REPAIRS, SIGMA0, SIGMA1
+from .measures import (FORMATION_CLAIM_M, HULL_TOL_M, LAWS, REPAIRS, SIGMA0, SIGMA1, VARIANTS,
+                       variant_run)
 from .runs import batch_command
 
 
@@ -16,13 +17,29 @@ def _lt(a, b):
     return a is not None and b is not None and a < b
 
 
+def _variant_rows(s):
+    """Fig. 5's rows of scenario s in the designs other than the default (issue 13)."""
+    return [Row(f"{s}, {label}: leaders' formation error / followers' hull distance, max over the last quarter",
+                f"{{{s}_{v}_status}}: {{{s}_{v}_form|m}} / {{{s}_{v}_hull|m}}")
+            for v, label in VARIANTS if v != "default"]
+
+
+def _planar_feasible_rows(v, label):
+    pre = "planar" if v == "default" else f"planar_{v}"
+    return [Row(f"planar, {label}: leaders' formation error, max over {{window_from|s}}-{{window_to|s}}: all / "
+                f"where the reference is feasible (from {{recovery_s|s}} after its last infeasible instant)",
+                f"{{{pre}_window_form|m}} / {{{pre}_feasible_form|m}} over {{{pre}_feasible_s|s}}")]
+
+
 FIG5 = Experiment(
     "fig5", "Fig. 5 — trajectories of both scenarios", "fig05_trajectories.png",
-    [("cubic", "cubic", []), ("planar", "planar", [])], MS.trajectories, PL.trajectories,
+    [variant_run(s, v) for s in ("cubic", "planar") for v, _ in VARIANTS], MS.trajectories, PL.trajectories,
     _const([Row(f"{s}: leaders' formation error, max over the last quarter", f"{{{s}_form|m}}", "converged")
             for s in ("cubic", "planar")]
            + [Row(f"{s}: followers' distance to the leaders' hull, max over the last quarter", f"{{{s}_hull|m}}",
-                  "inside") for s in ("cubic", "planar")]),
+                  "inside") for s in ("cubic", "planar")]
+           + _variant_rows("cubic") + _variant_rows("planar")
+           + [r for v, label in VARIANTS if v != "literal" for r in _planar_feasible_rows(v, label)]),
     [Claim("fig5.cubic", "cubic: formation, containment and tracking achieved",
            lambda n: _lt(n["cubic_form"], FORMATION_CLAIM_M) and _lt(n["cubic_hull"], HULL_TOL_M),
            "formation error {cubic_form|m}, hull distance {cubic_hull|m} over the last quarter "
@@ -30,8 +47,26 @@ FIG5 = Experiment(
      Claim("fig5.planar", "planar: formation, containment and tracking achieved",
            lambda n: _lt(n["planar_form"], FORMATION_CLAIM_M) and _lt(n["planar_hull"], HULL_TOL_M),
            "formation error {planar_form|m}, hull distance {planar_hull|m} over the last quarter "
-           "(bounded, not converged: see the planar residual section)")],
-    [batch_command("cubic"), batch_command("planar")])
+           "(bounded, not converged: see the planar residual section)"),
+     Claim("fig5.planar_feasible", "beyond the paper (issue 13, X2): planar leaders' formation error under 5 m "
+                                   "over 150-200 s where the airframe can fly the reference",
+           lambda n: _lt(n["planar_feasible_form"], FORMATION_CLAIM_M) and n["planar_feasible_s"] > 0,
+           "{planar_feasible_form|m} over the {planar_feasible_s|s} of {window_from|s}-{window_to|s} where it is "
+           "feasible ({planar_window_form|m} over all of it; repairs alone: {planar_repairs_feasible_form|m}); "
+           "the reference is last infeasible at {planar_last_infeasible|s}, the error stays under 5 m from "
+           "{planar_under5_from|s} (repairs alone: {planar_repairs_under5_from|s})"),
+     Claim("fig5.cubic_extended", "beyond the paper (issue 13): the extensions keep the cubic formation error no "
+                                  "worse than the repairs alone",
+           lambda n: _lt(n["cubic_form"], n["cubic_repairs_form"] + 1e-9),
+           "{cubic_form|m} with X1 + X2, {cubic_repairs_form|m} without")],
+    [batch_command("cubic"), batch_command("planar")]
+    + [batch_command(b, ch) for s in ("cubic", "planar") for v, _ in VARIANTS if v != "default"
+       for _, b, ch in [variant_run(s, v)]],
+    closing=["Monte Carlo aside, the planar formation with the extensions: {planar_feasible_form|m} over "
+             "{window_from|s}-{window_to|s} where the reference is feasible ({planar_window_form|m} over all of it; "
+             "{planar_repairs_feasible_form|m} with the repairs alone), under 5 m from {planar_under5_from|s} on "
+             "(the reference last infeasible at {planar_last_infeasible|s}); cubic {cubic_form|m} "
+             "({cubic_repairs_form|m} with the repairs alone)."])
 
 FIG6 = Experiment(
     "fig6", "Fig. 6 — relative position and velocity errors (cubic)", "fig06_relative_errors.png",
@@ -166,7 +201,10 @@ FIG14 = Experiment(
 def _literal_rows(n):
     rows = []
     for d in ("cubic", "planar"):
-        rows.append(Row(f"{d}: default", f"{{{d}_status}}, formation error max over the last quarter {{{d}_form|m}}"))
+        rows.append(Row(f"{d}: default (repairs + X1 + X2)",
+                        f"{{{d}_status}}, formation error max over the last quarter {{{d}_form|m}}"))
+        rows.append(Row(f"{d}: repairs alone (E4, E17, E21, D1)",
+                        f"{{{d}_repairs_status}}, formation error max over the last quarter {{{d}_repairs_form|m}}"))
         rows.append(Row(f"{d}: literal", f"{{{d}_literal_status}} at t = {{{d}_literal_end|s}}: {{{d}_literal_message}}",
                         "the paper reports convergence"))
     for key, name, _ in REPAIRS:
@@ -180,6 +218,7 @@ def _literal_rows(n):
 LITERAL = Experiment(
     "literal", "The literal design (SPEC E20) beside the default one", "literal_vs_default.png",
     [(k, k, []) for k in ("cubic", "cubic_literal", "planar", "planar_literal")]
+    + [variant_run(d, "repairs") for d in ("cubic", "planar")]
     + [("cubic_literal_" + key, "cubic_literal", ch) for key, _, ch in REPAIRS],
     MS.literal, PL.literal, _literal_rows,
     [Claim(f"literal.{d}", f"{d}: the literal design converges as the paper shows",
@@ -223,6 +262,11 @@ def _mc_rows(n):
                 "{uav1_median_m|m} / {uav1_p95_m|m} / {uav1_max_m|m}", "consistent"),
             Row("followers' hull distance, max over all runs' last quarters", "{hull_max_m|m}"),
             Row("campaign wall time (this machine, resumed runs excluded)", "{wall_s|s}")]
+    for v, label in VARIANTS:
+        if v != "default":
+            rows.append(Row(f"{label}, the same draws: completed / diverged; under 5 m over the last quarter; "
+                            "median / max", f"{{{v}_completed}} / {{{v}_diverged}} of {{{v}_runs}}; "
+                            f"{{{v}_under5}}; {{{v}_median_m|m}} / {{{v}_max_m|m}}"))
     for i, (run, seed, status, err, msg) in enumerate(n["worst"]):
         n[f"worst{i}_err"] = err
         rows.append(Row(f"worst run {run} (seed {seed})", f"{status}, {{worst{i}_err|m}}" + (f": {msg}" if msg else "")))
@@ -243,13 +287,17 @@ FIG15 = Experiment(
     [Claim("fig15.robust", "good consistency over the Monte Carlo runs: the response is robust",
            lambda n: n["completed"] == n["runs"] and n["under5"] >= 0.95 * n["runs"],
            "{completed} of {runs} completed; {under5} of {runs} with the leaders' error under 5 m over the last "
-           "quarter (claim: 95 %), {final_under5} at the end of the run")],
+           "quarter (claim: 95 %), {final_under5} at the end of the run; repairs alone: {repairs_under5}")],
     ["fcswarm montecarlo --scenario sitl/scenarios/cubic.toml --runs {runs}"],
-    ["The runs that do not settle are those with a large angle-of-attack bias (the diagnosis rows above "
+    ["Without X1 the runs that do not settle are those with a large angle-of-attack bias (the diagnosis rows above "
      "re-run the worst ones with one fault class removed). A bias b adds C_L^alpha b q S of lift: 2 deg at "
      "40 m/s (leaders fly 30 m/s of target speed plus 10 m/s of ring) is about 3 g, along a lift vector the "
      "controller itself rotates with the bank angle; the FTESO must carry it as disturbance, and the bank "
-     "command ends up alternating between its limits. Table 3's canonical bias is 0.5 deg."])
+     "command ends up alternating between its limits. Table 3's canonical bias is 0.5 deg. X1 estimates the "
+     "lift-coefficient offset and puts it into the allocation's model (docs/interpretations.md, X1)."],
+    closing=["Monte Carlo of Fig. 15 ({runs} runs, the same draws): {under5} keep every leader under 5 m over the "
+             "last quarter with the extensions, {diverged} diverge; {repairs_under5} with the repairs alone, "
+             "{literal_under5} with the paper's design ({literal_diverged} of whose runs diverge)."])
 
 EXPERIMENTS = [FIG5, FIG6, FIG7, FIG8, FIG9, FIG10, FIG11, FIG12, FIG13, FIG14, LITERAL, PLANAR, FIG15]
 IDS = [e.id for e in EXPERIMENTS]

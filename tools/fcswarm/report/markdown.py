@@ -50,6 +50,14 @@ def write_markdown(sections, path, options):
     lines += ["", "The repairs of the default configuration (E4, E17, E21, D1) and why each is needed "
               "are in `docs/interpretations.md`; the section on the literal design below shows what "
               "each one fixes.", ""]
+    closing = [c for s in sections for c in s.get("closing", [])]
+    if closing:
+        lines += ["## Closing note: beyond the paper (issue 13)", "",
+                  "The default adds two extensions to the repairs (X1: the lift-coefficient offset in the "
+                  "allocation's model; X2: the DFTE's acceleration estimate; derivations in "
+                  "`docs/interpretations.md`); Fig. 5, Fig. 15 and the literal section set the paper's design, "
+                  "the repairs alone and the default side by side.", ""]
+        lines += [f"- {c}" for c in closing] + [""]
     for s in sections:
         lines += [f"## {s['title']}", "", f"![{s['id']}]({s['figure']})", "", "Commands:", ""]
         lines += [f"    {c}" for c in s["commands"]]

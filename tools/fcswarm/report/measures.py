@@ -34,12 +34,117 @@ def _lastw(res, key):
     return None if res["metrics"] is None else finite_or_none(last_window(res["metrics"])[key])
 
 
+# The designs the report sets side by side (issue 13): (id, label). "literal" is the
+# paper's (SPEC E20: the *_literal scenarios), "repairs" the default preset without the
+# extensions X1, X2 (the default of session 2), "default" the default preset (repairs +
+# X1 + X2, docs/interpretations.md "Beyond the paper").
+VARIANTS = (("literal", "paper (literal, E20)"), ("repairs", "repairs E4, E17, E21, D1"),
+            ("default", "default: repairs + X1 + X2"))
+NO_EXTENSIONS = [("extensions", "off")]  # campaign.EXTENSION_KEYS
+
+
+def variant_run(scenario, variant):
+    """(run key, base scenario, changes) of a canonical scenario in one of VARIANTS; the
+    default's key is the scenario's own name (the run every other experiment shares)."""
+    if variant == "literal":
+        return scenario + "_literal", scenario + "_literal", []
+    if variant == "repairs":
+        return scenario + "_repairs", scenario, list(NO_EXTENSIONS)
+    return scenario, scenario, []
+
+
+def variant_key(scenario, variant):
+    return variant_run(scenario, variant)[0]
+
+
 def trajectories(runs, R):
     n = {}
     for name in ("cubic", "planar"):
-        n[f"{name}_form"] = _lastw(runs[name], "leader_formation_err_max_m")
-        n[f"{name}_hull"] = _lastw(runs[name], "follower_hull_dist_max_m")
+        for v, _ in VARIANTS:
+            res = runs[variant_key(name, v)]
+            pre = name if v == "default" else f"{name}_{v}"
+            n[f"{pre}_status"] = res["status"] + (f" at t = {end_time(res):.3g} s" if res["rc"] and res["log"] else "")
+            n[f"{pre}_form"] = _lastw(res, "leader_formation_err_max_m") if res["rc"] == 0 else None
+            n[f"{pre}_hull"] = _lastw(res, "follower_hull_dist_max_m") if res["rc"] == 0 else None
+    for v in ("repairs", "default"):
+        res = runs[variant_key("planar", v)]
+        pre = "planar" if v == "default" else "planar_repairs"
+        f = feasible_error(res, *PLANAR_WINDOW_S)
+        n[f"{pre}_last_infeasible"] = f["last_infeasible_s"]
+        n[f"{pre}_under5_from"] = f["under5_from_s"]
+        n[f"{pre}_window_form"] = f["all"]
+        n[f"{pre}_feasible_form"] = f["feasible"]
+        n[f"{pre}_feasible_s"] = f["feasible_s"]
+    n["window_from"], n["window_to"] = PLANAR_WINDOW_S
+    n["recovery_s"] = FEASIBILITY_RECOVERY_S
     return n
+
+
+# Fig. 5's planar claim of issue 13: over 150-200 s, where the reference is feasible
+PLANAR_WINDOW_S = (150.0, 200.0)
+# A feasible stretch counts from this long after the last infeasible instant: what the
+# lower layer needs to take up an error built while the airframe could not fly the
+# reference (the sliding surface (25) decays like exp(-l3 t)..., l3 = 0.6: 5/l3 = 8.3 s)
+FEASIBILITY_RECOVERY_S = 10.0
+
+
+def reference_feasibility(run):
+    """Per step and leader, whether the nominal airframe ([airframe], [limits] of the
+    run's scenario) can fly the leader's reference p0 + h_i (eq (1), (2), (4)): with
+    v = q0 + h' (air-relative: less the wind), a = a0 + h'' and the specific force
+    f = a + g e_y the reference needs, the lift coefficient C_L = m |f_perp| / (qS) within
+    C_L0 + C_L^alpha alpha_max (which is also the stall speed), and the thrust
+    T = m f.v/|v| + D(C_L) within [T_min, T_max]. Returns (t, mask (K, leaders))."""
+    log = run["log"]
+    tr = log.truth
+    L = leaders(log)
+    doc = C.load_doc(run["scenario"])
+    af, lim = doc["airframe"], doc["limits"]
+    m, g, rho, S = af["mass_kg"], af["gravity_mps2"], af["rho_kgpm3"], af["wing_area_m2"]
+    k_ind = af["chord_m"] / (math.pi * af["span_m"])
+    cl_max = af["cl0"] + af["cl_alpha_per_deg"] * lim["alpha_max_deg"]
+    t = tr.t
+    v = tr.q0[:, None, :] + tr.h_dot[:, L]
+    h_ddot = np.gradient(tr.h_dot[:, L], t, axis=0)
+    f = tr.a0[:, None, :] + h_ddot
+    f[..., 1] += g
+    speed = np.maximum(M.norm(v), 1e-9)
+    air = np.maximum(speed - (tr.wind_norm[:, L] + tr.wind_gust[:, L]), 1e-9)
+    along = np.sum(f * v, axis=-1) / speed
+    perp = M.norm(f - along[..., None] * v / speed[..., None])
+    qs = 0.5 * rho * air * air * S
+    cl = m * perp / qs
+    thrust = m * along + (af["cd0"] + k_ind * cl * cl) * qs
+    ok = (cl <= cl_max) & (thrust >= lim["thrust_min_n"]) & (thrust <= lim["thrust_max_n"])
+    return t, ok
+
+
+def feasible_error(run, t_from, t_to):
+    """The leaders' formation error max over [t_from, t_to]: everywhere ("all") and at the
+    instants where every leader's reference has been feasible for FEASIBILITY_RECOVERY_S
+    ("feasible", None if there is none), how long those are ("feasible_s"), the last
+    instant some leader's reference is infeasible and the time from which the error stays
+    under 5 m after it ("under5_from_s", None: never)."""
+    if run["log"] is None or run["rc"] != 0:
+        return {"all": None, "feasible": None, "feasible_s": 0.0}
+    log = run["log"]
+    tr = log.truth
+    L = leaders(log)
+    t, ok = reference_feasibility(run)
+    all_ok = ok.all(axis=1)
+    last_bad = np.maximum.accumulate(np.where(~all_ok, t, -np.inf))
+    settled = all_ok & (t - last_bad >= FEASIBILITY_RECOVERY_S)
+    form = np.nanmax(M.formation_error(tr.p[:, L], tr.p0, tr.h[:, L]), axis=1)
+    w = window(t, t_from, t_to)
+    dt = float(log.run_info["dt"])
+    sel = w & settled
+    bad_t = t[~all_ok]
+    last = float(bad_t[-1]) if len(bad_t) else None
+    after = t >= (last if last is not None else t[0])
+    return {"all": float(np.nanmax(form[w])) if w.any() else None,
+            "feasible": float(np.nanmax(form[sel])) if sel.any() else None,
+            "feasible_s": float(sel.sum() * dt), "last_infeasible_s": last,
+            "under5_from_s": M.convergence_time(t[after], form[after], FORMATION_CLAIM_M)}
 
 
 def relative_errors(runs, R):
@@ -167,7 +272,9 @@ D1 = [("controller.comms.predict_neighbours", True)]
 REPAIRS = [("e4", "E4 arctan allocation", E4), ("e17", "E17 anti-windup", E17),
            ("e21", "E21 adaptive law", E21), ("e4_e17", "E4 + E17", E4 + E17),
            ("e4_e17_e21", "E4 + E17 + E21 (no D1)", E4 + E17 + E21),
-           ("e4_e17_e21_d1", "E4 + E17 + E21 + D1 (= the default)", E4 + E17 + E21 + D1)]
+           ("e4_e17_e21_d1", "E4 + E17 + E21 + D1 (the repairs alone)", E4 + E17 + E21 + D1),
+           ("e4_e17_e21_d1_x", "E4 + E17 + E21 + D1 + X1 + X2 (= the default)",
+            E4 + E17 + E21 + D1 + [(k, True) for k in C.EXTENSION_KEYS])]
 
 
 def literal(runs, R):
@@ -176,6 +283,9 @@ def literal(runs, R):
         rd, rl = runs[d], runs[d + "_literal"]
         n[f"{d}_status"] = rd["status"]
         n[f"{d}_form"] = _lastw(rd, "leader_formation_err_max_m")
+        rr = runs[variant_key(d, "repairs")]
+        n[f"{d}_repairs_status"] = rr["status"]
+        n[f"{d}_repairs_form"] = _lastw(rr, "leader_formation_err_max_m") if rr["rc"] == 0 else None
         n[f"{d}_literal_rc"] = rl["rc"]
         n[f"{d}_literal_status"] = rl["status"]
         n[f"{d}_literal_end"] = end_time(rl)
@@ -232,16 +342,35 @@ def planar_residual(runs, R):
 
 
 def montecarlo(runs, R):
-    """Runs (or resumes) the campaign of sec 4.4 and its diagnosis; every number of Fig. 15."""
+    """Runs (or resumes) the campaign of sec 4.4 and its diagnosis; every number of Fig. 15.
+    The default design's numbers are unprefixed; the other VARIANTS' campaigns (the same
+    draws: draw_montecarlo does not look at [controller]) give <variant>_<number>."""
     from .. import montecarlo as MC
     import time
     work = os.path.join(R.work, "montecarlo")
+    n = {}
+    for v, _ in VARIANTS:
+        if v == "default":
+            continue
+        key, base, changes = variant_run("cubic", v)
+        doc = C.load_doc(scenario_path(base))
+        for param, value in changes:
+            doc = C.derive(doc, param, value)
+        path = os.path.join(R.work, f"montecarlo_{v}.toml")
+        os.makedirs(R.work, exist_ok=True)
+        C.write_scenario(doc, path, header=[f"fcswarm report: the Monte Carlo base of the {v} design"])
+        t0 = time.monotonic()
+        res_v = MC.run_campaign(path, os.path.join(R.work, f"montecarlo_{v}"), runs=R.mc_runs, jobs=R.jobs,
+                                duration=R.duration, log=R.say)
+        st_v = MC.stats(res_v)
+        n.update({f"{v}_{k}": st_v[k] for k in ("runs", "completed", "diverged", "under5", "median_m", "max_m")})
+        n[f"{v}_wall_s"] = time.monotonic() - t0
     t0 = time.monotonic()
     results = MC.run_campaign(scenario_path("cubic"), work, runs=R.mc_runs, jobs=R.jobs,
                               duration=R.duration, log=R.say)
     wall = time.monotonic() - t0
     st = MC.stats(results)
-    n = {k: v for k, v in st.items() if k != "worst"}
+    n.update({k: v for k, v in st.items() if k != "worst"})
     n["wall_s"] = wall
     n["worst"] = [(w["run"], w["seed"], w["status"], w.get("last_quarter_leader_formation_err_max_m"),
                    w.get("message") or "") for w in st["worst"]]
