@@ -139,7 +139,8 @@ def test_e21_bound_and_presets_come_from_the_firmware():
     assert d.keys() == lit.keys()
     assert {k for k in d if d[k] != lit[k]} == {
         "controller.comms.predict_neighbours", "controller.fteso.input", "controller.nitsm.integral",
-        "controller.switching.adaptation", "controller.switching.delta_s", "controller.alloc.mode"}
+        "controller.switching.adaptation", "controller.switching.delta_s", "controller.alloc.mode",
+        *C.EXTENSION_KEYS}  # X1, X2 (issue 13): on in the default, not in the paper
     with pytest.raises(KeyError, match="controller.switching.l1max"):
         C.preset_value("default", "controller.switching.l1max")
 

@@ -51,7 +51,24 @@ def _mc_numbers(under5, final_under5, runs=500):
     for k in ("median_m", "p95_m", "max_m", "final_median_m", "final_p95_m", "uav1_median_m", "uav1_p95_m",
               "uav1_max_m", "hull_max_m"):
         n[k] = 1.0
+    # the other designs' campaigns (issue 13): the paper's all diverged, the repairs' 131 under 5 m
+    for v, under5, diverged in (("literal", 0, runs), ("repairs", 131, 0)):
+        n.update({f"{v}_runs": runs, f"{v}_completed": runs - diverged, f"{v}_diverged": diverged,
+                  f"{v}_under5": under5, f"{v}_median_m": 2.0, f"{v}_max_m": 3.0, f"{v}_wall_s": 1.0})
     return n
+
+
+def test_fig15_sets_the_three_designs_side_by_side():
+    s = CL.section(EX.FIG15, _mc_numbers(498, 499))
+    rows = dict((q, m) for q, m, _ in s["rows"])
+    assert rows["paper (literal, E20), the same draws: completed / diverged; under 5 m over the last quarter; "
+                "median / max"].startswith("0 / 500 of 500; 0;")
+    assert rows["repairs E4, E17, E21, D1, the same draws: completed / diverged; under 5 m over the last quarter; "
+                "median / max"].startswith("500 / 0 of 500; 131;")
+    (closing,) = s["closing"]
+    assert "498 keep every leader under 5 m" in closing and "131 with the repairs alone" in closing
+    assert "500 of whose runs diverge" in closing
+    assert "repairs alone: 131" in s["verdicts"][0]["evidence"]
 
 
 def test_fig15_verdict_says_the_numbers_of_its_own_table():
