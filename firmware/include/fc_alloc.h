@@ -111,8 +111,9 @@ typedef struct {
 } fc_alloc_result;
 
 typedef struct {
-    fc_alloc_params p;    /* the model in force: with X1 (fc_liftest.h) the controller sets
-                             p.cl0 = its nominal C_L0 + the estimated offset each step */
+    fc_alloc_params p;
+    float cl0;            /* the model's C_L0 in force: p.cl0 at init; with X1 (fc_liftest.h)
+                             the controller sets p.cl0 + the estimated offset each step */
     float induced_k;      /* l_c / (pi l_b) */
     fc_command last;      /* last valid saturated command (the safe fallback) */
 } fc_alloc_state;

@@ -22,10 +22,11 @@ fc_status fc_alloc_init(fc_alloc_state *st, const fc_alloc_params *p)
         return FC_ERR_AL_THRUST_MAX;
     }
     st->p = *p;
+    st->cl0 = p->cl0;
     st->induced_k = p->chord / (FC_PI * p->span);
     /* safe command: wings level, lift = weight, thrust = drag at trim airspeed */
     qs = 0.5f * p->rho * p->trim_airspeed * p->trim_airspeed * p->wing_area;
-    alpha = fc_satf((p->mass * p->gravity / qs - p->cl0) / p->cl_alpha, -p->alpha_max,
+    alpha = fc_satf((p->mass * p->gravity / qs - st->cl0) / p->cl_alpha, -p->alpha_max,
                     p->alpha_max);
     st->last.alpha = alpha;
     st->last.phi = 0.0f;
@@ -36,7 +37,7 @@ fc_status fc_alloc_init(fc_alloc_state *st, const fc_alloc_params *p)
 float fc_alloc_drag(const fc_alloc_state *st, float alpha, float qs)
 {
     /* eq (4): D = (CD0 + l_c/(pi l_b) (CL0 + CLa a)^2) q S */
-    float cl = st->p.cl0 + st->p.cl_alpha * alpha;
+    float cl = st->cl0 + st->p.cl_alpha * alpha;
     return (st->p.cd0 + st->induced_k * cl * cl) * qs;
 }
 
@@ -44,8 +45,8 @@ static float linear_drag(const fc_alloc_state *st, float alpha, float qs)
 {
     /* eq (11)/(13): the drag linearised in alpha */
     const fc_alloc_params *p = &st->p;
-    return (p->cd0 + st->induced_k * p->cl0 * p->cl0 +
-            2.0f * st->induced_k * p->cl0 * p->cl_alpha * alpha) * qs;
+    return (p->cd0 + st->induced_k * st->cl0 * st->cl0 +
+            2.0f * st->induced_k * st->cl0 * p->cl_alpha * alpha) * qs;
 }
 
 static float dynamic_pressure_area(const fc_alloc_state *st, float airspeed)
@@ -64,7 +65,7 @@ static fc_vec3 forward_model(const fc_alloc_state *st, const fc_mat3 *r, float q
                              float alpha, float ca, float sa, float cphi, float sphi)
 {
     const fc_alloc_params *p = &st->p;
-    float lift = (p->cl0 + p->cl_alpha * alpha) * qs;
+    float lift = (st->cl0 + p->cl_alpha * alpha) * qs;
     float axial, normal;
     fc_vec3 u;
     if (exact_model(st)) {
@@ -191,7 +192,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
          * direction (exactly m sgn(u_m2) |(u_m2, u_m3)| where the bank is exact) */
         normal = p->mass * (um.v[1] * cphi + um.v[2] * sphi);
     }
-    alpha_raw = (normal / qs - p->cl0) / p->cl_alpha;
+    alpha_raw = (normal / qs - st->cl0) / p->cl_alpha;
     sincos_valid = false;
     if (exact_model(st)) {
         /* Newton refinement on the exact model: with T = (m u_m1 + D(a))/cos a,
@@ -202,7 +203,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
         fc_sincosf(alpha_raw, &sa, &ca);
         for (k = 0; k < p->iterations; ++k) {
             float inv_c = 1.0f / ca, ta = sa * inv_c;
-            float cl = p->cl0 + p->cl_alpha * alpha_raw;
+            float cl = st->cl0 + p->cl_alpha * alpha_raw;
             float drag = (p->cd0 + st->induced_k * cl * cl) * qs;
             float g = cl * qs + (axial + drag) * ta - normal;
             float dg = p->cl_alpha * qs + 2.0f * st->induced_k * cl * p->cl_alpha * qs * ta +

@@ -697,7 +697,7 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         return a.cmd;
     }
     /* X1: the allocation inverts the model with the estimated lift-coefficient offset */
-    c->alloc.p.cl0 = c->p.alloc.cl0 + c->liftest.offset;
+    c->alloc.cl0 = c->p.alloc.cl0 + c->liftest.offset;
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
     (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
     fc_liftest_step(&c->liftest, &c->p.liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);

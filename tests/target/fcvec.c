@@ -266,6 +266,9 @@ void fcv_controller_dyn(fcv_io *io, fc_controller *c)
     fcv_vec3(io, &c->switching.l2);
     fcv_vec3(io, &c->switching.integral);
     fcv_command(io, &c->alloc.last);
+    fcv_f32(io, &c->alloc.cl0);        /* X1: the model's C_L0 in force */
+    fcv_f32(io, &c->liftest.offset);   /* X1 */
+    fcv_vec3(io, &c->accest.accel);    /* X2 */
     fcv_u32(io, &c->next_step);
     fcv_message(io, &c->out);
     fcv_vec3(io, &c->pending_u_eq);

@@ -62,7 +62,7 @@ FIG5 = Experiment(
     [batch_command("cubic"), batch_command("planar")]
     + [batch_command(b, ch) for s in ("cubic", "planar") for v, _ in VARIANTS if v != "default"
        for _, b, ch in [variant_run(s, v)]],
-    closing=["Monte Carlo aside, the planar formation with the extensions: {planar_feasible_form|m} over "
+    closing=["Planar (Fig. 5), with the extensions: leaders' formation error {planar_feasible_form|m} over "
              "{window_from|s}-{window_to|s} where the reference is feasible ({planar_window_form|m} over all of it; "
              "{planar_repairs_feasible_form|m} with the repairs alone), under 5 m from {planar_under5_from|s} on "
              "(the reference last infeasible at {planar_last_infeasible|s}); cubic {cubic_form|m} "
