@@ -2,6 +2,8 @@
 #include "fc_controller.h"
 #include "fc_params.h"
 
+#include <string.h>
+
 static bool positive(float x) { return fc_isfinite(x) && x > 0.0f; }
 
 /* A row's preset value: FC_PARAM_REF(p) = def. */
@@ -97,6 +99,9 @@ static fc_status validate_topology(const fc_controller_params *p)
 /* A neighbour's history older than this many steps is forgotten (its next message in
  * the bounds re-seeds it): a neighbour that re-initialised is heard again after it. */
 #define FC_HISTORY_STEPS 100u
+/* The largest speed and rate bound (m/s): 2 * FC_BOUND_CAP (the e_q bound) and
+ * FC_HISTORY_STEPS * dt * FC_BOUND_CAP (the history gate's, dt <= 1) are finite floats. */
+#define FC_BOUND_CAP 1.0e30f
 
 static float max_weight(const fc_controller_params *p)
 {
@@ -120,15 +125,20 @@ static void set_bounds(fc_controller *c)
      * at most FC_MAX_NEIGHBOURS + 1 terms of at most this UAV's largest weight (the swarm
      * shares its gains and weights' scale) */
     float terms = (float)(FC_MAX_NEIGHBOURS + 1) * max_weight(p);
-    c->airspeed_max = fc_sqrtf(dive);
+    /* Each bound is finite (at most FC_BOUND_CAP) for any valid parameters, so that a NaN or
+     * an infinity fails every `|x| <= bound` compare of the gates: those compares are the
+     * gates' finiteness checks too (a huge airframe, e.g. m = FLT_MAX, saturates the bound
+     * instead of making it infinite). */
+    c->airspeed_max = fc_minf(fc_sqrtf(dive), FC_BOUND_CAP);
     /* ground speed: a wind faster than the airframe's top airspeed cannot be flown in */
     c->speed_max = 2.0f * c->airspeed_max;
     /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
-    c->estimate_rate_max =
+    c->estimate_rate_max = fc_minf(
         p->dfte.kp * fc_powf(terms * 4.0f * FC_POSITION_BOUND, p->dfte.sigma0) +
-        p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0) +
-        (p->accest.enabled ? p->accest.max_accel : 0.0f); /* X2's a^ moves q~ too */
+            p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0) +
+            (p->accest.enabled ? p->accest.max_accel : 0.0f), /* X2's a^ moves q~ too */
+        FC_BOUND_CAP);
 }
 
 static bool is_initialised(const fc_controller *c)
@@ -249,19 +259,41 @@ static bool v3_within(fc_vec3 x, float bound)
     return fc_absf(x.v[0]) <= bound && fc_absf(x.v[1]) <= bound && fc_absf(x.v[2]) <= bound;
 }
 
+/* The IEEE-754 encoding of |x| shifted left by one (the sign bit dropped): for x, b with b
+ * finite and >= 0, |x| <= b exactly when magnitude_bits(x) <= magnitude_bits(b) (magnitudes
+ * order like their encodings), and a NaN's or an infinity's encoding is above every finite
+ * one, so the compare rejects them too. On the M4 a load and one compare with a shifted
+ * operand per value, where the float compare takes four instructions (abs, compare, flag
+ * transfer, branch): the gates test 18 values per neighbour message. */
+static uint32_t magnitude_bits(const float *x)
+{
+    uint32_t b;
+    memcpy(&b, x, sizeof b);
+    return b << 1;
+}
+
+/* v3_within for a vector in memory (a message's or the sensors' fields). */
+static bool v3_in_bounds(const fc_vec3 *x, float bound)
+{
+    uint32_t b = magnitude_bits(&bound);
+    return magnitude_bits(&x->v[0]) <= b && magnitude_bits(&x->v[1]) <= b &&
+           magnitude_bits(&x->v[2]) <= b;
+}
+
 static bool msg_finite(const fc_neighbour_msg *m)
 {
     return fc_v3_isfinite(m->p_est) && fc_v3_isfinite(m->q_est) && fc_v3_isfinite(m->h) &&
            fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q);
 }
 
-/* A neighbour's estimates are states of the same estimator inside the same bounds. */
+/* A neighbour's estimates are states of the same estimator inside the same bounds. False
+ * for a non-finite field too (the bounds are finite: a NaN or inf fails its compare). */
 static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
 {
     float v = c->speed_max;
-    return v3_within(m->p_est, FC_POSITION_BOUND) && v3_within(m->q_est, v) &&
-           v3_within(m->h, FC_POSITION_BOUND) && v3_within(m->h_dot, v) &&
-           v3_within(m->e_p, 2.0f * FC_POSITION_BOUND) && v3_within(m->e_q, 2.0f * v);
+    return v3_in_bounds(&m->p_est, FC_POSITION_BOUND) && v3_in_bounds(&m->q_est, v) &&
+           v3_in_bounds(&m->h, FC_POSITION_BOUND) && v3_in_bounds(&m->h_dot, v) &&
+           v3_in_bounds(&m->e_p, 2.0f * FC_POSITION_BOUND) && v3_in_bounds(&m->e_q, 2.0f * v);
 }
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
@@ -290,24 +322,22 @@ static bool sensors_finite(const fc_sensors *s)
            fc_isfinite(s->theta) && fc_isfinite(s->psi);
 }
 
-/* FC_OK, FC_WARN_SENSOR_NONFINITE or FC_WARN_SENSOR_IMPLAUSIBLE */
+/* FC_OK, FC_WARN_SENSOR_NONFINITE or FC_WARN_SENSOR_IMPLAUSIBLE. The bounds are finite,
+ * so a sample inside them is finite: only a rejected one is told apart. */
 static fc_status sensors_gate(const fc_controller *c, const fc_sensors *s)
 {
-    if (!sensors_finite(s)) {
-        return FC_WARN_SENSOR_NONFINITE;
+    if (v3_in_bounds(&s->p, FC_POSITION_BOUND) && v3_in_bounds(&s->q, c->speed_max) &&
+        fc_absf(s->airspeed) <= c->airspeed_max && fc_absf(s->theta) <= 0.5f * FC_PI &&
+        fc_absf(s->psi) <= 2.0f * FC_PI) {
+        return FC_OK;
     }
-    if (!v3_within(s->p, FC_POSITION_BOUND) || !v3_within(s->q, c->speed_max) ||
-        fc_absf(s->airspeed) > c->airspeed_max || fc_absf(s->theta) > 0.5f * FC_PI ||
-        fc_absf(s->psi) > 2.0f * FC_PI) {
-        return FC_WARN_SENSOR_IMPLAUSIBLE;
-    }
-    return FC_OK;
+    return sensors_finite(s) ? FC_WARN_SENSOR_IMPLAUSIBLE : FC_WARN_SENSOR_NONFINITE;
 }
 
 static bool target_usable(const fc_controller *c, const fc_sensors *s)
 {
-    return s->target_valid && v3_within(s->target_p, FC_POSITION_BOUND) &&
-           v3_within(s->target_q, c->speed_max);
+    return s->target_valid && v3_in_bounds(&s->target_p, FC_POSITION_BOUND) &&
+           v3_in_bounds(&s->target_q, c->speed_max);
 }
 
 /* Picks, for each configured neighbour, the newest usable message of
@@ -328,6 +358,7 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
         for (j = 0; j < p->n_neighbours; ++j) {
             if (p->neighbour_ids[j] == m->id) {
                 slot = j;
+                break; /* the ids are distinct (checked at init) */
             }
         }
         if (slot < 0) {
@@ -338,15 +369,23 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
             cnt->stale++;
             continue;
         }
-        if (!msg_finite(m)) {
-            cnt->nonfinite++;
+        /* counted as the first of: non-finite, flagged invalid, implausible (the bounds'
+         * compares reject non-finite fields too, so finiteness is told apart only then) */
+        if (!msg_plausible(c, m)) {
+            if (!msg_finite(m)) {
+                cnt->nonfinite++;
+            } else if (!m->valid) {
+                cnt->invalid++;
+            } else {
+                cnt->implausible++;
+            }
             continue;
         }
         if (!m->valid) {
             cnt->invalid++;
             continue;
         }
-        if (!msg_plausible(c, m) || !msg_fits_history(c, &c->history[slot], m)) {
+        if (!msg_fits_history(c, &c->history[slot], m)) {
             cnt->implausible++;
             continue;
         }
@@ -389,9 +428,27 @@ static void add_counts(fc_neighbour_counts *a, const fc_neighbour_counts *b)
  * step (SPEC E8 as at init); returns true if one was. Each block's init validates its
  * own stored parameters again (they passed at init, so it cannot fail) and assigns them
  * to themselves, an exact overlap that C allows (C99 6.5.16.1p3). */
+static float v3_sum(fc_vec3 a) { return a.v[0] + a.v[1] + a.v[2]; }
+
+/* One add per state value: the sum of finite values is finite unless it overflows, and a
+ * NaN or infinity anywhere makes it non-finite, so a finite sum proves every state finite
+ * (an overflowing sum of finite values only sends the step to the per-block tests). */
+static bool state_surely_finite(const fc_controller *c)
+{
+    float sum = v3_sum(c->dfte.p_est) + v3_sum(c->dfte.q_est) + v3_sum(c->fteso.p_hat) +
+                v3_sum(c->fteso.q_hat) + v3_sum(c->fteso.d_hat) + v3_sum(c->nitsm.integral) +
+                v3_sum(c->nitsm.q_initial) + v3_sum(c->switching.l1) + v3_sum(c->switching.l2) +
+                v3_sum(c->switching.integral) + c->alloc.last.thrust + c->alloc.last.alpha +
+                c->alloc.last.phi;
+    return fc_isfinite(sum);
+}
+
 static bool repair_state(fc_controller *c, const fc_sensors *s)
 {
     bool repaired = false;
+    if (state_surely_finite(c)) {
+        return false;
+    }
     if (!fc_v3_isfinite(c->dfte.p_est) || !fc_v3_isfinite(c->dfte.q_est)) {
         (void)fc_dfte_init(&c->dfte, &c->dfte.p, s->p, s->q);
         repaired = true;
@@ -472,17 +529,34 @@ static fc_status hold_step(fc_controller *c, uint32_t k, const fc_formation_ref 
     return status;
 }
 
-/* fc_controller_law on checked arguments. */
-static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs, int n,
-                     fc_vec3 *u_out, fc_telemetry *tel)
+/* What the neighbour half of the law hands the lower layer: the sums of (16)/(22) and (26). */
+typedef struct {
+    fc_dfte_sums ds;
+    fc_vec3 sum_ep, sum_eq;
+} law_sums;
+
+/* The law runs in two halves that the caller calls one after the other, so that the
+ * frame of the neighbour half (selection, the gates, the sums) and the callees of the
+ * lower layer (the powers of (25)-(29)) are never on the stack together: the stack bound
+ * (docs/firmware.md, "Stack"). Kept out of line for that (inlined, the frames would merge). */
+#if defined(__GNUC__)
+#define LAW_HALF __attribute__((noinline)) static
+#else
+#define LAW_HALF static
+#endif
+
+/* The first half of fc_controller_law on checked arguments: the gates, this step's
+ * outgoing message and the sums into *out. Returns the step's status (a hold: nothing more
+ * to do). */
+LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_msg *nbrs,
+                       int n, law_sums *out, fc_telemetry *tel)
 {
     const fc_controller_params *p = &c->p;
     int chosen[FC_MAX_NEIGHBOURS];
     fc_neighbour_counts cnt;
     fc_formation_ref ref;
-    fc_dfte_rates rates;
     fc_dfte_sums ds;
-    fc_vec3 e_p, e_q, u_eq, u_sw, u, sv, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
+    fc_vec3 e_p, e_q, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
     uint32_t k = s->step;
     int j;
     fc_status status = FC_OK, gate;
@@ -564,9 +638,25 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
         tel->p_est = c->dfte.p_est;
         tel->q_est = c->dfte.q_est;
         tel->h = ref.h;
+        tel->step_counts = cnt;
     }
+    out->ds = ds;
+    out->sum_ep = sum_ep;
+    out->sum_eq = sum_eq;
+    return status;
+}
+
+/* The second half: the estimator's step and the lower layer, from the sums of the first. */
+LAW_HALF fc_status law_finish(fc_controller *c, const fc_sensors *s, const law_sums *sums,
+                              fc_status status, fc_vec3 *u_out, fc_telemetry *tel)
+{
+    const fc_controller_params *p = &c->p;
+    fc_dfte_rates rates;
+    fc_vec3 u_eq, u_sw, u, sv;
+    uint32_t k = s->step;
+
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
-    rates = fc_dfte_step_sums(&c->dfte, &ds, p->dt);
+    rates = fc_dfte_step_sums(&c->dfte, &sums->ds, p->dt);
     {
         /* X2: q~' = -kv sig(sum_q) + a^ (fc_accest.h); E7 then sees the full q~' */
         fc_vec3 acc = fc_accest_step(&c->accest, &p->accest, rates.q_dot, p->dt);
@@ -575,7 +665,7 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
     }
 
     /* lower layer: (26), (25), (27)-(29), (30) */
-    u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sum_ep, sum_eq, rates.q_dot);
+    u_eq = fc_nitsm_equivalent_sums(&c->nitsm, sums->sum_ep, sums->sum_eq, rates.q_dot);
     sv = fc_nitsm_surface(&c->nitsm, s->q);
     if (tel != 0) {
         tel->l1 = c->switching.l1; /* gains in force at this step */
@@ -596,7 +686,6 @@ static fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour_m
         tel->u_eq = u_eq;
         tel->u_sw = u_sw;
         tel->u = u;
-        tel->step_counts = cnt;
         tel->total_counts = c->total_counts;
     }
     *u_out = u;
@@ -637,7 +726,11 @@ fc_status fc_controller_law(fc_controller *c, const fc_sensors *s, const fc_neig
     if (u == 0) {
         return FC_ERR_NULL;
     }
-    return law(c, s, nbrs, n, u, tel);
+    {
+        law_sums sums;
+        st = law(c, s, nbrs, n, &sums, tel);
+        return is_hold(st) ? st : law_finish(c, s, &sums, st, u, tel);
+    }
 }
 
 fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *tel)
@@ -666,11 +759,19 @@ fc_status fc_controller_commit(fc_controller *c, fc_vec3 u_ach, fc_telemetry *te
     return FC_OK;
 }
 
+/* The telemetry's command fields of the step (tel may be NULL: no scratch copy of the
+ * telemetry on the stack). */
+static void fill_command_telemetry(fc_telemetry *tel, const fc_alloc_result *a)
+{
+    if (tel != 0) {
+        tel->saturated = a->saturated;
+        tel->cmd = a->cmd;
+    }
+}
+
 fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
                               const fc_neighbour_msg *nbrs, int n, fc_telemetry *tel)
 {
-    fc_telemetry scratch;
-    fc_telemetry *t = tel != 0 ? tel : &scratch;
     fc_alloc_result a;
     fc_vec3 u = fc_v3_zero();
     fc_status st = check_step_args(c, s, nbrs, n);
@@ -685,24 +786,32 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         return z;
     }
     if (st != FC_OK) {
-        t->status = st;
+        if (tel != 0) {
+            tel->status = st;
+        }
         return fc_alloc_hold(&c->alloc).cmd;
     }
-    st = law(c, s, nbrs, n, &u, t);
+    {
+        law_sums sums; /* in a block: its slot is free again for the allocation's locals */
+        st = law(c, s, nbrs, n, &sums, tel);
+        if (!is_hold(st)) {
+            st = law_finish(c, s, &sums, st, &u, tel);
+        }
+    }
     if (is_hold(st)) {
         a = fc_alloc_hold(&c->alloc);
-        t->saturated = a.saturated;
-        t->cmd = a.cmd;
-        t->u_ach = a.u_ach;
+        fill_command_telemetry(tel, &a);
+        if (tel != 0) {
+            tel->u_ach = a.u_ach;
+        }
         return a.cmd;
     }
     /* X1: the allocation inverts the model with the estimated lift-coefficient offset */
     c->alloc.cl0 = c->p.alloc.cl0 + c->liftest.offset;
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
-    (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, t);
+    (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, tel);
     fc_liftest_step(&c->liftest, &c->p.liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);
-    t->saturated = a.saturated;
-    t->cmd = a.cmd;
+    fill_command_telemetry(tel, &a);
     return a.cmd;
 }
 
