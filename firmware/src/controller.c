@@ -134,7 +134,8 @@ static void set_bounds(fc_controller *c)
     c->speed_max = 2.0f * c->airspeed_max;
     /* (16)/(22): |p~' - q~| <= kp |sum_p|^sigma0, and over a steps q~ moves by at most
      * a dt kv |sum_q|^sigma0 (taken into the rate: one step's worth per step of age) */
-    float estimate_accel = p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0);
+    float estimate_accel = p->dfte.kv * fc_powf(terms * 4.0f * c->speed_max, p->dfte.sigma0) +
+                           (p->accest.enabled ? p->accest.max_accel : 0.0f); /* X2's a^ moves q~ too */
     /* |q'| <= g + (T_max + qbar S (C_L + C_D))/m at the largest lift coefficient and the
      * dive airspeed, where qbar S = (T_max + m g)/C_D0 (the dive above); h'' of a
      * flyable formation is inside it too */
@@ -206,6 +207,14 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
         return st;
     }
     st = fc_alloc_init(&c->alloc, &p->alloc);
+    if (st != FC_OK) {
+        return st;
+    }
+    st = fc_liftest_init(&c->liftest, &p->liftest);
+    if (st != FC_OK) {
+        return st;
+    }
+    st = fc_accest_init(&c->accest, &p->accest);
     if (st != FC_OK) {
         return st;
     }
@@ -479,6 +488,14 @@ static bool repair_state(fc_controller *c, const fc_sensors *s)
         (void)fc_alloc_init(&c->alloc, &c->alloc.p); /* the safe command: trim */
         repaired = true;
     }
+    if (!fc_v3_isfinite(c->accest.accel)) {
+        fc_accest_reset(&c->accest); /* X2: (16)/(22) as printed until it builds up again */
+        repaired = true;
+    }
+    if (!fc_isfinite(c->liftest.offset)) {
+        fc_liftest_reset(&c->liftest); /* X1: the nominal model again */
+        repaired = true;
+    }
     return repaired;
 }
 
@@ -664,6 +681,12 @@ LAW_HALF fc_status law_finish(fc_controller *c, const fc_sensors *s, const law_s
 
     /* upper layer: (16)/(22); q~' is exact from its right-hand side (E7) */
     rates = fc_dfte_step_sums(&c->dfte, &sums->ds, p->dt);
+    {
+        /* X2: q~' = -kv sig(sum_q) + a^ (fc_accest.h); E7 then sees the full q~' */
+        fc_vec3 acc = fc_accest_step(&c->accest, &p->accest, rates.q_dot, p->dt);
+        c->dfte.q_est = fc_v3_axpy(c->dfte.q_est, p->dt, acc);
+        rates.q_dot = fc_v3_add(rates.q_dot, acc);
+    }
     c->out.q_est_dot = rates.q_dot; /* the rate at the step-k state the message carries */
 
     /* lower layer: (26), (25), (27)-(29), (30) */
@@ -819,8 +842,11 @@ fc_command fc_controller_step(fc_controller *c, const fc_sensors *s,
         }
         return a.cmd;
     }
+    /* X1: the allocation inverts the model with the estimated lift-coefficient offset */
+    c->alloc.cl0 = c->p.alloc.cl0 + c->liftest.offset;
     a = fc_alloc_step(&c->alloc, u, s->theta, s->psi, s->airspeed);
     (void)fc_controller_commit(c, fc_v3_isfinite(a.u_ach) ? a.u_ach : u, tel);
+    fc_liftest_step(&c->liftest, &c->p.liftest, c->fteso.d_hat, a.lift_sensitivity, c->p.dt);
     fill_command_telemetry(tel, &a);
     return a.cmd;
 }

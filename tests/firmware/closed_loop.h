@@ -11,6 +11,7 @@ typedef struct {
     double accel_limit; /* m/s^2 per axis on the virtual control; 0: none */
     float sigma0;       /* < 0: the default */
     double t_end, t_from;
+    int without_x2;     /* 1: X2 off, (16)/(22) as printed (their lag is the subject) */
 } cl_config;
 
 typedef struct {

@@ -55,6 +55,9 @@ cl_result run_closed_loop(const cl_config *cfg)
         if (cfg->sigma0 >= 0.0f) {
             cp.dfte.sigma0 = cfg->sigma0;
         }
+        if (cfg->without_x2) {
+            cp.accest.enabled = false;
+        }
         canon_cubic_formation(i + 1, &cp.formation);
         for (k = 0; k < 3; ++k) {
             p[i][k] = canon_p0[i][k];
@@ -225,7 +228,7 @@ static lag_bounds lag_formation_bound(const fc_controller_params *p)
 START_TEST(swarm_reaches_formation_and_containment_by_150s)
 {
     /* the default configuration, paper gains (sigma0 = 0.5) */
-    cl_config cfg = {0, 0.0, -1.0f, 200.0, 150.0};
+    cl_config cfg = {0, 0.0, -1.0f, 200.0, 150.0, 0};
     cl_result r = run_closed_loop(&cfg);
     fc_controller_params prm;
     lag_bounds bound;
@@ -252,8 +255,8 @@ START_TEST(a_smaller_sigma0_shrinks_the_estimator_lag_residual)
     /* sigma0 = 0.25, inside the paper's recommended [0.25, 0.5]: the lag (a/m2)^(1/sigma0)
      * and with it the residual of lag_formation_bound shrink; what is left is the part
      * that bound does not cover (see there), so the check is against the paper gains' run */
-    cl_config cfg = {0, 0.0, 0.25f, 200.0, 150.0};
-    cl_config paper = {0, 0.0, -1.0f, 200.0, 150.0};
+    cl_config cfg = {0, 0.0, 0.25f, 200.0, 150.0, 1};
+    cl_config paper = {0, 0.0, -1.0f, 200.0, 150.0, 1};
     cl_result r = run_closed_loop(&cfg), r_paper = run_closed_loop(&paper);
     ck_assert_int_eq(r.init_status, FC_OK);
     ck_assert_msg(r.leader_form_err_max < 0.5 * r_paper.leader_form_err_max,
@@ -265,8 +268,8 @@ END_TEST
 
 START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_does_not)
 {
-    cl_config dcfg = {0, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0};
-    cl_config lcfg = {1, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0};
+    cl_config dcfg = {0, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0, 0};
+    cl_config lcfg = {1, CL_ACCEL_LIMIT, -1.0f, 200.0, 150.0, 0};
     cl_result def = run_closed_loop(&dcfg);
     cl_result lit = run_closed_loop(&lcfg);
     fc_controller_params def_params;
@@ -286,7 +289,7 @@ START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_
     /* the control case: the literal design without the limit does not wind up (s stays
      * inside its own dead zone) and comes together, so the limit is what winds it up */
     {
-        cl_config ccfg = {1, 0.0, -1.0f, 200.0, 150.0};
+        cl_config ccfg = {1, 0.0, -1.0f, 200.0, 150.0, 0};
         cl_result ctl = run_closed_loop(&ccfg);
         fc_controller_params lp;
         fc_controller_literal_params(&lp);

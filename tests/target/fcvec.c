@@ -168,6 +168,8 @@ FCV_BLOCK(fteso, fc_fteso_params, FC_PARAMS_FTESO)
 FCV_BLOCK(nitsm, fc_nitsm_params, FC_PARAMS_NITSM)
 FCV_BLOCK(switching, fc_switching_params, FC_PARAMS_SWITCHING)
 FCV_BLOCK(alloc, fc_alloc_params, FC_PARAMS_ALLOC)
+FCV_BLOCK(liftest, fc_liftest_params, FC_PARAMS_LIFTEST)
+FCV_BLOCK(accest, fc_accest_params, FC_PARAMS_ACCEST)
 
 void fcv_params(fcv_io *io, fc_controller_params *p)
 {
@@ -188,6 +190,8 @@ void fcv_params(fcv_io *io, fc_controller_params *p)
     fcv_nitsm_params(io, &p->nitsm);
     fcv_switching_params(io, &p->switching);
     fcv_alloc_params(io, &p->alloc);
+    fcv_liftest_params(io, &p->liftest);
+    fcv_accest_params(io, &p->accest);
 }
 
 void fcv_command(fcv_io *io, fc_command *c)
@@ -266,6 +270,9 @@ void fcv_controller_dyn(fcv_io *io, fc_controller *c)
     fcv_vec3(io, &c->switching.l2);
     fcv_vec3(io, &c->switching.integral);
     fcv_command(io, &c->alloc.last);
+    fcv_f32(io, &c->alloc.cl0);        /* X1: the model's C_L0 in force */
+    fcv_f32(io, &c->liftest.offset);   /* X1 */
+    fcv_vec3(io, &c->accest.accel);    /* X2 */
     fcv_u32(io, &c->next_step);
     fcv_message(io, &c->out);
     fcv_vec3(io, &c->pending_u_eq);

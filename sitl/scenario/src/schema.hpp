@@ -24,7 +24,8 @@ inline const Keys kPlantLimitsKeys = {"thrust_min_n", "thrust_max_n", "alpha_min
                                       "phi_min_deg", "phi_max_deg"};
 inline const Keys kDivergenceKeys = {"min_speed_mps", "min_airspeed_mps", "max_abs_path_angle_deg",
                                      "max_abs_altitude_m"};
-inline const Keys kControllerKeys = {"preset", "dfte", "fteso", "nitsm", "switching", "alloc", "comms"};
+inline const Keys kControllerKeys = {"preset", "dfte",  "fteso", "nitsm",
+                                     "switching", "alloc", "comms", "fault_estimation"};
 inline const Keys kTargetKeys = {"x", "y", "z"};
 inline const Keys kAxisKeys = {"offset_m", "rate_mps", "sin_amp_m", "cos_amp_m", "omega_radps", "phase_deg"};
 inline const Keys kWindKeys = {"shear", "gust", "mean_speed_mps", "shear_log", "shear_offset",
