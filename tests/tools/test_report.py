@@ -3,6 +3,7 @@ HTML report), --only and --check, the README header, and what the report's figur
 
 import json
 import re
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from fcswarm import report as RP
 from fcswarm.report import claims as CL
 from fcswarm.report import experiments as EX
 from fcswarm.report import markdown as MD
+from fcswarm.report import measures as MS
 from fcswarm.report import plotting as PL
 from fcswarm.report.runs import loaded
 
@@ -233,3 +235,38 @@ def test_report_time_plots_mark_the_fault_onsets(long_run, captured, tmp_path):
             assert {l.get_gid(): l.get_xdata()[0] for l in ax.lines if (l.get_gid() or "").startswith("fault")} \
                 == {"fault_actuator": 1.5, "fault_sensor": 2.5}
     assert [l.get_ydata()[0] for l in captured["f6.png"].axes[0].lines if l.get_gid() == "threshold"] == [0.01]
+
+
+# --------------------------------------------------------------------------- Fig. 11
+
+
+def _sigma1_runs(amplitudes, spike):
+    """The sigma1 sweep's runs as MS.sigma1 reads them: UAV 1's s_1x a 1.3 Hz oscillation of
+    amplitude amplitudes[sigma1] over 200 s, plus the same 1-s transient of height spike at
+    188 s in every run (as the faulty heading's wrap gives in the cubic scenario)."""
+    t = np.round(np.arange(0, 20001) * 0.01, 2)
+    runs = {}
+    for s1, a in amplitudes.items():
+        s = np.zeros((len(t), 2, 3))
+        s[:, 0, 0] = a * np.sin(2 * np.pi * 1.3 * t) + np.where((t >= 188) & (t < 189), spike, 0.0)
+        log = SimpleNamespace(ids=np.array([1, 2]), truth=SimpleNamespace(t=t),
+                              telemetry=SimpleNamespace(s=s))
+        runs[f"cubic_sigma1_{s1:g}"] = {"status": "ok", "log": log, "metrics": None}
+    return runs
+
+
+def test_fig11_claim_reads_the_band_s_oscillates_in_not_a_shared_transient():
+    """Fig. 11: "sigma1 close to 1 (0.9, 0.95) may oscillate in a small range" is the band
+    s_1x oscillates in over the last quarter, for both 0.9 and 0.95; a transient every sigma1
+    shares sets the peaks and must decide nothing (docs/interpretations.md, "Fig 11")."""
+    claim = next(c for c in EX.FIG11.claims if c.id == "fig11.oscillation")
+    growing = {0.6: 0.005, 0.7: 0.004, 0.8: 0.02, 0.9: 0.05, 0.95: 0.08}
+    n = MS.sigma1(_sigma1_runs(growing, spike=1.0), None)
+    for s1, a in growing.items():
+        # the median of |a sin| is a sin(pi/4); the transient holds 2 % of the samples
+        assert n[f"band_{s1:g}"] == pytest.approx(a * np.sin(np.pi / 4), rel=0.03)
+        assert n[f"amp_{s1:g}"] == pytest.approx(1.0 + a, abs=a)  # the peak is the transient's
+    assert CL._decide(claim, n) is True
+    # the same band at 0.9 as at 0.8: not held, however large 0.95's band or peak
+    flat = {**growing, 0.9: 0.02}
+    assert CL._decide(claim, MS.sigma1(_sigma1_runs(flat, spike=1.0), None)) is False

@@ -106,13 +106,16 @@ FIG10 = Experiment(
 FIG11 = Experiment(
     "fig11", "Fig. 11 — UAV 1's s_1x vs σ1 (cubic)", "fig11_sigma1.png",
     [(f"cubic_sigma1_{s1:g}", "cubic", [("sigma1", s1)]) for s1 in SIGMA1], MS.sigma1, PL.sigma1,
-    lambda n: [Row(f"sigma1 = {s1:g}: max |s_1x| over the last quarter; chattering of s_1x; formation error",
-                   f"{{amp_{s1:g}|m/s}}; {{chat_{s1:g}|m/s per step}}; {{form_{s1:g}|m}} ({{status_{s1:g}}})")
+    lambda n: [Row(f"sigma1 = {s1:g}: median and max |s_1x| over the last quarter; chattering of s_1x; "
+                   "formation error",
+                   f"{{band_{s1:g}|m/s}} and {{amp_{s1:g}|m/s}}; {{chat_{s1:g}|m/s per step}}; {{form_{s1:g}|m}} "
+                   f"({{status_{s1:g}}})")
                if f"amp_{s1:g}" in n else Row(f"sigma1 = {s1:g}", f"{{status_{s1:g}}}") for s1 in SIGMA1],
     [Claim("fig11.oscillation", "sigma1 close to 1 (0.9, 0.95) oscillates more in a small range than sigma1 in "
                                 "[0.6, 0.8]",
-           lambda n: n["amp_0.95"] > max(n["amp_0.6"], n["amp_0.7"], n["amp_0.8"]),
-           ", ".join(f"{s:g}: {{amp_{s:g}|m/s}}" for s in SIGMA1))],
+           lambda n: min(n["band_0.9"], n["band_0.95"]) > max(n["band_0.6"], n["band_0.7"], n["band_0.8"]),
+           "median |s_1x| over the last quarter (the band it oscillates in) "
+           + ", ".join(f"{s:g}: {{band_{s:g}|m/s}}" for s in SIGMA1))],
     ["fcswarm sweep sigma1 " + " ".join(f"{s:g}" for s in SIGMA1) + " --scenario sitl/scenarios/cubic.toml"])
 
 FIG12 = Experiment(

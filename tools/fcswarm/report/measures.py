@@ -111,6 +111,10 @@ def sigma1(runs, R):
         s1x = log.telemetry.s[:, column(log, 1), 0]
         late = last_quarter(t)
         n[f"amp_{s1:g}"] = float(np.nanmax(np.abs(s1x[late])))
+        # the band s_1x oscillates in (Fig. 11's "oscillate in a small range"): the median
+        # of |s_1x|, which a transient every sigma1 shares (the faulty heading's wrap) does
+        # not move (docs/interpretations.md, "Fig 11")
+        n[f"band_{s1:g}"] = float(np.nanmedian(np.abs(s1x[late])))
         n[f"chat_{s1:g}"] = chatter(s1x[late])
         n[f"form_{s1:g}"] = _lastw(res, "leader_formation_err_max_m")
     return n
