@@ -53,6 +53,9 @@ extern "C" {
 #ifndef FC_MAX_NEIGHBOURS
 #define FC_MAX_NEIGHBOURS 8
 #endif
+#if FC_MAX_NEIGHBOURS > 8
+#error "fc_controller.history_known holds one bit per neighbour slot in a uint8_t"
+#endif
 
 typedef enum {
     FC_ROLE_LEADER = 0,
@@ -61,19 +64,19 @@ typedef enum {
 
 typedef struct {
     uint16_t id;          /* this UAV's id (1..65535; 0 is the target) */
-    fc_role role;
     bool hears_target;    /* a_i0 = 1: only leaders may (L_0l of eq (14)) */
+    bool predict_neighbours; /* compensate the communication delay: a message of age a
+                                steps is predicted forward to first order, lead = a dt:
+                                p~ += lead q~, q~ += lead q~', h += lead h',
+                                h' += lead h'', e_p += lead e_q, e_q += lead e_q'
+                                (project decision D1, docs/interpretations.md; default on) */
+    fc_role role;         /* (the bools above share the id's word: the state stays < 1 KiB) */
     float target_weight;  /* a_i0 when hears_target */
     int n_neighbours;     /* 0..FC_MAX_NEIGHBOURS (a follower needs >= 1, a leader
                              without the target needs >= 1) */
     uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
     float neighbour_weights[FC_MAX_NEIGHBOURS]; /* a_ij > 0 */
     uint32_t max_neighbour_age; /* steps: data of step k-1 .. k-max_age is used (>= 1) */
-    bool predict_neighbours; /* compensate the communication delay: a message of age a
-                                steps is predicted forward to first order, lead = a dt:
-                                p~ += lead q~, q~ += lead q~', h += lead h',
-                                h' += lead h'', e_p += lead e_q, e_q += lead e_q'
-                                (project decision D1, docs/interpretations.md; default on) */
     uint32_t error_rate_horizon; /* steps: e_q' is followed over at most this much of the
                                     age, e_q += min(a, horizon) dt e_q' (D1: the lower
                                     layer's acceleration holds only that long) */
@@ -149,12 +152,10 @@ typedef struct {
 typedef struct {
     fc_vec3 p_est;
     uint32_t step;
-    bool known;
-} fc_neighbour_history;
+} fc_neighbour_history; /* valid where fc_controller.history_known has its bit */
 
 typedef struct {
     fc_controller_params p;
-    bool initialised;
     uint32_t init_key;    /* FC_CONTROLLER_KEY once fc_controller_init accepted p */
     float speed_max;      /* m/s, ground speed bound (docs/firmware.md) */
     float airspeed_max;   /* m/s, the airframe's terminal dive speed */
@@ -175,6 +176,9 @@ typedef struct {
     fc_neighbour_msg out;
     fc_vec3 pending_u_eq, pending_u, pending_p;
     bool pending_valid;
+    bool initialised;
+    uint8_t history_known; /* bit j: history[j] holds an accepted estimate (a bit, not a
+                              bool per slot: the state stays < 1 KiB) */
     fc_neighbour_counts total_counts;
 } fc_controller;
 

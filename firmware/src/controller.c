@@ -224,8 +224,8 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
     for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
         c->history[j].p_est = fc_v3_zero();
         c->history[j].step = 0u;
-        c->history[j].known = false;
     }
+    c->history_known = 0u;
     c->next_step = 0u;
     c->out.id = p->id;
     c->out.step = 0u;
@@ -314,13 +314,13 @@ static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
  * moves by a dt q~ (its velocity estimate now) plus at most a dt estimate_rate_max. */
-static bool msg_fits_history(const fc_controller *c, const fc_neighbour_history *h,
-                             const fc_neighbour_msg *m)
+static bool msg_fits_history(const fc_controller *c, int slot, const fc_neighbour_msg *m)
 {
+    const fc_neighbour_history *h = &c->history[slot];
     uint32_t age = m->step - h->step; /* serial-number difference */
     uint32_t span;
     float t;
-    if (!h->known) {
+    if (!(c->history_known & (1u << slot))) {
         return true;
     }
     span = age < 0x80000000u ? age : 0u - age; /* a message older than the history: |age| */
@@ -401,7 +401,7 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
             cnt->invalid++;
             continue;
         }
-        if (!msg_fits_history(c, &c->history[slot], m)) {
+        if (!msg_fits_history(c, slot, m)) {
             cnt->implausible++;
             continue;
         }
@@ -416,10 +416,10 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
             continue;
         }
         cnt->used++;
-        if (!h->known || nbrs[chosen[j]].step - h->step < 0x80000000u) {
+        if (!(c->history_known & (1u << j)) || nbrs[chosen[j]].step - h->step < 0x80000000u) {
             h->p_est = nbrs[chosen[j]].p_est;
             h->step = nbrs[chosen[j]].step;
-            h->known = true;
+            c->history_known = (uint8_t)(c->history_known | (1u << j));
         }
     }
 }

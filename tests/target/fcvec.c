@@ -237,7 +237,6 @@ void fcv_counts(fcv_io *io, fc_neighbour_counts *c)
 void fcv_controller_const(fcv_io *io, fc_controller *c)
 {
     fcv_params(io, &c->p);
-    fcv_bool(io, &c->initialised);
     fcv_u32(io, &c->init_key);
     fcv_f32(io, &c->speed_max);
     fcv_f32(io, &c->airspeed_max);
@@ -279,11 +278,12 @@ void fcv_controller_dyn(fcv_io *io, fc_controller *c)
     fcv_vec3(io, &c->pending_u);
     fcv_vec3(io, &c->pending_p);
     fcv_bool(io, &c->pending_valid);
+    fcv_bool(io, &c->initialised);
+    fcv_u8(io, &c->history_known);
     fcv_counts(io, &c->total_counts);
     for (j = 0; j < FC_MAX_NEIGHBOURS; ++j) {
         fcv_vec3(io, &c->history[j].p_est);
         fcv_u32(io, &c->history[j].step);
-        fcv_bool(io, &c->history[j].known);
     }
 }
 

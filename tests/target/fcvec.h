@@ -41,7 +41,7 @@ extern "C" {
 
 #define FCV_MAGIC_IN 0x49564346u  /* "FCVI" */
 #define FCV_MAGIC_REF 0x52564346u /* "FCVR" */
-#define FCV_VERSION 3u
+#define FCV_VERSION 4u
 #define FCV_MAX_UAV 4
 #define FCV_MAX_SENDERS 16
 #define FCV_MAX_WINDOWS 8
