@@ -554,6 +554,31 @@ typedef struct {
     fc_vec3 sum_ep, sum_eq;
 } law_sums;
 
+/* One neighbour's D1-predicted fields into the sums: the consensus sums as
+ * fc_dfte_sums_add (offsets: leaders), the error sums of (26). Inlined twice with a
+ * constant offsets, so that a follower's step neither loads nor predicts h, h'. */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) static inline
+#else
+#define ALWAYS_INLINE static inline
+#endif
+ALWAYS_INLINE void add_neighbour(fc_vec3 *sp, fc_vec3 *sq, fc_vec3 *sep, fc_vec3 *seq,
+                                 fc_vec3 e_p, fc_vec3 e_q,
+                                 const fc_dfte_sums *ds, const fc_neighbour_msg *m, float w,
+                                 float lead, float lead_eq, bool offsets)
+{
+    fc_vec3 pj = fc_v3_axpy(m->p_est, lead, m->q_est);
+    fc_vec3 qj = fc_v3_axpy(m->q_est, lead, m->q_est_dot);
+    if (offsets) {
+        pj = fc_v3_sub(pj, fc_v3_axpy(m->h, lead, m->h_dot));
+        qj = fc_v3_sub(qj, fc_v3_axpy(m->h_dot, lead, m->h_ddot));
+    }
+    *sp = fc_v3_axpy(*sp, w, fc_v3_sub(ds->own_p, pj));
+    *sq = fc_v3_axpy(*sq, w, fc_v3_sub(ds->own_q, qj));
+    *sep = fc_v3_axpy(*sep, w, fc_v3_sub(e_p, fc_v3_axpy(m->e_p, lead, m->e_q)));
+    *seq = fc_v3_axpy(*seq, w, fc_v3_sub(e_q, fc_v3_axpy(m->e_q, lead_eq, m->e_q_dot)));
+}
+
 /* The law runs in two halves that the caller calls one after the other, so that the
  * frame of the neighbour half (selection, the gates, the sums) and the callees of the
  * lower layer (the powers of (25)-(29)) are never on the stack together: the stack bound
@@ -614,46 +639,56 @@ LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour
     c->out.h_ddot = ref.h_ddot;
     c->out.e_q_dot = fc_v3_zero(); /* commit() sets it from u_ach */
 
-    /* the sums of (16)/(22) and (26), one neighbour message at a time (no copies) */
+    /* the sums of (16)/(22) and (26), one neighbour message at a time (no copies). The
+     * operations and their order are those of fc_dfte_sums_add and (26): bit for bit; the
+     * sums in locals, not in ds behind a pointer, stay in registers */
     fc_dfte_sums_begin(&c->dfte, &ref, &ds);
-    for (j = 0; j < p->n_neighbours; ++j) {
-        const fc_neighbour_msg *msg;
-        float w = p->neighbour_weights[j];
-        uint32_t age;
-        float lead = 0.0f, lead_eq = 0.0f; /* no prediction: x + 0 x' = x */
-        if (chosen[j] < 0) {
-            continue;
+    {
+        fc_vec3 sp = ds.sum_p, sq = ds.sum_q;
+        bool offsets = c->dfte.p.use_offsets;
+        for (j = 0; j < p->n_neighbours; ++j) {
+            const fc_neighbour_msg *msg;
+            float w = p->neighbour_weights[j];
+            uint32_t age;
+            float lead = 0.0f, lead_eq = 0.0f; /* no prediction: x + 0 x' = x */
+            if (chosen[j] < 0) {
+                continue;
+            }
+            msg = &nbrs[chosen[j]];
+            age = k - msg->step; /* <= max age <= 1000 */
+            if (tel != 0) {
+                tel->neighbour_age[j] = (uint16_t)age;
+            }
+            if (p->predict_neighbours) {
+                /* D1: bring every field of the neighbour's step k - a to step k, first order
+                 * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a);
+                 * e_q' (the lower layer's acceleration, which its switching control changes
+                 * within a few steps) over at most error_rate_horizon steps of it */
+                lead = (float)age * p->dt;
+                lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
+            }
+            /* predicted and accumulated in one pass (no copies: stack budget) */
+            if (offsets) {
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, &ds, msg, w, lead, lead_eq,
+                              true);
+            } else {
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, &ds, msg, w, lead, lead_eq,
+                              false);
+            }
         }
-        msg = &nbrs[chosen[j]];
-        age = k - msg->step; /* <= max age <= 1000 */
-        if (tel != 0) {
-            tel->neighbour_age[j] = (uint16_t)age;
-        }
-        if (p->predict_neighbours) {
-            /* D1: bring every field of the neighbour's step k - a to step k, first order
-             * over lead = a dt with the rates it sent: x(k) = x(k - a) + a dt x'(k - a);
-             * e_q' (the lower layer's acceleration, which its switching control changes
-             * within a few steps) over at most error_rate_horizon steps of it */
-            lead = (float)age * p->dt;
-            lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
-        }
-        /* the predicted fields go straight into the sums (no copies: stack budget) */
-        fc_dfte_sums_add(&c->dfte, &ds, fc_v3_axpy(msg->p_est, lead, msg->q_est),
-                         fc_v3_axpy(msg->q_est, lead, msg->q_est_dot), fc_v3_axpy(msg->h, lead, msg->h_dot),
-                         fc_v3_axpy(msg->h_dot, lead, msg->h_ddot), w);
-        sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_axpy(msg->e_p, lead, msg->e_q)));
-        sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_axpy(msg->e_q, lead_eq, msg->e_q_dot)));
-    }
-    if (p->hears_target) {
-        if (target_usable(c, s)) {
-            /* the target: p~_0 = p0, q~_0 = q0, h_0 = 0 (16); its tracking error is 0 */
-            float w = p->target_weight;
-            fc_dfte_sums_add(&c->dfte, &ds, s->target_p, s->target_q, fc_v3_zero(), fc_v3_zero(),
-                             w);
-            sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_zero()));
-            sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_zero()));
-        } else if (status == FC_OK) {
-            status = FC_WARN_TARGET_MISSING;
+        ds.sum_p = sp;
+        ds.sum_q = sq;
+        if (p->hears_target) {
+            if (target_usable(c, s)) {
+                /* the target: p~_0 = p0, q~_0 = q0, h_0 = 0 (16); its tracking error is 0 */
+                float w = p->target_weight;
+                fc_dfte_sums_add(&c->dfte, &ds, s->target_p, s->target_q, fc_v3_zero(),
+                                 fc_v3_zero(), w);
+                sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_zero()));
+                sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_zero()));
+            } else if (status == FC_OK) {
+                status = FC_WARN_TARGET_MISSING;
+            }
         }
     }
     add_counts(&c->total_counts, &cnt);
