@@ -65,18 +65,18 @@ typedef enum {
 typedef struct {
     uint16_t id;          /* this UAV's id (1..65535; 0 is the target) */
     bool hears_target;    /* a_i0 = 1: only leaders may (L_0l of eq (14)) */
-    bool predict_neighbours; /* compensate the communication delay: a message of age a
-                                steps is predicted forward to first order, lead = a dt:
-                                p~ += lead q~, q~ += lead q~', h += lead h',
-                                h' += lead h'', e_p += lead e_q, e_q += lead e_q'
-                                (project decision D1, docs/interpretations.md; default on) */
-    fc_role role;         /* (the bools above share the id's word: the state stays < 1 KiB) */
+    fc_role role;         /* (hears_target shares the id's word: the state stays < 1 KiB) */
     float target_weight;  /* a_i0 when hears_target */
     int n_neighbours;     /* 0..FC_MAX_NEIGHBOURS (a follower needs >= 1, a leader
                              without the target needs >= 1) */
     uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
     float neighbour_weights[FC_MAX_NEIGHBOURS]; /* a_ij > 0 */
     uint32_t max_neighbour_age; /* steps: data of step k-1 .. k-max_age is used (>= 1) */
+    bool predict_neighbours; /* compensate the communication delay: a message of age a
+                                steps is predicted forward to first order, lead = a dt:
+                                p~ += lead q~, q~ += lead q~', h += lead h',
+                                h' += lead h'', e_p += lead e_q, e_q += lead e_q'
+                                (project decision D1, docs/interpretations.md; default on) */
     uint32_t error_rate_horizon; /* steps: e_q' is followed over at most this much of the
                                     age, e_q += min(a, horizon) dt e_q' (D1: the lower
                                     layer's acceleration holds only that long) */
@@ -107,9 +107,10 @@ typedef struct {
 /* The estimator state a UAV sends its neighbours each step. */
 typedef struct {
     uint16_t id;
-    uint32_t step;  /* k, also on a step whose sensors were rejected */
     bool valid;     /* false: the sender held its state at step k (sensors rejected); the
-                       estimates are its last ones, e_p = e_q = 0; receivers do not use it */
+                       estimates are its last ones, e_p = e_q = 0; receivers do not use it
+                       (beside the id: one word for both) */
+    uint32_t step;  /* k, also on a step whose sensors were rejected */
     fc_vec3 p_est;  /* p~ */
     fc_vec3 q_est;  /* q~ */
     fc_vec3 h;      /* h (followers: 0) */

@@ -170,8 +170,8 @@ END_TEST
 #define MIRROR_B bool
 struct params_mirror {
     uint16_t id;
-    fc_role role;
     bool hears_target;
+    fc_role role;
     float target_weight;
     int n_neighbours;
     uint16_t neighbour_ids[FC_MAX_NEIGHBOURS];
