@@ -190,12 +190,16 @@ int run(const Args& args)
 
     const std::string& key_file = sc.key_file;
     std::uint8_t master[FC_AUTH_KEY_BYTES] = {0};
+    RunInfoMsg ri;
+    ss.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
+    std::unique_ptr<LogChain> log_chain;  // the log's authentication (run_io.hpp), with a key
     if (!key_file.empty()) {
         char err[512];
         if (fc_keyfile_load(key_file.c_str(), master, err, sizeof err) != 0) {
             std::fprintf(stderr, "fcswarm-batch: %s\n", err);
             return kExitUsage;
         }
+        log_chain = std::make_unique<LogChain>(master, ri.toml);
     } else {
         std::fprintf(stderr, "fcswarm-batch: no key file: neighbour messages are neither signed nor verified\n");
     }
@@ -233,6 +237,7 @@ int run(const Args& args)
     fc_keyfile_wipe(master, sizeof master);
 
     EventLogWriter log(args.log, !args.log_sync);  // args.log empty: no log
+    log.authenticate(std::move(log_chain));
     std::unique_ptr<RunSummary> summary;
     if (!args.summary.empty()) {
         std::vector<int> ids;
@@ -243,8 +248,6 @@ int run(const Args& args)
         }
         summary = std::make_unique<RunSummary>(ids, leader);
     }
-    RunInfoMsg ri;
-    ss.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
     FCS_LOG(log, FC_CH_RUN_INFO, fcswarm_run_info_t, ri.msg(), 0);
     for (std::size_t i = 0; i < n; ++i) {
         fcswarm_hello_t h{};
@@ -319,6 +322,7 @@ int run(const Args& args)
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));
             ss.truth(rec, held, truth);
             FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
+            log.tag(static_cast<std::int32_t>(k), truth.head.utime);
             if (summary) summary->add(*truth.msg(), tel.data(), record ? n : 0);
             steps = k + 1;
             std::fprintf(stderr, "%s\n", e.what());
@@ -327,7 +331,10 @@ int run(const Args& args)
             code = kExitDiverged;
             break;
         }
-        if (record) FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
+        if (record) {
+            FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, truth.msg(), truth.head.utime);
+            log.tag(static_cast<std::int32_t>(k), truth.head.utime);  // closes the step's records
+        }
         if (record && summary) summary->add(*truth.msg(), tel.data(), n);
         steps = k + 1;
         progress.step_done(k);

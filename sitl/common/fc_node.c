@@ -50,6 +50,16 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s)
     return fc_controller_init(&n->ctl, &p, sens.p, sens.q);
 }
 
+void fc_node_count_rx(fc_node *n, int reason)
+{
+    if (reason == FC_RX_FINGERPRINT || reason == FC_RX_TRUNCATED || reason == FC_RX_TRAILING ||
+        reason == FC_RX_LENGTH || reason == FC_RX_NONFINITE || reason == FC_RX_ID) {
+        if (n->rx_refused[reason] < UINT32_MAX) {
+            ++n->rx_refused[reason];
+        }
+    }
+}
+
 int fc_node_set_key(fc_node *n, const uint8_t master[FC_AUTH_KEY_BYTES])
 {
     fc_auth_peer peers[FC_MAX_NEIGHBOURS];
@@ -300,6 +310,12 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
         tel_out->link_reordered[j] = fc_count_to_i32(n->link_tel[j].reordered);
     }
     fc_command_to_msg(&tel, n->id, s->utime, cmd_out);
+    tel_out->auth_wrong_fingerprint = fc_count_to_i32(n->rx_refused[FC_RX_FINGERPRINT]);
+    tel_out->auth_nonfinite = fc_count_to_i32(n->rx_refused[FC_RX_NONFINITE]);
+    tel_out->auth_truncated = fc_count_to_i32(n->rx_refused[FC_RX_TRUNCATED]);
+    tel_out->auth_trailing = fc_count_to_i32(n->rx_refused[FC_RX_TRAILING]);
+    tel_out->auth_bad_length = fc_count_to_i32(n->rx_refused[FC_RX_LENGTH]);
+    tel_out->auth_wrong_sender = fc_count_to_i32(n->rx_refused[FC_RX_ID]);
     if (n->auth_on) {
         const uint32_t *r = n->auth.rejected;
         tel_out->auth_on = 1;

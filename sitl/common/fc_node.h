@@ -27,6 +27,7 @@
 #include "fc_controller.h"
 #include "fc_msgmap.h"
 #include "fc_netmodel.h"
+#include "fc_rx.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -71,6 +72,7 @@ typedef struct {
     uint8_t tag[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY][FC_AUTH_TAG_BYTES]; /* of hist */
     uint32_t duplicates; /* a stored message again, bit for bit (a resend): not verified */
     fc_node_link_telemetry link_tel[FC_MAX_NEIGHBOURS];
+    uint32_t rx_refused[FC_RX_REASONS]; /* fc_node_count_rx, by fc_rx_reason */
 } fc_node;
 
 /* The replay window's freshness bound, in steps of the receiver's clock: a message
@@ -107,6 +109,15 @@ int fc_node_set_key(fc_node *n, const uint8_t master[FC_AUTH_KEY_BYTES]);
  * else fc_auth_verify's result, counted in n->auth.rejected, after the wire checks
  * (an id outside 0..65535 or a valid other than 0/1: FC_AUTH_MALFORMED). */
 fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m, int64_t now_us);
+
+/* A neighbour datagram the transport delivered that never reached
+ * fc_node_verify_neighbour: refused by the checked decode (fc_rx.h: FC_RX_FINGERPRINT,
+ * FC_RX_TRUNCATED, FC_RX_TRAILING, FC_RX_LENGTH, FC_RX_NONFINITE) or, decoded, from
+ * another sender than its group's / no neighbour (FC_RX_ID). Counted with or without a
+ * key, never reset (a restart does not), reported in telemetry_t auth_wrong_fingerprint
+ * .. auth_wrong_sender. Only a node process calls it (the batch has no transport), so a
+ * run without a hostile peer reports 0 in both modes. Other reasons are ignored. */
+void fc_node_count_rx(fc_node *n, int reason);
 
 /* The receiver's clock for fc_node_verify_neighbour: simulated time of step k in
  * microseconds, round(k dt 1e6) with the controller's dt (the same in both modes). */

@@ -43,7 +43,7 @@ static const field t_ready[] = {F('l', 1), F('i', 1), F('i', 1), END};
 static const field t_command[] = {F('l', 1), F('i', 2), F('f', 3), F('i', 2), END};
 static const field t_telemetry[] = {F('l', 1), F('i', 4), F('f', 33), F('f', 3), F('i', 10),
                                     F('h', 1), F('i', 8), F('h', 8), F('i', 32) /* link_* */,
-                                    F('b', 1) /* auth_on */, F('i', 6) /* auth_bad_tag .. auth_malformed */, END};
+                                    F('b', 1) /* auth_on */, F('i', 12) /* auth_bad_tag .. auth_wrong_sender */, END};
 static const field t_uav_truth[] = {F('i', 1),  F('d', 3), F('d', 3), F('d', 3), F('d', 15),
                                     F('d', 4),  F('d', 5), F('d', 12), F('b', 2), END};
 static const field t_truth[] = {F('l', 1), F('i', 1), F('d', 1), F('i', 1), V('u', 3), F('d', 9), END};

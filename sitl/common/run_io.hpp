@@ -22,7 +22,10 @@
 #include <thread>
 #include <vector>
 
+#include "fc_blake2s.h"
+#include "fc_keyfile.h"
 #include "fcswarm_command_t.h"
+#include "fcswarm_log_tag_t.h"
 #include "fcswarm_telemetry_t.h"
 #include "fcswarm_truth_t.h"
 
@@ -68,6 +71,66 @@ std::vector<std::uint8_t> encode_with(const T* msg, int (*size)(const T*), int (
 // second core where there is one). The bytes and their order are those of sequential
 // writes (test_eventlog.cpp compares them with lcm_eventlog_write_event's).
 class EventLogWriter;
+
+// The channel of the log's tag records (log_tag_t); a log's own channel, never on a bus.
+constexpr const char* kChLogTag = "FCS_LOG_TAG";
+
+// The authentication chain of a log (lcmtypes/log_tag_t.lcm, PROTOCOL.md "Log
+// authentication"): the log key K = BLAKE2s-256 keyed with the key file's master over
+// "fcswarm log v1" || BLAKE2s-256(scenario_toml), and a running BLAKE2s-128 keyed with K
+// over c_{k-1} || the bytes of the file since the previous tag record. Holds K (wiped by
+// the destructor) and never writes it; the master is not kept.
+class LogChain {
+public:
+    static constexpr std::size_t kKeyBytes = 32, kTagBytes = 16;
+    static constexpr const char* kDomain = "fcswarm log v1";
+
+    LogChain(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml)
+    {
+        const std::size_t dl = std::char_traits<char>::length(kDomain);
+        std::uint8_t in[64];
+        std::memcpy(in, kDomain, dl);
+        if (fc_blake2s_hash(in + dl, kKeyBytes, nullptr, 0,
+                            reinterpret_cast<const std::uint8_t*>(scenario_toml.data()), scenario_toml.size()) != 0 ||
+            fc_blake2s_hash(key_, kKeyBytes, master, kKeyBytes, in, dl + kKeyBytes) != 0)
+            throw std::runtime_error("log key derivation failed");
+        std::memset(prev_, 0, sizeof prev_);
+        restart();
+    }
+    ~LogChain()
+    {
+        fc_keyfile_wipe(key_, sizeof key_);
+        fc_keyfile_wipe(&st_, sizeof st_);
+    }
+    LogChain(const LogChain&) = delete;
+    LogChain& operator=(const LogChain&) = delete;
+
+    void absorb(const std::uint8_t* p, std::size_t n)
+    {
+        fc_blake2s_update(&st_, p, n);
+        absorbed_ += n;
+    }
+    std::uint64_t absorbed() const { return absorbed_; }  // since the previous tag
+    // c_k of what was absorbed; the chain goes on from it.
+    void close_link(std::uint8_t out[kTagBytes])
+    {
+        fc_blake2s_final(&st_, out);
+        std::memcpy(prev_, out, kTagBytes);
+        restart();
+    }
+
+private:
+    void restart()
+    {
+        if (fc_blake2s_init(&st_, kTagBytes, key_, kKeyBytes) != 0) throw std::logic_error("blake2s init");
+        fc_blake2s_update(&st_, prev_, kTagBytes);
+        absorbed_ = 0;
+    }
+    std::uint8_t key_[kKeyBytes];
+    std::uint8_t prev_[kTagBytes];
+    fc_blake2s_state st_;
+    std::uint64_t absorbed_ = 0;
+};
 
 // How a message of type T waits for the writer thread: a plain copy of the struct for
 // the types without pointers that a step logs per UAV, a deep copy for truth_t (its uav
@@ -138,11 +201,32 @@ public:
         }
         commit();
     }
+    // Authenticates the log (LogChain): to be called before the first write; a tag record
+    // then follows each tag() and closes the file (close()).
+    void authenticate(std::unique_ptr<LogChain> chain)
+    {
+        if (!enabled_) return;
+        if (cur_.size > 0 || count_ > 0) throw std::logic_error("EventLogWriter: authenticate after a write");
+        chain_ = std::move(chain);
+    }
+    bool authenticated() const { return chain_ != nullptr; }
+    // A tag record (log_tag_t) closing the records written since the previous one: after
+    // the records of a step (its number), timestamp that of the step. Nothing without
+    // authenticate(). Written by the emitting thread, in order with the records.
+    void tag(std::int32_t step, std::int64_t timestamp)
+    {
+        if (!enabled_ || !chain_) return;
+        std::memcpy(record(kChLogTag, timestamp, emit_tag, sizeof step), &step, sizeof step);
+        untagged_ = false;
+        commit();
+    }
     // Writes what is buffered, waits for the writer thread, closes the file; throws if
-    // any write (or a deferred encoding) failed.
+    // any write (or a deferred encoding) failed. An authenticated log ends with a tag
+    // record (step -1) over the records after the last tag().
     void close()
     {
         if (f_ == nullptr) return;
+        if (chain_ && untagged_ && !failed_) tag(-1, last_ts_);
         handoff();
         if (threaded_) {
             {
@@ -155,6 +239,7 @@ public:
         flush_out();
         const bool ok = std::fclose(f_) == 0 && !failed_;
         f_ = nullptr;
+        chain_.reset();  // wipes the log key
         if (!ok) throw std::runtime_error("cannot write the log " + path_);
     }
 
@@ -201,6 +286,8 @@ private:
         const std::size_t head = padded(sizeof(Record) + cl + 1), total = head + padded(body);
         std::uint8_t* p = cur_.grow(total);
         const Record r{emit, timestamp, cl, body, total};
+        untagged_ = true;
+        last_ts_ = timestamp;
         std::memcpy(p, &r, sizeof r);
         std::memcpy(p + sizeof r, channel, cl + 1);
         return p + head;
@@ -232,6 +319,29 @@ private:
         m.uav = uav.data();
         w.encode(channel, ts, &m, Size, Enc);
     }
+    // The tag record: framed like any event; the chain absorbs the output since the
+    // previous tag record up to its tag field, whose value is then written in place.
+    static void emit_tag(EventLogWriter& w, const char* channel, std::int64_t ts, const std::uint8_t* body,
+                         std::size_t)
+    {
+        fcswarm_log_tag_t m{};
+        std::memcpy(&m.step, body, sizeof m.step);
+        m.seq = w.tags_++;
+        m.events = static_cast<std::int32_t>(w.untagged_events_);
+        const int n = fcswarm_log_tag_t_encoded_size(&m);
+        std::uint8_t* d = w.frame(channel, static_cast<std::size_t>(n), ts);
+        const std::size_t field = static_cast<std::size_t>(n) - LogChain::kTagBytes;  // tag is the last field
+        std::uint8_t* start = w.out_.data.get() + w.hashed_;
+        m.bytes = static_cast<std::int64_t>(w.chain_->absorbed() + static_cast<std::uint64_t>(d + field - start));
+        if (fcswarm_log_tag_t_encode(d, 0, n, &m) != n) {
+            w.failed_ = true;
+            return;
+        }
+        w.chain_->absorb(start, static_cast<std::size_t>(d + field - start));
+        w.chain_->close_link(d + field);
+        w.hashed_ = w.out_.size;
+        w.untagged_events_ = 0;
+    }
     template <class T>
     void encode(const char* channel, std::int64_t ts, const T* m, int (*size)(const T*),
                 int (*enc)(void*, int, int, const T*))
@@ -258,6 +368,7 @@ private:
         std::uint8_t* p = out_.grow(28 + cl + n);
         put_be(p, 0xEDA1DA01u, 4);
         put_be(p + 4, static_cast<std::uint64_t>(count_++), 8);
+        ++untagged_events_;
         put_be(p + 12, static_cast<std::uint64_t>(timestamp), 8);
         put_be(p + 20, static_cast<std::uint64_t>(cl), 4);
         put_be(p + 24, static_cast<std::uint64_t>(n), 4);
@@ -281,6 +392,8 @@ private:
     void flush_out()
     {
         if (out_.size == 0) return;
+        if (chain_) chain_->absorb(out_.data.get() + hashed_, out_.size - hashed_);
+        hashed_ = 0;
         if (!failed_ && std::fwrite(out_.data.get(), 1, out_.size, f_) != out_.size) failed_ = true;
         out_.size = 0;
     }
@@ -345,6 +458,14 @@ private:
     bool closing_ = false;
     std::atomic<bool> failed_{false};
     std::thread thread_;
+    // authentication (authenticate(); LogChain): used by the emitting thread, but untagged_
+    // and last_ts_ (the caller's)
+    std::unique_ptr<LogChain> chain_;
+    std::size_t hashed_ = 0;             // out_ bytes the chain has absorbed
+    std::int64_t tags_ = 0;              // tag records framed
+    std::int64_t untagged_events_ = 0;   // events framed since the last tag record
+    bool untagged_ = false;              // records written since the last tag()
+    std::int64_t last_ts_ = 0;
 };
 // FCS_LOG(log, FC_CH_TRUTH, fcswarm_truth_t, &msg, utime)
 #define FCS_LOG(log, channel, type, ptr, ts) \

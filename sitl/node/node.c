@@ -221,6 +221,7 @@ static void on_neighbour(node_ctx *c, const char *channel, const fcswarm_neighbo
     }
     if (atoi(channel + strlen(FC_CH_NBR)) != msg->id || fc_node_slot(&c->node, msg->id) < 0) {
         fc_rx_reject(&c->rx, FC_RX_ID);
+        fc_node_count_rx(&c->node, FC_RX_ID); /* telemetry auth_wrong_sender */
         return;
     }
     /* authentication first (a replay of an old step is counted as one), at this node's
@@ -276,7 +277,18 @@ static void on_shutdown(node_ctx *c, const fcswarm_shutdown_t *msg)
 RX_HANDLER(rx_config, FC_MSG_CONFIG, fcswarm_node_config_t, on_config(c, &m), 1)
 RX_HANDLER(rx_sensors, FC_MSG_SENSORS, fcswarm_sensors_t, on_sensors(c, &m), 0)
 RX_HANDLER(rx_target, FC_MSG_TARGET, fcswarm_target_t, on_target(c, &m), 0)
-RX_HANDLER(rx_neighbour, FC_MSG_NEIGHBOUR, fcswarm_neighbour_t, on_neighbour(c, channel, &m), 0)
+/* neighbour datagrams: the decode's refusals are also counted for telemetry (auth_*) */
+static void rx_neighbour(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    node_ctx *c = (node_ctx *)user;
+    fcswarm_neighbour_t m;
+    const fc_rx_reason r = fc_rx_decode(FC_MSG_NEIGHBOUR, rbuf->data, rbuf->data_size, &m, &c->rx);
+    if (r == FC_RX_OK) {
+        on_neighbour(c, channel, &m);
+    } else if (c->have_config) {
+        fc_node_count_rx(&c->node, r);
+    }
+}
 RX_HANDLER(rx_shutdown, FC_MSG_SHUTDOWN, fcswarm_shutdown_t, on_shutdown(c, &m), 1)
 RX_HANDLER(rx_resend, FC_MSG_RESEND, fcswarm_resend_t, on_resend(c, &m), 0)
 

@@ -38,6 +38,7 @@
 #include <lcm/lcm.h>
 
 #include "fc_bus.h"
+#include "fc_keyfile.h"
 #include "fc_msgmap.h"
 #include "fc_rx.h"
 #include "fc_udpm.h"
@@ -314,6 +315,7 @@ private:
         std::fflush(stdout);
     }
     void ensure_start();
+    void authenticate_log();
     int finish(const std::string& status, const std::string& word, int code, const std::string& err);
     std::vector<int> missing(const std::vector<bool>& have, const std::vector<bool>* skip = nullptr) const;
 
@@ -415,6 +417,26 @@ std::string PlantProcess::rejoin(std::size_t i, std::int64_t k, double timeout, 
                fc_status_name(st) + " (" + fc_status_field(st) + ")";
     }
     return "";
+}
+
+// With the scenario's key file the log is authenticated (run_io.hpp LogChain) as the
+// batch's is: the same tag records, the same bytes.
+void PlantProcess::authenticate_log()
+{
+    if (sc_.key_file.empty()) return;
+    std::uint8_t master[FC_AUTH_KEY_BYTES];
+    char err[512];
+    if (fc_keyfile_load(sc_.key_file.c_str(), master, err, sizeof err) != 0)
+        throw std::runtime_error(std::string("the log's key: ") + err);
+    RunInfoMsg ri;
+    ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
+    try {
+        log_->authenticate(std::make_unique<LogChain>(master, ri.toml));
+    } catch (...) {
+        fc_keyfile_wipe(master, sizeof master);
+        throw;
+    }
+    fc_keyfile_wipe(master, sizeof master);
 }
 
 void PlantProcess::ensure_start()
@@ -554,7 +576,10 @@ int PlantProcess::run()
     // the telemetry carries the command: one datagram per UAV and step
     std::vector<std::pair<const char*, lcm_msg_handler_t>> subs = {
         {FC_CH_HELLO, rx_hello}, {FC_CH_READY, rx_ready}, {FC_CH_TEL, rx_telemetry}};
-    if (!args_.log.empty()) log_ = std::make_unique<EventLogWriter>(args_.log);
+    if (!args_.log.empty()) {
+        log_ = std::make_unique<EventLogWriter>(args_.log);
+        authenticate_log();
+    }
     for (auto [ch, h] : subs)
         if (fc_udpm_subscribe(&control_rx_, ch, h, &in_) != 0)
             throw std::runtime_error(std::string("cannot subscribe to ") + ch);
@@ -762,7 +787,10 @@ int PlantProcess::run()
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
             ss_.truth(rec, held, truth);
             fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
-            if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+            if (log_) {
+                log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+                log_->tag(static_cast<std::int32_t>(k), truth.head.utime);
+            }
             steps_ = k + 1;
             return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
         }
@@ -772,7 +800,10 @@ int PlantProcess::run()
             for (std::size_t i = 0; i < n; ++i)
                 if (in_.got[i]) fcswarm_command_t_publish(control_, FC_CH_CMD, &in_.cmd[i]);
         }
-        if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+        if (log_) {
+            log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
+            log_->tag(static_cast<std::int32_t>(k), truth.head.utime);  // closes the step's records
+        }
         steps_ = k + 1;
         progress_.step_done(k);
         if (g_signal) return interrupted();

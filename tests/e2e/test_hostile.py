@@ -29,7 +29,8 @@ from hostile_peer import NEIGHBOUR_FORGED, attacked_run, formation_error, max_de
 MALFORMED_DATAGRAMS = 100_000
 FORGED_DATAGRAMS = 100_000
 AUTH_FIELDS = ("auth_bad_tag", "auth_replay", "auth_old_epoch", "auth_stale", "auth_unknown_sender",
-               "auth_malformed")
+               "auth_malformed", "auth_wrong_fingerprint", "auth_nonfinite", "auth_truncated", "auth_trailing",
+               "auth_bad_length", "auth_wrong_sender")
 
 
 @pytest.fixture(scope="module")

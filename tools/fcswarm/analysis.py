@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from . import authstats
+from . import authstats, logauth
 from . import metrics as M
 from . import netstats
 from .lcmlog import LogError, read_log
@@ -209,22 +209,72 @@ def problems_message(path, problems, hint=""):
     return f"{path}: {what} record(s): {shown}{extra}{hint}"
 
 
+AUTH_KINDS = ("unauthenticated",)  # logauth problems that --allow-unverified lets through
+
+
+def read_verified(log_path, key_file=None, allow_unverified=False, progress=None):
+    """read_log with the log's authentication chain checked (logauth.py): the key file is
+    key_file (--key-file), else launch.json's beside the log, else the one the scenario of
+    the log's run_info START names. Returns (RunLog, the "log_authentication" dict of
+    metrics.json). Raises LogError naming the file and the first offsets when the log does
+    not verify (a record modified, inserted, removed or reordered; tags without a key; a
+    keyed run without tags; a wrong key), unless allow_unverified."""
+    from .keys import KeyFileError
+    try:
+        verifier, kpath, source, named = logauth.verifier_for(log_path, key_file)
+    except KeyFileError as e:
+        raise LogError(f"{log_path}: the key file to verify the log: {e}") from None
+    log = read_log(log_path, progress=progress, verifier=verifier)
+    c = log.census
+    auth = [p for p in log.problems if p.kind in AUTH_KINDS]
+    if kpath is None and (c.tag_records or named):
+        text = (f"an authenticated log ({c.tag_records} tag records) but no key file to verify it"
+                if c.tag_records else "not authenticated, although its scenario names a key file")
+        if named:
+            text += f" (the scenario names {named!r}: not found beside the log)"
+        from .lcmlog import Problem
+        auth.insert(0, Problem(0, "unauthenticated", text + "; give --key-file"))
+    info = {"authenticated": bool(c.tag_records), "verified": bool(c.verifier and c.tag_records and not auth),
+            "tag_records": c.tag_records, "tags_verified": c.verifier.verified if c.verifier else 0,
+            "key_file": kpath, "key_source": source,
+            "problems": [{"offset": p.offset, "kind": p.kind, "text": p.text} for p in auth]}
+    auth.sort(key=lambda p: (not p.text.startswith("event number"), p.offset))  # the precise ones first
+    if auth and not allow_unverified:
+        raise LogError(problems_message(log_path, auth, " (--allow-unverified analyses it anyway)"))
+    return log, info
+
+
+def describe_authentication(info):
+    """One line for `fcswarm analyze`."""
+    if info["verified"]:
+        return (f"log authenticated: {info['tags_verified']} tag records verified with the key file "
+                f"{info['key_file']} ({info['key_source']})")
+    if not info["authenticated"] and not info["problems"]:
+        return "log not authenticated (no key file, no tag records): its records are not verified"
+    return (f"log NOT verified (--allow-unverified): {len(info['problems'])} problem(s), first: "
+            + (str(info["problems"][0]["text"]) if info["problems"] else "?"))
+
+
 def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True, pdf=False,
-            progress=None, partial=False):
+            progress=None, partial=False, key_file=None, allow_unverified=False):
     """Reads log_path, writes out_dir/metrics.json and the figures of plots.FIGURES
     (PNG; and PDF with pdf).
 
-    A log with problems (a truncated last event, damaged bytes, malformed or inconsistent
-    records: lcmlog) is refused with LogError naming the first ones and their byte
-    offsets, unless partial: then it is analysed without them and metrics.json lists them
-    under "log_problems". progress(fraction, what) is called as the work goes.
+    The log's authentication chain is verified first (read_verified: key_file, or the
+    one its run names); a log that does not verify is refused with LogError naming the
+    file and the byte offsets, unless allow_unverified. A log with problems (a truncated
+    last event, damaged bytes, malformed or inconsistent records, records after the last
+    tag record: lcmlog, logauth) is refused with LogError naming the first ones and their
+    byte offsets, unless partial: then it is analysed without them and metrics.json lists
+    them under "log_problems". progress(fraction, what) is called as the work goes.
 
     Returns the metrics dictionary, whose "files" lists what was written (names in
     out_dir, metrics.json first). Raises LogError for a bad log.
     """
-    log = read_log(log_path, progress=progress)
-    if log.problems and not partial:
-        raise LogError(problems_message(log_path, log.problems,
+    log, auth = read_verified(log_path, key_file, allow_unverified, progress)
+    rest = [p for p in log.problems if p.kind not in AUTH_KINDS]
+    if rest and not partial:
+        raise LogError(problems_message(log_path, rest,
                                         " (--partial analyses the log without them)"))
     os.makedirs(out_dir, exist_ok=True)
     if progress:
@@ -233,6 +283,7 @@ def analyze(log_path, out_dir, threshold=5.0, fteso_input=None, plots=True, pdf=
     result = compute_metrics(log, threshold, fteso_input, series)
     result["log_problems"] = [{"offset": p.offset, "kind": p.kind, "text": p.text}
                               for p in log.problems]
+    result["log_authentication"] = auth
     path = os.path.join(out_dir, "metrics.json")
     result["files"] = ["metrics.json"]
     write_json(path, result)  # first, so that a plotting failure still leaves the metrics

@@ -49,7 +49,8 @@ def _analyze(args):
             warnings.simplefilter("ignore")
             m = analyze(args.log, args.out, threshold=args.threshold, fteso_input=fteso,
                         plots=not args.no_plots, pdf=args.pdf, progress=progress,
-                        partial=args.partial)
+                        partial=args.partial, key_file=args.key_file,
+                        allow_unverified=args.allow_unverified)
     except LogError as e:
         progress.done()
         print(f"fcswarm analyze: error: {e}", file=sys.stderr)
@@ -61,6 +62,9 @@ def _analyze(args):
               f"refused or cut record(s) (--partial): "
               + "; ".join(f"byte {p['offset']}: {p['text']}" for p in problems[:3]),
               file=sys.stderr)
+    if "log_authentication" in m:
+        from .analysis import describe_authentication
+        print(f"{args.log}: {describe_authentication(m['log_authentication'])}")
     if "authentication" in m:
         from .authstats import describe
         print(f"{args.log}: {describe(m['authentication'])}")
@@ -402,6 +406,12 @@ def parser():
     a.add_argument("--partial", action="store_true",
                    help="analyse a log with truncated, malformed or inconsistent records without "
                         "them (listed in metrics.json log_problems) instead of refusing it")
+    a.add_argument("--key-file", metavar="PATH",
+                   help="the key file that verifies the log's tag records (default: launch.json's "
+                        "beside the log, else the [network] key_file of the log's scenario)")
+    a.add_argument("--allow-unverified", action="store_true",
+                   help="analyse a log whose authentication does not verify (a record modified, "
+                        "inserted, removed or reordered, no key, no tags) instead of refusing it")
     a.add_argument("--quiet", action="store_true", help="no progress line")
     a.add_argument("--html", action="store_true",
                    help="report.html too: interactive plots (zoom linked across panels, per-UAV toggles, 3-D), offline")

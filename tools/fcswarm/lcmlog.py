@@ -356,6 +356,9 @@ class Census:
         self.index = {}            # type name -> _Index of its accepted records
         self.run_info = None       # dict: run_info_t of the start (phase 0), else the first
         self.run_info_end = None   # dict: run_info_t of the end (phase 1), None if absent
+        self.run_info_at = self.run_info_end_at = -1  # their byte offsets
+        self.tag_records = 0       # log_tag_t records (an authenticated log: logauth.py)
+        self.verifier = None       # logauth.Verifier when the chain was checked
         self.truth_steps = array("q")          # accepted truth records, log order
         self.telemetry_keys = array("q")       # accepted telemetry (id, step), flattened
         self.first_ts = self.last_ts = None
@@ -377,13 +380,15 @@ def _layouts(types):
     return fixed, head, per_uav
 
 
-def census(path, progress=None):
+def census(path, progress=None, verifier=None):
     """The first pass over a log: channels, counts, the run_info records, where every
     accepted record is, and every problem (Problem) with its byte offset. Malformed
     records and inconsistent ones (truth out of step order or repeating a step, a
     truth time off step * dt, telemetry not after its UAV's previous record) are
-    refused: noted, not indexed. Raises LogError for a file that is not a log, or when
-    the generated LCM types are missing."""
+    refused: noted, not indexed. With a verifier (logauth.Verifier: the key) the log's
+    authentication chain is checked as it is read: its problems join the others, and the
+    records after the last tag record are dropped. Raises LogError for a file that is not
+    a log, or when the generated LCM types are missing."""
     path = os.fspath(path)
     try:
         types = lcmgen.load()
@@ -391,17 +396,58 @@ def census(path, progress=None):
     except lcmgen.TypesNotGenerated as e:
         raise LogError(f"{path}: cannot decode: {e}") from None
     fixed, truth_head, uav_size = _layouts(types)
-    run_info_cls = types["run_info_t"]
     c = Census(path, os.path.getsize(path) if os.path.exists(path) else 0)
-    truth_at = {}       # step -> byte offset of its accepted record
-    last_truth = None
-    last_tel = {}       # UAV id -> (last accepted step, its offset)
-    dt = None
 
     def refuse(offset, kind, text):
         _note(path, c.problems, offset, kind, text)
 
-    for offset, _, ts, channel, data, data_at in scan_events(path, c.problems, progress):
+    if verifier is not None:
+        c.verifier = verifier
+        verifier.start(path)
+    try:
+        _census_pass(path, c, progress, types, fps, fixed, truth_head, uav_size, refuse, verifier)
+    finally:
+        if verifier is not None:
+            verifier.close()
+    if verifier is not None:
+        verifier.finish(c.size)
+        for off, kind, text in verifier.problems:
+            refuse(off, kind, text)
+        c.problems.sort(key=lambda p: p.offset)
+        _drop_after(c, verifier.tail_from)
+    if c.run_info is None and c.run_info_end is not None:
+        c.run_info = c.run_info_end
+    return c
+
+
+def _drop_after(c, cutoff):
+    """Forgets the indexed records of events at or after byte cutoff (the unverified tail)."""
+    for name, idx in c.index.items():
+        keep = sum(1 for e in idx.event if e < cutoff)
+        if keep == len(idx):
+            continue
+        for a in (idx.event, idx.data, idx.length, idx.channel):
+            del a[keep:]
+        if name == "truth_t":
+            del c.truth_steps[keep:]
+        elif name == "telemetry_t":
+            del c.telemetry_keys[2 * keep:]
+    if c.run_info_end is not None and c.run_info_end_at >= cutoff:
+        c.run_info_end = None
+    if c.run_info is not None and c.run_info_at >= cutoff:
+        c.run_info = None
+
+
+def _census_pass(path, c, progress, types, fps, fixed, truth_head, uav_size, refuse, verifier):
+    run_info_cls = types["run_info_t"]
+    tag_size = fixed.get("log_tag_t")
+    truth_at = {}       # step -> byte offset of its accepted record
+    last_truth = None
+    last_tel = {}       # UAV id -> (last accepted step, its offset)
+    dt = None
+    for offset, num, ts, channel, data, data_at in scan_events(path, c.problems, progress):
+        if verifier is not None:
+            verifier.event(offset, num)
         c.events += 1
         if c.first_ts is None:
             c.first_ts = ts
@@ -419,6 +465,10 @@ def census(path, progress=None):
             c.unknown_events += 1
             continue
         n = len(data)
+        if name == "log_tag_t" and n == tag_size:
+            c.tag_records += 1
+            if verifier is not None:
+                verifier.tag(offset, data_at, data, c.run_info)
         if name == "truth_t":
             if n < truth_head or (n - truth_head) % uav_size or \
                     _I32.unpack_from(data, 28)[0] != (n - truth_head) // uav_size:
@@ -465,16 +515,13 @@ def census(path, progress=None):
             if name == "run_info_t":
                 info = _message_dict(msg)
                 if info["phase"] == run_info_cls.PHASE_END:
-                    c.run_info_end = info
+                    c.run_info_end, c.run_info_end_at = info, offset
                 elif c.run_info is None or (c.run_info["phase"] != run_info_cls.PHASE_START
                                             and info["phase"] == run_info_cls.PHASE_START):
-                    c.run_info = info
+                    c.run_info, c.run_info_at = info, offset
                 if c.run_info is not None and dt is None and float(c.run_info["dt"]) > 0:
                     dt = float(c.run_info["dt"])
         c.index.setdefault(name, _Index()).add(offset, data_at, n, entry[4])
-    if c.run_info is None and c.run_info_end is not None:
-        c.run_info = c.run_info_end
-    return c
 
 
 class RunLog:
@@ -515,20 +562,21 @@ class RunLog:
         return np.concatenate(parts)
 
 
-def read_log(path, require_truth=True, progress=None):
+def read_log(path, require_truth=True, progress=None, verifier=None):
     """Reads an fcswarm LCM log into a RunLog, streaming it (two passes, see census).
 
     UAV order (log.ids): run_info's ids if present, else the ids seen in truth,
     sorted. Steps: the accepted truth steps, sorted. log.problems lists what was
     refused or cut (also issued as warnings). progress(fraction, what) is called
     as the passes go. Raises LogError for a missing/unreadable file, a file that is
-    not an LCM log, or (if require_truth) a log without truth_t records.
+    not an LCM log, or (if require_truth) a log without truth_t records. verifier: a
+    logauth.Verifier to check the log's authentication chain (census).
     """
     path = os.fspath(path)
     log = RunLog(path)
     say = (lambda frac, what: progress(frac, what)) if progress else None
     c = census(path, (lambda done, size: say(0.5 * done / max(size, 1), "reading"))
-               if say else None)
+               if say else None, verifier)
     log.census = c
     log.problems = c.problems
     log.channels = {ch: (v[0], v[1]) for ch, v in c.channels.items()}

@@ -126,6 +126,8 @@ class Launch:
 
     def write_manifest(self, **extra):
         self.manifest.update(extra)
+        # the key file's path, never the key: fcswarm analyze verifies the log with it
+        self.manifest.setdefault("key_file", getattr(self, "key_file", None))
         self.manifest["processes"] = [
             {"name": c.name, "pid": c.pid, "argv": c.argv, "log": c.log_path,
              "returncode": c.returncode} for c in self.kids.all] if self.kids else []
