@@ -88,6 +88,14 @@ bench-analyze: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenar
 	  --work $(BUILD)/bench/analyze
 BENCH_TARGETS += bench-analyze
 
+# make bench-logauth: instructions per step of the log authentication chain (callgrind) and
+# the verifier's wall time (bench/bench_logauth.py)
+.PHONY: bench-logauth
+bench-logauth: lcmtypes $(BUILD)/sitl/fcswarm-batch
+	@FCSWARM_LCMGEN=$(LCMGEN_PY) FCSWARM_BIN_DIR=$(abspath $(BUILD)/sitl) PYTHONPATH=tools \
+	  $(PY) bench/bench_logauth.py --scenario sitl/scenarios/cubic.toml --work $(BUILD)/bench/logauth
+BENCH_TARGETS += bench-logauth
+
 # The Java classes of lcmtypes/*.lcm (the wheel's lcm-gen, against the wheel's lcm.jar), in
 # one jar: put it on lcm-spy's CLASSPATH to see fcswarm messages decoded (README).
 LCM_JAR = $(LCM_PREFIX)/share/java/lcm.jar

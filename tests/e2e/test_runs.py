@@ -82,6 +82,20 @@ def test_log_analyses(multi_run):
     assert len(log.ids) == 12 and log.truth.present.all() and log.telemetry.present.all()
 
 
+def test_whole_logs_bit_identical_tag_records_included(multi_run, batch_run):
+    """The plant's log and the batch's are the same file, byte for byte, their tag records
+    (the log authentication chain, tools/fcswarm/logauth.py) included, and both verify
+    with the run's key file (launch.json names it; the census said so)."""
+    from fcswarm.analysis import read_verified
+    a, b = (multi_run[0] / "run.lcmlog").read_bytes(), (batch_run[0] / "run.lcmlog").read_bytes()
+    assert a == b, "the multi-process and batch logs differ"
+    for out in (multi_run[0], batch_run[0]):
+        log, auth = read_verified(out / "run.lcmlog")
+        assert auth["verified"] and auth["tags_verified"] == round(DURATION / 0.01) + 1, auth
+        assert auth["key_source"] == "logs/launch.json", auth
+    assert manifest(multi_run[0])["log_check"]["authentication"] == "verified"
+
+
 def test_two_runs_at_once(short, batch_run, tmp_path):
     outs = [tmp_path / "a", tmp_path / "b"]
     procs = [popen("run", short, "--out", o) for o in outs]
