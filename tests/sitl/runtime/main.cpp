@@ -13,6 +13,8 @@ int main()
     srunner_add_suite(sr, batch_suite());
     srunner_add_suite(sr, protocol_suite());
     srunner_add_suite(sr, eventlog_suite());
+    srunner_add_suite(sr, logchain_suite());
+    srunner_add_suite(sr, rxcounts_suite());
     srunner_add_suite(sr, run_summary_suite());
     srunner_add_suite(sr, rx_suite());
     srunner_add_suite(sr, node_auth_suite());

@@ -1,0 +1,159 @@
+// The log authentication chain of EventLogWriter (sitl/common/run_io.hpp LogChain,
+// lcmtypes/log_tag_t.lcm): the writer thread and the caller's thread write the same bytes;
+// the records are those of an unauthenticated log with the tag records in between (the
+// event numbers aside); every tag is the chain recomputed here from the file's bytes
+// (tests/tools/test_logauth.py checks it against Python's hashlib.blake2s).
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "fc_blake2s.h"
+#include "run_io.hpp"
+#include "runtime_test.h"
+#include "runtime_util.hpp"
+
+namespace {
+
+const std::string kToml = "[run]\nduration_s = 1.0\n# a scenario text\n";
+
+std::vector<std::uint8_t> master()
+{
+    std::vector<std::uint8_t> m(32);
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] = static_cast<std::uint8_t>(0x40 + 3 * i);
+    return m;
+}
+
+// 400 "steps" of 1 .. 30 records of 0 .. 9000 bytes (in some steps up to 200 kB; the
+// log spans several of the writer's 1 MiB chunks),
+// a tag after each step but the last (close() writes the final one).
+void write_log(const std::string& path, bool threaded, bool authenticated)
+{
+    fcswarm::EventLogWriter w(path, threaded);
+    if (authenticated) w.authenticate(std::make_unique<fcswarm::LogChain>(master().data(), kToml));
+    std::uint64_t x = 0x243F6A8885A308D3ull;
+    auto next = [&x] {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        return x;
+    };
+    for (int k = 0; k < 400; ++k) {
+        const int n = 1 + static_cast<int>(next() % 30);
+        for (int r = 0; r < n; ++r) {
+            std::vector<std::uint8_t> d(static_cast<std::size_t>(next() % (k % 97 == 5 ? 200000 : 9000)));
+            for (auto& b : d) b = static_cast<std::uint8_t>(next());
+            w.write(r % 2 ? "FCS_TEL" : "FCS_TRUTH", d, 10000 * k + r);
+        }
+        if (k < 399) w.tag(k, 10000 * k);
+    }
+    w.write("FCS_RUN_INFO", std::vector<std::uint8_t>(77, 1), 4000000);
+    w.close();
+}
+
+std::vector<std::uint8_t> slurp(const std::string& path)
+{
+    std::ifstream f(path, std::ios::binary);
+    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+std::uint64_t be(const std::uint8_t* p, int n)
+{
+    std::uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v = v << 8 | p[i];
+    return v;
+}
+
+}  // namespace
+
+START_TEST(the_chain_is_the_same_from_either_thread_and_recomputes)
+{
+    const std::string dir = rt::temp_dir();
+    write_log(dir + "/t.lcmlog", true, true);
+    write_log(dir + "/s.lcmlog", false, true);
+    write_log(dir + "/plain.lcmlog", true, false);
+    const std::vector<std::uint8_t> t = slurp(dir + "/t.lcmlog"), s = slurp(dir + "/s.lcmlog"),
+                                    plain = slurp(dir + "/plain.lcmlog");
+    ck_assert_uint_gt(t.size(), std::size_t{4} << 20);
+    ck_assert_msg(t == s, "threaded and sync authenticated logs differ");
+
+    // the log key, as PROTOCOL.md defines it
+    std::uint8_t in[14 + 32], key[32];
+    std::memcpy(in, "fcswarm log v1", 14);
+    fc_blake2s_hash(in + 14, 32, nullptr, 0, reinterpret_cast<const std::uint8_t*>(kToml.data()), kToml.size());
+    fc_blake2s_hash(key, 32, master().data(), 32, in, sizeof in);
+
+    std::uint8_t prev[16] = {0};
+    std::size_t at = 0, start = 0, tags = 0, events = 0;
+    std::vector<std::uint8_t> stripped;  // the records but the tags, numbered again
+    std::int64_t num = 0;
+    while (at < t.size()) {
+        ck_assert_uint_eq(be(&t[at], 4), 0xEDA1DA01u);
+        ck_assert_uint_eq(be(&t[at + 4], 8), events);
+        const std::size_t cl = be(&t[at + 20], 4), dl = be(&t[at + 24], 4);
+        const std::string ch(reinterpret_cast<const char*>(&t[at + 28]), cl);
+        const std::size_t data = at + 28 + cl, end = data + dl;
+        if (ch == fcswarm::kChLogTag) {
+            ck_assert_uint_eq(dl, 48);
+            const std::size_t field = end - 16;
+            std::vector<std::uint8_t> covered(prev, prev + 16);
+            covered.insert(covered.end(), t.begin() + static_cast<long>(start), t.begin() + static_cast<long>(field));
+            std::uint8_t c[16];
+            fc_blake2s_hash(c, 16, key, 32, covered.data(), covered.size());
+            ck_assert_msg(std::memcmp(c, &t[field], 16) == 0, "tag record %zu does not verify", tags);
+            ck_assert_uint_eq(be(&t[data + 8], 8), tags);                      // seq
+            ck_assert_uint_eq(be(&t[data + 24], 8), field - start);            // bytes
+            const std::int32_t step = static_cast<std::int32_t>(be(&t[data + 16], 4));
+            ck_assert_int_eq(step, tags < 399 ? static_cast<std::int32_t>(tags) : -1);
+            std::memcpy(prev, c, 16);
+            start = end;
+            ++tags;
+        } else {
+            std::vector<std::uint8_t> ev(t.begin() + static_cast<long>(at), t.begin() + static_cast<long>(end));
+            for (int i = 0; i < 8; ++i) ev[4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(num >> (56 - 8 * i));
+            ++num;
+            stripped.insert(stripped.end(), ev.begin(), ev.end());
+        }
+        at = end;
+        ++events;
+    }
+    ck_assert_uint_eq(at, t.size());
+    ck_assert_uint_eq(start, t.size());  // ends with a tag record
+    ck_assert_uint_eq(tags, 400);        // 399 tag() calls and close()'s
+    ck_assert_msg(stripped == plain, "the records differ from an unauthenticated log's");
+    // the key material is nowhere in the file
+    const std::vector<std::uint8_t> mk = master(), lk(key, key + 32);
+    for (const std::vector<std::uint8_t>* m : {&mk, &lk})
+        ck_assert(std::search(t.begin(), t.end(), m->begin(), m->end()) == t.end());
+}
+END_TEST
+
+START_TEST(authenticate_after_a_write_is_refused)
+{
+    const std::string dir = rt::temp_dir();
+    fcswarm::EventLogWriter w(dir + "/x.lcmlog");
+    w.write("FCS_TEL", std::vector<std::uint8_t>(3, 0), 1);
+    bool threw = false;
+    try {
+        w.authenticate(std::make_unique<fcswarm::LogChain>(master().data(), kToml));
+    } catch (const std::logic_error&) {
+        threw = true;
+    }
+    ck_assert(threw);
+    w.close();
+}
+END_TEST
+
+Suite* logchain_suite(void)
+{
+    Suite* s = suite_create("logchain");
+    TCase* tc = tcase_create("chain");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, the_chain_is_the_same_from_either_thread_and_recomputes);
+    tcase_add_test(tc, authenticate_after_a_write_is_refused);
+    suite_add_tcase(s, tc);
+    return s;
+}
