@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -34,13 +35,7 @@ void write_log(const std::string& path, bool threaded, bool authenticated)
 {
     fcswarm::EventLogWriter w(path, threaded);
     if (authenticated) w.authenticate(std::make_unique<fcswarm::LogChain>(master().data(), kToml));
-    std::uint64_t x = 0x243F6A8885A308D3ull;
-    auto next = [&x] {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        return x;
-    };
+    std::mt19937_64 next(20261216u);
     for (int k = 0; k < 400; ++k) {
         const int n = 1 + static_cast<int>(next() % 30);
         for (int r = 0; r < n; ++r) {
