@@ -28,9 +28,14 @@ from hostile_peer import NEIGHBOUR_FORGED, attacked_run, formation_error, max_de
 
 MALFORMED_DATAGRAMS = 100_000
 FORGED_DATAGRAMS = 100_000
-AUTH_FIELDS = ("auth_bad_tag", "auth_replay", "auth_old_epoch", "auth_stale", "auth_unknown_sender",
-               "auth_malformed", "auth_wrong_fingerprint", "auth_nonfinite", "auth_truncated", "auth_trailing",
-               "auth_bad_length", "auth_wrong_sender")
+VERIFY_FIELDS = ("auth_bad_tag", "auth_replay", "auth_old_epoch", "auth_stale", "auth_unknown_sender",
+                 "auth_malformed")
+# the checked decode's refusals of neighbour datagrams (fc_node_count_rx): telemetry field ->
+# the reason of the node's rx exit line
+RX_FIELDS = {"auth_wrong_fingerprint": "fingerprint", "auth_nonfinite": "nonfinite",
+             "auth_truncated": "truncated", "auth_trailing": "trailing", "auth_bad_length": "length",
+             "auth_wrong_sender": "id"}
+AUTH_FIELDS = VERIFY_FIELDS + tuple(RX_FIELDS)
 
 
 @pytest.fixture(scope="module")
@@ -163,8 +168,40 @@ def test_the_refusals_reach_the_telemetry(forged):
         exit_line = forged["auth"].get(f"node{uav}") or {}
         assert m.auth_on == 1
         assert m.auth_bad_tag > 0, (uav, exit_line)
-        for f in AUTH_FIELDS:
+        for f in VERIFY_FIELDS:
             assert getattr(m, f) <= exit_line.get(f[len("auth_"):], 0), (uav, f, getattr(m, f), exit_line)
+        assert_rx_fields_within_the_exit_line(m, forged["rx"].get(f"node{uav}") or {}, uav)
+
+
+def last_telemetry(log):
+    from fcswarm import lcmgen
+
+    tel_t = lcmgen.load()["telemetry_t"]
+    last = {}
+    for (uav, step), v in payloads(log)["telemetry"].items():
+        if step >= last.get(uav, (-1, None))[0]:
+            last[uav] = (step, v)
+    return {uav: tel_t.decode(v) for uav, (_, v) in last.items()}
+
+
+def assert_rx_fields_within_the_exit_line(m, rx_line, uav):
+    """A node's neighbour-datagram refusals in telemetry are among its rx refusals (every
+    channel) of the same reason: at most those of its exit line."""
+    for f, reason in RX_FIELDS.items():
+        assert getattr(m, f) <= rx_line.get(reason, 0), (uav, f, getattr(m, f), rx_line)
+
+
+def test_malformed_neighbour_datagrams_reach_the_telemetry_by_reason(attacked):
+    """The malformed datagrams the peer sent to the neighbour groups are in the nodes'
+    telemetry by reason (telemetry_t auth_wrong_fingerprint .. auth_wrong_sender, issue 10),
+    each within the node's exit-line count of that reason, and some of them there are."""
+    total = {f: 0 for f in RX_FIELDS}
+    for uav, m in sorted(last_telemetry(attacked["log"]).items()):
+        assert_rx_fields_within_the_exit_line(m, attacked["rx"].get(f"node{uav}") or {}, uav)
+        for f in RX_FIELDS:
+            total[f] += getattr(m, f)
+    print(f"\n  neighbour datagrams refused before authentication, all nodes: {total}")
+    assert total["auth_wrong_fingerprint"] > 0 and total["auth_truncated"] > 0 and total["auth_nonfinite"] > 0, total
 
 
 def test_forgeries_are_measured(scenario, reference, tmp_path, binaries):
