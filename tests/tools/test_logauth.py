@@ -329,3 +329,18 @@ def test_the_launchers_census_reports_the_forgery(signed, tmp_path):
     status = {}
     truth, tel, warns = logcheck.log_census(signed, status=status)
     assert status["authentication"] == "verified" and not warns and len(truth) == STEPS
+
+
+def test_info_says_whether_the_log_verified(signed, unsigned, tmp_path):
+    from fcswarm.logtools import info
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lines, _ = info(signed)
+        assert f"authentication: {STEPS + 1} tag records, {STEPS + 1} verified with {TEST_KEY}" in lines
+        data = bytearray(signed.read_bytes())
+        off, num, ts, ch, at, n = [e for e in events(bytes(data)) if e[3] == "FCS_TEL"][7]
+        data[at + 30] ^= 0x04
+        lines, _ = info(write(tmp_path, bytes(data)))
+        assert any(x.startswith("authentication:") and "NOT verified" in x for x in lines), lines
+        lines, _ = info(unsigned)
+        assert "authentication: 0 tag records (not authenticated)" in lines

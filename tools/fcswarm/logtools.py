@@ -48,8 +48,15 @@ def _clip(text, n=120):
 
 def info(path):
     """The lines of `fcswarm info` (one pass over the log, no bulk decoding) and the
-    census they were made from."""
-    c = census(path)
+    census they were made from. The log's tags are verified when its key file is found
+    (logauth.verifier_for: the run's logs/launch.json or its scenario's key_file)."""
+    from .keys import KeyFileError
+    from .logauth import verifier_for
+    try:
+        verifier, kpath = verifier_for(path)[:2]
+    except KeyFileError:
+        verifier, kpath = None, None
+    c = census(path, verifier=verifier)
     ri, end = c.run_info or {}, c.run_info_end
     dt = float(ri.get("dt") or 0.0)
     duration = float(ri.get("duration") or 0.0)
@@ -90,6 +97,13 @@ def info(path):
         lines.append(f"  {ch:<{width}}  {typ or 'unknown type':<14} {n:>9}  {rate}")
     if c.unknown_events:
         lines.append(f"unknown types: {c.unknown_events} events (not fcswarm messages, or stale lcmtypes)")
+    if verifier is not None and c.tag_records:
+        bad = sum(p.kind == "unauthenticated" for p in c.problems)
+        lines.append(f"authentication: {c.tag_records} tag records, {verifier.verified} verified with {kpath}"
+                     + (f"; {bad} problem(s): NOT verified" if bad else ""))
+    else:
+        lines.append(f"authentication: {c.tag_records} tag records" + (", not verified (no key file found)"
+                                                                      if c.tag_records else " (not authenticated)"))
     lines.append(f"problems: {len(c.problems)}" + ("" if c.problems else " (none)"))
     for p in c.problems[:20]:
         lines.append(f"  {p.kind}: {p}")
