@@ -15,6 +15,10 @@ issued as a warning:
 - "malformed": a record of a known type whose bytes do not decode to its layout;
 - "inconsistent": a truth record out of step order or repeating a step, a truth time
   that is not step * dt, a telemetry record not after the previous one of its UAV.
+- with a logauth.Verifier (the run's key): "unauthenticated", a record that its log
+  authentication chain does not cover as it was written (modified, inserted, removed,
+  reordered; a wrong key; no tag records), and "unverified", records after the last tag
+  record (dropped).
 Malformed and inconsistent records are refused (the first record of a step is kept);
 what a caller does about the rest is its choice (`fcswarm analyze` stops unless
 --partial).
