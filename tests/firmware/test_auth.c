@@ -9,6 +9,23 @@
 #include "fc_test.h"
 #include "fc_wire.h"
 
+/* The Cortex-M variant of the compression (FC_BLAKE2S_UNROLL 0: one round in a loop; the
+ * library on this host has the unrolled one), compiled here under other names so that the
+ * host checks both against the same references. */
+#define FC_BLAKE2S_UNROLL 0
+#define fc_blake2s_init fc_b2s_loop_init
+#define fc_blake2s_update fc_b2s_loop_update
+#define fc_blake2s_absorb_full_block fc_b2s_loop_absorb_full_block
+#define fc_blake2s_final fc_b2s_loop_final
+#define fc_blake2s_hash fc_b2s_loop_hash
+#include "../../firmware/src/blake2s.c"
+#undef fc_blake2s_init
+#undef fc_blake2s_update
+#undef fc_blake2s_absorb_full_block
+#undef fc_blake2s_final
+#undef fc_blake2s_hash
+#undef FC_BLAKE2S_UNROLL
+
 static void hex_eq(const uint8_t *got, const char *want_hex, size_t n)
 {
     size_t i;
@@ -40,26 +57,42 @@ static void selftest_seq(uint8_t *out, size_t len, uint32_t seed)
     }
 }
 
-START_TEST(blake2s_passes_the_rfc7693_appendix_e_self_test)
+/* the library's functions, or the loop variant's (below) */
+typedef struct {
+    int (*init)(fc_blake2s_state *, size_t, const uint8_t *, size_t);
+    void (*update)(fc_blake2s_state *, const uint8_t *, size_t);
+    void (*final)(fc_blake2s_state *, uint8_t *);
+    int (*hash)(uint8_t *, size_t, const uint8_t *, size_t, const uint8_t *, size_t);
+} b2s_impl;
+static const b2s_impl b2s_lib = {fc_blake2s_init, fc_blake2s_update, fc_blake2s_final, fc_blake2s_hash};
+static const b2s_impl b2s_loop = {fc_b2s_loop_init, fc_b2s_loop_update, fc_b2s_loop_final, fc_b2s_loop_hash};
+
+/* ...hashed unkeyed and keyed at every digest and input length of the appendix, the
+ * results hashed again; the RFC gives the final 256-bit value */
+static void appendix_e(const b2s_impl *b, uint8_t md[32])
 {
-    /* ...hashed unkeyed and keyed at every digest and input length of the appendix, the
-     * results hashed again; the RFC gives the final 256-bit value */
     static const size_t md_len[4] = {16, 20, 28, 32};
     static const size_t in_len[6] = {0, 3, 64, 65, 255, 1024};
-    uint8_t in[1024], md[32], key[32];
+    uint8_t in[1024], key[32];
     fc_blake2s_state grand;
     size_t i, j;
-    ck_assert_int_eq(fc_blake2s_init(&grand, 32, NULL, 0), 0);
+    ck_assert_int_eq(b->init(&grand, 32, NULL, 0), 0);
     for (i = 0; i < 4; ++i)
         for (j = 0; j < 6; ++j) {
             selftest_seq(in, in_len[j], (uint32_t)in_len[j]);
-            ck_assert_int_eq(fc_blake2s_hash(md, md_len[i], NULL, 0, in, in_len[j]), 0);
-            fc_blake2s_update(&grand, md, md_len[i]);
+            ck_assert_int_eq(b->hash(md, md_len[i], NULL, 0, in, in_len[j]), 0);
+            b->update(&grand, md, md_len[i]);
             selftest_seq(key, md_len[i], (uint32_t)md_len[i]);
-            ck_assert_int_eq(fc_blake2s_hash(md, md_len[i], key, md_len[i], in, in_len[j]), 0);
-            fc_blake2s_update(&grand, md, md_len[i]);
+            ck_assert_int_eq(b->hash(md, md_len[i], key, md_len[i], in, in_len[j]), 0);
+            b->update(&grand, md, md_len[i]);
         }
-    fc_blake2s_final(&grand, md);
+    b->final(&grand, md);
+}
+
+START_TEST(blake2s_passes_the_rfc7693_appendix_e_self_test)
+{
+    uint8_t md[32];
+    appendix_e(&b2s_lib, md);
     hex_eq(md, "6a411f08ce25adcdfb02aba641451cec53c598b24f4fc787fbdc88797f4c1dfe", 32);
 }
 END_TEST
@@ -83,6 +116,82 @@ START_TEST(blake2s_incremental_equals_one_shot_and_refuses_bad_lengths)
     ck_assert_int_eq(fc_blake2s_init(&s, 33, NULL, 0), -1);
     ck_assert_int_eq(fc_blake2s_init(&s, 32, key, 33), -1);
     ck_assert_int_eq(fc_blake2s_init(&s, 32, NULL, 4), -1);
+}
+END_TEST
+
+static uint32_t xorshift32(uint32_t *x)
+{
+    *x ^= *x << 13;
+    *x ^= *x >> 17;
+    *x ^= *x << 5;
+    return *x;
+}
+
+/* Hashes in[0..n) in pieces of random sizes (0 and whole blocks included, so a piece can
+ * end on a block boundary, fill the buffer exactly or be hashed straight from the input). */
+static void hash_in_pieces(const b2s_impl *b, uint8_t *out, size_t outlen, const uint8_t *key, size_t keylen,
+                           const uint8_t *in, size_t n, uint32_t *cut_rng)
+{
+    fc_blake2s_state s;
+    size_t at = 0;
+    ck_assert_int_eq(b->init(&s, outlen, key, keylen), 0);
+    while (at < n) {
+        const uint32_t r = xorshift32(cut_rng);
+        size_t piece = (r & 3u) == 0u ? 64u * ((r >> 2) % 3u) : (r >> 2) % 130u;
+        if (piece > n - at) piece = n - at;
+        b->update(&s, in + at, piece);
+        at += piece;
+    }
+    b->final(&s, out);
+}
+
+/* 300 random (key of 0..32 bytes, message of 0..1000 bytes, digest of 1..32 bytes), each
+ * hashed in one call and in random pieces by both variants of the compression; all the
+ * digests, concatenated, hashed unkeyed to 32 bytes give CPython's hashlib.blake2s value
+ * for the same sequence (xorshift32 from 0x2545F491: per case keylen = next % 33, key
+ * bytes, n = next % 1001, message bytes (each next & 0xFF), outlen = 1 + next % 32; then
+ *   g = hashlib.blake2s(); g.update(hashlib.blake2s(msg, digest_size=outlen, key=key).digest())
+ * for each case; g.hexdigest()). */
+START_TEST(blake2s_random_keys_lengths_and_splits_match_hashlib)
+{
+    static uint8_t in[1000];
+    uint8_t key[32], one[32], a[32], b[32], c[32];
+    uint32_t rng = 0x2545F491u, cut_rng = 0x9E3779B9u;
+    fc_blake2s_state grand;
+    size_t i, k, keylen, n, outlen;
+    ck_assert_int_eq(fc_blake2s_init(&grand, 32, NULL, 0), 0);
+    for (k = 0; k < 300; ++k) {
+        keylen = xorshift32(&rng) % 33u;
+        for (i = 0; i < keylen; ++i) key[i] = (uint8_t)(xorshift32(&rng) & 0xFFu);
+        n = xorshift32(&rng) % 1001u;
+        for (i = 0; i < n; ++i) in[i] = (uint8_t)(xorshift32(&rng) & 0xFFu);
+        outlen = 1u + xorshift32(&rng) % 32u;
+        ck_assert_int_eq(fc_blake2s_hash(one, outlen, key, keylen, in, n), 0);
+        ck_assert_int_eq(fc_b2s_loop_hash(a, outlen, key, keylen, in, n), 0);
+        ck_assert_msg(memcmp(one, a, outlen) == 0, "case %zu: the two variants differ (keylen %zu, n %zu)", k,
+                      keylen, n);
+        hash_in_pieces(&b2s_lib, b, outlen, key, keylen, in, n, &cut_rng);
+        hash_in_pieces(&b2s_loop, c, outlen, key, keylen, in, n, &cut_rng);
+        ck_assert_msg(memcmp(one, b, outlen) == 0, "case %zu: pieces differ from one call (keylen %zu, n %zu)", k,
+                      keylen, n);
+        ck_assert_msg(memcmp(one, c, outlen) == 0, "case %zu: loop variant in pieces differs (keylen %zu, n %zu)",
+                      k, keylen, n);
+        fc_blake2s_update(&grand, one, outlen);
+    }
+    fc_blake2s_final(&grand, a);
+    hex_eq(a, "a3a06c3b51eb2cc30569d53952dc70551cbddaddda872cf887aaeaf9ae0d748c", 32);
+}
+END_TEST
+
+/* Both variants give the RFC 7693 Appendix B digest of "abc" and its Appendix E value
+ * (the first through the library, so here the loop variant). */
+START_TEST(blake2s_loop_variant_matches_rfc7693)
+{
+    uint8_t md[32];
+    ck_assert_int_eq(fc_b2s_loop_hash(md, 32, NULL, 0, (const uint8_t *)"abc", 3), 0);
+    hex_eq(md, "508c5e8c327c14e2e1a72ba34eeb452f37458b209ed63a294d999b4c86675982", 32);
+    appendix_e(&b2s_loop, md);
+    hex_eq(md, "6a411f08ce25adcdfb02aba641451cec53c598b24f4fc787fbdc88797f4c1dfe", 32);
 }
 END_TEST
 
@@ -404,6 +513,8 @@ Suite *auth_suite(void)
     tcase_add_test(tc, blake2s_matches_rfc7693_appendix_b);
     tcase_add_test(tc, blake2s_passes_the_rfc7693_appendix_e_self_test);
     tcase_add_test(tc, blake2s_incremental_equals_one_shot_and_refuses_bad_lengths);
+    tcase_add_test(tc, blake2s_random_keys_lengths_and_splits_match_hashlib);
+    tcase_add_test(tc, blake2s_loop_variant_matches_rfc7693);
     suite_add_tcase(s, tc);
     tc = tcase_create("link");
     tcase_add_test(tc, auth_accepts_the_sender_and_rejects_every_single_bit_change);
