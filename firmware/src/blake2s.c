@@ -98,8 +98,17 @@ static uint32_t fc_b2s_load32(const uint8_t *p)
 #define FC_B2S_M(r, i) fc_b2s_load32(block + 4u * fc_blake2s_sigma[r][i])
 #endif
 
+/* GCC's first instruction-scheduling pass interleaves the G of a round and then runs out
+ * of the Cortex-M's 13 registers: 4 instructions more per G, mostly spills (the loop's
+ * body 255 instructions without it, 295 with it). Off for this function there. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M'
+#define FC_B2S_NO_SCHED __attribute__((optimize("no-schedule-insns")))
+#else
+#define FC_B2S_NO_SCHED
+#endif
+
 /* F of sec 3.2: compresses one block; f0 is 0, or ~0 for the final block. */
-static void fc_blake2s_compress(uint32_t h[8], const uint32_t t[2], const uint8_t *block, uint32_t f0)
+FC_B2S_NO_SCHED static void fc_blake2s_compress(uint32_t h[8], const uint32_t t[2], const uint8_t *block, uint32_t f0)
 {
     uint32_t v0 = h[0], v1 = h[1], v2 = h[2], v3 = h[3], v4 = h[4], v5 = h[5], v6 = h[6], v7 = h[7];
     uint32_t v8 = FC_B2S_IV0, v9 = FC_B2S_IV1, v10 = FC_B2S_IV2, v11 = FC_B2S_IV3;
