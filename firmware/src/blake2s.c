@@ -99,8 +99,8 @@ static uint32_t fc_b2s_load32(const uint8_t *p)
 #endif
 
 /* GCC's first instruction-scheduling pass interleaves the G of a round and then runs out
- * of the Cortex-M's 13 registers: 4 instructions more per G, mostly spills (the loop's
- * body 255 instructions without it, 295 with it). Off for this function there. */
+ * of the Cortex-M's 13 registers: spills (the function 255 instructions without it, 295
+ * with it; M4 verify 5707 against 6907). Off for this function there. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M'
 #define FC_B2S_NO_SCHED __attribute__((optimize("no-schedule-insns")))
 #else
