@@ -102,6 +102,12 @@ int fc_auth_sign(const fc_auth *a, uint32_t step, int64_t time_us, const uint8_t
 fc_auth_result fc_auth_verify(fc_auth *a, const fc_auth_header *h, const uint8_t *payload, size_t len,
                               const uint8_t tag[FC_AUTH_TAG_BYTES], int64_t now_us);
 
+/* fc_auth_verify without the tag: unknown sender, freshness and the replay window, counted
+ * the same way. Only for a transport that cannot forge or alter a message (a simulation
+ * passing the sender's own bytes in memory, where every tag would match): the same result
+ * as fc_auth_verify on a correctly tagged message, without its two compressions. */
+fc_auth_result fc_auth_admit(fc_auth *a, const fc_auth_header *h, int64_t now_us);
+
 /* Forgets every sender's window (what a receiver's reboot does), keeping the keys. */
 void fc_auth_reset_windows(fc_auth *a);
 

@@ -127,33 +127,55 @@ static fc_auth_result fc_auth_window(fc_auth_sender *p, uint32_t epoch, uint32_t
     return FC_AUTH_OK;
 }
 
+/* The sender's key slot, or 0 */
+static fc_auth_sender *fc_auth_peer_of(fc_auth *a, uint16_t sender)
+{
+    fc_auth_sender *p = 0;
+    int i;
+    for (i = 0; i < a->n_peers; ++i)
+        if (a->peer[i].id == sender) p = &a->peer[i];
+    return p;
+}
+
+/* Freshness, then the replay window: what a message whose tag matched must still pass */
+static fc_auth_result fc_auth_fresh(const fc_auth *a, fc_auth_sender *p, const fc_auth_header *h,
+                                    int64_t now_us)
+{
+    /* |now - t| without overflow: both are int64 microseconds */
+    const int64_t lo = now_us - a->max_skew_us, hi = now_us + a->max_skew_us;
+    return (h->time_us < lo || h->time_us > hi) ? FC_AUTH_STALE : fc_auth_window(p, h->epoch, h->step);
+}
+
+static fc_auth_result fc_auth_count(fc_auth *a, fc_auth_result r)
+{
+    a->rejected[r] = a->rejected[r] < UINT32_MAX ? a->rejected[r] + 1u : a->rejected[r];
+    return r;
+}
+
 fc_auth_result fc_auth_verify(fc_auth *a, const fc_auth_header *h, const uint8_t *payload, size_t len,
                               const uint8_t tag[FC_AUTH_TAG_BYTES], int64_t now_us)
 {
     fc_auth_result r = FC_AUTH_UNKNOWN_SENDER;
-    fc_auth_sender *p = 0;
-    int i;
+    fc_auth_sender *p;
     if (a == 0) return FC_AUTH_MALFORMED;
     if (h == 0 || tag == 0 || (payload == 0 && len > 0)) {
         r = FC_AUTH_MALFORMED;
-    } else {
-        for (i = 0; i < a->n_peers; ++i)
-            if (a->peer[i].id == h->sender) p = &a->peer[i];
-        if (p != 0) {
-            uint8_t want[FC_AUTH_TAG_BYTES];
-            fc_auth_tag(&p->keyed, h, payload, len, want);
-            if (!fc_auth_tags_equal(want, tag)) {
-                r = FC_AUTH_BAD_TAG;
-            } else {
-                /* |now - t| without overflow: both are int64 microseconds */
-                const int64_t lo = now_us - a->max_skew_us, hi = now_us + a->max_skew_us;
-                r = (h->time_us < lo || h->time_us > hi) ? FC_AUTH_STALE : fc_auth_window(p, h->epoch, h->step);
-            }
-            fc_auth_zero(want, sizeof want);
-        }
+    } else if ((p = fc_auth_peer_of(a, h->sender)) != 0) {
+        uint8_t want[FC_AUTH_TAG_BYTES];
+        fc_auth_tag(&p->keyed, h, payload, len, want);
+        r = fc_auth_tags_equal(want, tag) ? fc_auth_fresh(a, p, h, now_us) : FC_AUTH_BAD_TAG;
+        fc_auth_zero(want, sizeof want);
     }
-    a->rejected[r] = a->rejected[r] < UINT32_MAX ? a->rejected[r] + 1u : a->rejected[r];
-    return r;
+    return fc_auth_count(a, r);
+}
+
+fc_auth_result fc_auth_admit(fc_auth *a, const fc_auth_header *h, int64_t now_us)
+{
+    fc_auth_sender *p;
+    if (a == 0) return FC_AUTH_MALFORMED;
+    if (h == 0) return fc_auth_count(a, FC_AUTH_MALFORMED);
+    p = fc_auth_peer_of(a, h->sender);
+    return fc_auth_count(a, p != 0 ? fc_auth_fresh(a, p, h, now_us) : FC_AUTH_UNKNOWN_SENDER);
 }
 
 void fc_auth_reset_windows(fc_auth *a)

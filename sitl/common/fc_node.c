@@ -117,7 +117,8 @@ fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m
             static fc_auth scratch; /* static: a copy of the keys is wiped, not left on the stack */
             fc_auth_result r;
             scratch = n->auth;
-            r = fc_auth_verify(&scratch, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
+            r = n->in_process ? fc_auth_admit(&scratch, &h, now_us)
+                              : fc_auth_verify(&scratch, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
             fc_auth_wipe(&scratch);
             if (r == FC_AUTH_REPLAY || r == FC_AUTH_OK) {
                 ++n->duplicates;
@@ -127,7 +128,13 @@ fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m
             return r;
         }
     }
-    return fc_auth_verify(&n->auth, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
+    return n->in_process ? fc_auth_admit(&n->auth, &h, now_us)
+                         : fc_auth_verify(&n->auth, &h, bytes, sizeof bytes, (const uint8_t *)m->tag, now_us);
+}
+
+void fc_node_set_in_process(fc_node *n, bool on)
+{
+    n->in_process = on;
 }
 
 int fc_node_slot(const fc_node *n, int32_t sender)
@@ -289,8 +296,12 @@ void fc_node_compute(fc_node *n, const fcswarm_sensors_t *s, const fcswarm_targe
         fc_auth_header head;
         uint8_t bytes[FC_NEIGHBOUR_WIRE_BYTES];
         nbr_out->epoch = (int32_t)n->auth.epoch;
-        auth_input(nbr_out, &head, bytes);
-        (void)fc_auth_sign(&n->auth, head.step, head.time_us, bytes, sizeof bytes, (uint8_t *)nbr_out->tag, NULL);
+        if (n->in_process) {
+            memset(nbr_out->tag, 0, sizeof nbr_out->tag);
+        } else {
+            auth_input(nbr_out, &head, bytes);
+            (void)fc_auth_sign(&n->auth, head.step, head.time_us, bytes, sizeof bytes, (uint8_t *)nbr_out->tag, NULL);
+        }
     }
     fc_telemetry_to_msg(&tel, &n->ctl.p, n->id, s->utime, tel_out);
     for (j = 0; j < n->ctl.p.n_neighbours && j < FC_MAX_NEIGHBOURS; ++j) {

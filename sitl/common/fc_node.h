@@ -67,6 +67,7 @@ typedef struct {
     fc_node_link_stats stats[FC_MAX_NEIGHBOURS];
     /* authentication (fc_node_set_key): off until a key is set */
     bool auth_on;
+    bool in_process;    /* fc_node_set_in_process: tags neither made nor checked */
     fc_auth auth;       /* own key, neighbours' keys and replay windows, counts per result */
     uint8_t tag[FC_MAX_NEIGHBOURS][FC_NODE_HISTORY][FC_AUTH_TAG_BYTES]; /* of hist */
     uint32_t duplicates; /* a stored message again, bit for bit (a resend): not verified */
@@ -99,6 +100,16 @@ fc_status fc_node_restart(fc_node *n, const fcswarm_sensors_t *s);
  * epoch and tag over fc_wire.h's bytes), every incoming one must pass
  * fc_node_verify_neighbour before fc_node_put_neighbour. Returns 0, or -1 (auth off). */
 int fc_node_set_key(fc_node *n, const uint8_t master[FC_AUTH_KEY_BYTES]);
+
+/* For the batch, whose nodes hand each other the sender's own bytes in memory (no
+ * transport that could forge or alter them, no attacker): with on, outgoing messages
+ * carry their epoch but an all-zero tag, and incoming ones go through fc_auth_admit
+ * (sender, freshness, replay window: every check but the tag's, counted alike) instead of
+ * fc_auth_verify. What the controller gets, every counter and the log are those of the
+ * tagged path (tests/sitl: the batch's logs with and without --verify-tags are identical,
+ * also under the network model's loss, latency and crashes); it saves the two BLAKE2s
+ * compressions per message sent and received. A node process never sets it. */
+void fc_node_set_in_process(fc_node *n, bool on);
 
 /* Checks a received neighbour message at the receiver's simulated time now_us (its
  * current step's): FC_AUTH_OK if authentication is off, or if the message is one

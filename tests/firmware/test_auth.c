@@ -397,6 +397,51 @@ START_TEST(auth_tag_of_a_neighbour_message_matches_hashlib)
 }
 END_TEST
 
+/* fc_auth_admit is fc_auth_verify less the tag: over a random stream of correctly tagged
+ * messages (steps ahead, reordered, repeated, far behind, a rebooted sender, timestamps
+ * outside the skew, a sender the receiver does not hear) both receivers return the same
+ * result for every message and end with the same counts and windows. */
+START_TEST(auth_admit_decides_as_verify_on_correctly_tagged_messages)
+{
+    fc_auth rx_v, rx_a, tx, tx_rebooted;
+    uint32_t rng = 12345u, step = 100u, epoch_hi = 1u;
+    int i, r, seen_results = 0;
+    pair(&rx_v, &tx, 1u);
+    rx_a = rx_v;
+    for (i = 0; i < 20000; ++i) {
+        msg m;
+        int64_t now;
+        rng = rng * 1664525u + 1013904223u;
+        switch ((rng >> 24) % 8u) {
+        case 0: step += 1u + ((rng >> 8) % 3u); break;         /* ahead */
+        case 1: step -= (rng >> 8) % 8u; break;                /* reordered or repeated */
+        case 2: step -= 40u + (rng >> 8) % 60u; break;         /* near and beyond the window */
+        case 3: ++epoch_hi; break;                             /* the sender reboots */
+        default: ++step; break;
+        }
+        if ((rng >> 20) % 16u == 0u) {                         /* a message of an earlier boot */
+            ck_assert_int_eq(fc_auth_init(&tx_rebooted, SENDER, epoch_hi > 1u ? epoch_hi - 1u : 1u,
+                                          tx.key, NULL, 0, SKEW), 0);
+        } else {
+            ck_assert_int_eq(fc_auth_init(&tx_rebooted, SENDER, epoch_hi, tx.key, NULL, 0, SKEW), 0);
+        }
+        m = sent(&tx_rebooted, step);
+        if ((rng >> 16) % 32u == 0u) m.h.sender = 11;          /* not heard */
+        now = 1000000 + (int64_t)step + (((rng >> 4) % 64u == 0u) ? 2 * SKEW : 0);
+        r = (int)got(&rx_v, &m, now);
+        ck_assert_int_eq((int)fc_auth_admit(&rx_a, &m.h, now), r);
+        seen_results |= 1 << r;
+    }
+    ck_assert_mem_eq(rx_a.rejected, rx_v.rejected, sizeof rx_v.rejected);
+    ck_assert_mem_eq(rx_a.peer, rx_v.peer, sizeof rx_v.peer);
+    /* the stream reached every decision but the tag's and the malformed's */
+    ck_assert_int_eq(seen_results, (1 << FC_AUTH_OK) | (1 << FC_AUTH_REPLAY) | (1 << FC_AUTH_OLD_EPOCH) |
+                                       (1 << FC_AUTH_STALE) | (1 << FC_AUTH_UNKNOWN_SENDER));
+    ck_assert_int_eq((int)fc_auth_admit(&rx_a, NULL, 0), FC_AUTH_MALFORMED);
+    ck_assert_int_eq((int)fc_auth_admit(NULL, NULL, 0), FC_AUTH_MALFORMED);
+}
+END_TEST
+
 Suite *auth_suite(void)
 {
     Suite *s = suite_create("auth");
@@ -413,6 +458,7 @@ Suite *auth_suite(void)
     tcase_add_test(tc, auth_after_the_receivers_reboot_a_recorded_message_is_too_old);
     tcase_add_test(tc, auth_window_works_across_the_step_wrap);
     tcase_add_test(tc, auth_keys_are_per_uav_and_init_refuses_bad_arguments);
+    tcase_add_test(tc, auth_admit_decides_as_verify_on_correctly_tagged_messages);
     suite_add_tcase(s, tc);
     tc = tcase_create("wire");
     tcase_add_test(tc, wire_packs_the_documented_little_endian_layout);
