@@ -70,7 +70,7 @@ $(RT_PLANT): sitl/plantd/plantd.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) 
 	@mkdir -p $(dir $@)
 	$(CXX) $(RT_CXXFLAGS) $< $(RT_LIB) $(SCN_LINK) $(RT_LCM_LIBS) -o $@
 
-$(RT_BATCH): sitl/batch/batch.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
+$(RT_BATCH): sitl/batch/batch.cpp $(wildcard sitl/batch/*.hpp) $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
              $(RT_HDRS) $(SCN_HDRS) $(PLANT_HDRS)
 	@mkdir -p $(dir $@)
 	$(CXX) $(RT_CXXFLAGS) $< $(RT_LIB) $(SCN_LINK) $(RT_LCM_LIBS) -o $@

@@ -1,5 +1,17 @@
 // fcswarm-batch SCENARIO.toml --log OUT.lcmlog [--progress-every N] [--duration S] [--log-every N]
-//               [--log-sync] [--key-file PATH]
+//               [--log-sync] [--key-file PATH] [--threads N]
+// fcswarm-batch --runs-from LIST [--duration S] [--log-every N] [--key-file PATH] [--threads N]
+//
+// --threads N splits each step's controllers and neighbour verifications over N threads
+// (each thread owns a fixed set of UAVs: the output is bit-identical for every N).
+// --runs-from runs many scenarios in one process, one after the other (a campaign's
+// chunk of runs: no process start per run). LIST has one run per line, tab-separated:
+//   SCENARIO  SUMMARY  SERIES  DIAGNOSTICS  [LOG]
+// (SERIES and LOG may be "-": none). Each run is what `fcswarm-batch SCENARIO --summary
+// SUMMARY --series SERIES [--log LOG]` with the common options does, its stderr going to
+// DIAGNOSTICS (its stdout, the done line, to /dev/null); after it the process prints
+// "run N rc=RC" (N: the run's 0-based index in the list) on its own stdout. Exit status: 0 when every line was run (whatever
+// the runs' own codes), 2 for a bad list, 130 when a signal stopped the list.
 //
 // The plant and every UAV's firmware in one process, no bus, with the same network
 // model (fc_netmodel: loss, latency, outages, crashes; ideal: a one-step delay) and the
@@ -21,6 +33,7 @@
 // Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
 // 3 plant diverged (the PlantDiverged message), 1 other errors, 130 SIGINT/SIGTERM (after
 // the END record `interrupted: signal N`).
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cmath>
@@ -28,9 +41,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "fc_keyfile.h"
 #include "fc_node.h"
@@ -41,6 +58,7 @@
 #include "fcswarm_telemetry_t.h"
 #include "run_io.hpp"
 #include "run_summary.hpp"
+#include "step_pool.hpp"
 #include "swarm_step.hpp"
 
 #include "fc_bus.h"
@@ -55,7 +73,8 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml [--log OUT.lcmlog] [--summary OUT.json [--series OUT.csv]]\n"
     "                     [--progress-every N] [--duration S] [--log-every N] [--log-sync]\n"
-    "                     [--key-file PATH]\n"
+    "                     [--key-file PATH] [--threads N]\n"
+    "       fcswarm-batch --runs-from LIST [--duration S] [--log-every N] [--key-file PATH] [--threads N]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
     "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
     "  --log-every N records the per-step messages of every N-th step only.\n"
@@ -65,11 +84,15 @@ const char* kUsage =
     "  At least one of --log and --summary is needed.\n"
     "  --log-sync writes the log from the simulation thread (by default a writer thread\n"
     "  of its own does the file I/O; the bytes are the same).\n"
-    "  --key-file: the swarm's key file (default: the scenario's [network] key_file).\n";
+    "  --key-file: the swarm's key file (default: the scenario's [network] key_file).\n"
+    "  --threads N: split each step's controllers over N threads (output identical; default 1).\n"
+    "  --runs-from LIST: many runs in one process (one per line: SCENARIO<TAB>SUMMARY<TAB>SERIES\n"
+    "  <TAB>DIAGNOSTICS[<TAB>LOG], '-' for none), printing 'run N rc=RC' after each.\n";
 
 struct Args {
-    std::string scenario, log, summary, series, key_file;
+    std::string scenario, log, summary, series, key_file, runs_from;
     long progress_every = 500;
+    long threads = 1;
     long log_every = 1;
     bool log_sync = false;
     double duration = -1.0;
@@ -111,6 +134,19 @@ int parse_args(int argc, char** argv, Args& a)
             const char* v = value("--key-file");
             if (!v) return kExitUsage;
             a.key_file = v;
+        } else if (arg == "--threads") {
+            const char* v = value("--threads");
+            double d;
+            if (!v) return kExitUsage;
+            if (!parse_number(v, d) || d < 1 || d > 64 || d != std::floor(d)) {
+                std::fprintf(stderr, "fcswarm-batch: --threads: '%s' is not a whole number in 1 .. 64\n", v);
+                return kExitUsage;
+            }
+            a.threads = static_cast<long>(d);
+        } else if (arg == "--runs-from") {
+            const char* v = value("--runs-from");
+            if (!v) return kExitUsage;
+            a.runs_from = v;
         } else if (arg == "--log-sync") {
             a.log_sync = true;
         } else if (arg == "--log-every") {
@@ -138,6 +174,14 @@ int parse_args(int argc, char** argv, Args& a)
             std::fprintf(stderr, "fcswarm-batch: unexpected argument %s\n%s", arg.c_str(), kUsage);
             return kExitUsage;
         }
+    }
+    if (!a.runs_from.empty()) {
+        if (!a.scenario.empty() || !a.log.empty() || !a.summary.empty() || !a.series.empty()) {
+            std::fprintf(stderr, "fcswarm-batch: --runs-from takes no scenario, --log, --summary or --series "
+                                 "(the list names them)\n%s", kUsage);
+            return kExitUsage;
+        }
+        return 0;
     }
     if (a.scenario.empty() || (a.log.empty() && a.summary.empty())) {
         std::fprintf(stderr, "fcswarm-batch: %s\n%s",
@@ -265,17 +309,68 @@ int run(const Args& args)
     std::vector<fcswarm_command_t> cmd(n);
     std::vector<Eigen::Vector3d> commands(n);
     std::vector<bool> held(n, false);  // crashed UAVs: the plant holds their last command
+    std::vector<unsigned char> down(n, 0);     // held, written by the parts in parallel
+    std::vector<fc_status> restarted(n, FC_OK);  // fc_node_restart's status at this step
     fcswarm_target_t target{};
-    fcswarm_sensors_t sens{};
+    std::vector<fcswarm_sensors_t> sens(n);
     TruthMsg truth;
     std::string status = "ok", word = "ok";
     int code = kExitOk;
     std::int64_t steps = 0;
     const bool any_target = ss.any_hears_target();
 
+    // The parts of a step (--threads): UAV i's controller reads its own sensors and the
+    // messages the last steps delivered to it; receiver r's verification and store read
+    // neighbour(k) of its senders (in sender order, as one loop over the senders does) and
+    // write node r only. So each part owns a fixed set of UAVs, balanced by an estimate
+    // of their cost (controller and signing, plus one verification per incoming message),
+    // and the run is bit-identical for any number of parts.
+    std::vector<std::vector<std::size_t>> senders(n);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t r : ss.receivers(i)) senders[r].push_back(i);
+    const int n_parts = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(args.threads, n)));
+    std::vector<std::vector<std::size_t>> part_uavs(static_cast<std::size_t>(n_parts));
+    {
+        std::vector<std::size_t> load(part_uavs.size(), 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            std::size_t best = 0;
+            for (std::size_t p = 1; p < load.size(); ++p)
+                if (load[p] < load[best]) best = p;
+            part_uavs[best].push_back(i);
+            load[best] += 3 + 2 * senders[i].size();
+        }
+    }
+    StepPool pool(n_parts);
+    std::int64_t k = 0;
+    auto compute = [&](int part) {
+        for (std::size_t i : part_uavs[static_cast<std::size_t>(part)]) {
+            down[i] = ss.down(i, k) ? 1 : 0;
+            restarted[i] = FC_OK;
+            if (down[i]) continue;  // a crashed flight computer computes and sends nothing
+            ss.sensors(plant, i, sens[i]);
+            if (k > 0 && fc_net_start_step(&ss.net(), ss.id(i), k) == k) {  // it boots again
+                restarted[i] = fc_node_restart(&nodes[i], &sens[i]);
+                if (restarted[i] != FC_OK) continue;
+            }
+            fc_node_compute(&nodes[i], &sens[i], ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i],
+                            &cmd[i]);
+            commands[i] = SwarmStep::command(cmd[i]);
+        }
+    };
+    // neighbour(k) goes to every receiver, whose network model decides whether and at
+    // which step it arrives (ideal network: at k + 1)
+    auto deliver = [&](int part) {
+        for (std::size_t r : part_uavs[static_cast<std::size_t>(part)]) {
+            const std::int64_t now = fc_node_time_us(&nodes[r], static_cast<std::uint32_t>(k));
+            for (std::size_t i : senders[r])
+                if (!down[i] && fc_node_verify_neighbour(&nodes[r], &nbr[i], now) == FC_AUTH_OK)
+                    fc_node_put_neighbour(&nodes[r], &nbr[i]);
+        }
+    };
+
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    for (std::int64_t k = 0; k < n_steps; ++k) {
+    for (k = 0; k < n_steps; ++k) {
         if (g_signal) {
             status = "interrupted: signal " + std::to_string(static_cast<int>(g_signal));
             std::fprintf(stderr, "fcswarm-batch: %s\n", status.c_str());
@@ -285,33 +380,21 @@ int run(const Args& args)
         }
         const bool record = k % args.log_every == 0 || k == n_steps - 1;
         if (any_target) ss.target(plant, target);
+        pool.run(compute);
         for (std::size_t i = 0; i < n; ++i) {
-            held[i] = ss.down(i, k);
-            if (held[i]) continue;  // a crashed flight computer computes and sends nothing
-            ss.sensors(plant, i, sens);
-            if (k > 0 && fc_net_start_step(&ss.net(), ss.id(i), k) == k) {  // it boots again
-                const fc_status st = fc_node_restart(&nodes[i], &sens);
-                if (st != FC_OK) {
-                    std::fprintf(stderr, "uav %d: restart at step %lld refused: %s (%s)\n", ss.id(i),
-                                 static_cast<long long>(k), fc_status_name(st), fc_status_field(st));
-                    return kExitError;
-                }
+            held[i] = down[i] != 0;
+            if (held[i]) continue;
+            if (restarted[i] != FC_OK) {
+                std::fprintf(stderr, "uav %d: restart at step %lld refused: %s (%s)\n", ss.id(i),
+                             static_cast<long long>(k), fc_status_name(restarted[i]), fc_status_field(restarted[i]));
+                return kExitError;
             }
-            fc_node_compute(&nodes[i], &sens, ss.hears_target(i) ? &target : nullptr, &nbr[i], &tel[i], &cmd[i]);
             if (record) {
-                FCS_LOG(log, FC_CH_TEL, fcswarm_telemetry_t, &tel[i], sens.utime);
-                FCS_LOG(log, FC_CH_CMD, fcswarm_command_t, &cmd[i], sens.utime);
+                FCS_LOG(log, FC_CH_TEL, fcswarm_telemetry_t, &tel[i], sens[i].utime);
+                FCS_LOG(log, FC_CH_CMD, fcswarm_command_t, &cmd[i], sens[i].utime);
             }
-            commands[i] = SwarmStep::command(cmd[i]);
         }
-        // neighbour(k) goes to every receiver, whose network model decides whether and
-        // at which step it arrives (ideal network: at k + 1)
-        for (std::size_t i = 0; i < n; ++i)
-            if (!held[i])
-                for (std::size_t r : ss.receivers(i))
-                    if (fc_node_verify_neighbour(&nodes[r], &nbr[i], fc_node_time_us(&nodes[r], static_cast<std::uint32_t>(k))) ==
-                        FC_AUTH_OK)
-                        fc_node_put_neighbour(&nodes[r], &nbr[i]);
+        pool.run(deliver);
         try {
             ss.truth(plant.step(commands), held, truth);
         } catch (const PlantDiverged& e) {
@@ -347,16 +430,104 @@ int run(const Args& args)
     return code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
+int run_guarded(const Args& args)
 {
-    Args args;
-    if (const int rc = parse_args(argc, argv, args)) return rc;
     try {
         return run(args);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "fcswarm-batch: %s\n", e.what());
         return kExitError;
     }
+}
+
+// The fields of one --runs-from line (tab-separated), or false.
+bool split_tabs(const std::string& line, std::vector<std::string>& out)
+{
+    out.clear();
+    std::size_t at = 0;
+    for (;;) {
+        const std::size_t tab = line.find('\t', at);
+        out.push_back(line.substr(at, tab == std::string::npos ? std::string::npos : tab - at));
+        if (tab == std::string::npos) break;
+        at = tab + 1;
+    }
+    for (const std::string& f : out)
+        if (f.empty() || f.find('\0') != std::string::npos) return false;
+    return out.size() == 4 || out.size() == 5;
+}
+
+// --runs-from: every run of the list in this process, its output in its DIAGNOSTICS file.
+int run_list(const Args& common)
+{
+    std::ifstream in(common.runs_from);
+    if (!in) {
+        std::fprintf(stderr, "fcswarm-batch: cannot read %s\n", common.runs_from.c_str());
+        return kExitUsage;
+    }
+    std::vector<Args> runs;
+    std::vector<std::string> diag, f;
+    std::string line;
+    for (long no = 1; std::getline(in, line); ++no) {
+        if (line.empty()) continue;
+        if (!split_tabs(line, f)) {
+            std::fprintf(stderr, "fcswarm-batch: %s:%ld: expected SCENARIO<TAB>SUMMARY<TAB>SERIES<TAB>DIAGNOSTICS"
+                                 "[<TAB>LOG], none empty\n", common.runs_from.c_str(), no);
+            return kExitUsage;
+        }
+        Args a = common;
+        a.runs_from.clear();
+        a.scenario = f[0];
+        a.summary = f[1];
+        a.series = f[2] == "-" ? "" : f[2];
+        a.log = f.size() == 5 && f[4] != "-" ? f[4] : "";
+        a.progress_every = 0;
+        runs.push_back(a);
+        diag.push_back(f[3]);
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const int saved_out = dup(STDOUT_FILENO), saved_err = dup(STDERR_FILENO);
+    if (saved_out < 0 || saved_err < 0) {
+        std::fprintf(stderr, "fcswarm-batch: dup: %s\n", std::strerror(errno));
+        return kExitError;
+    }
+    int code = kExitOk;
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+        int rc;
+        const int fd = open(diag[r].c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        if (fd < 0) {
+            std::fprintf(stderr, "fcswarm-batch: cannot create %s: %s\n", diag[r].c_str(), std::strerror(errno));
+            rc = kExitError;
+        } else {
+            const int null_fd = open("/dev/null", O_WRONLY | O_CLOEXEC);
+            dup2(null_fd >= 0 ? null_fd : fd, STDOUT_FILENO);
+            dup2(fd, STDERR_FILENO);
+            close(fd);
+            if (null_fd >= 0) close(null_fd);
+            rc = run_guarded(runs[r]);
+            std::fflush(stdout);
+            std::fflush(stderr);
+            dup2(saved_out, STDOUT_FILENO);
+            dup2(saved_err, STDERR_FILENO);
+        }
+        std::printf("run %zu rc=%d\n", r, rc);
+        std::fflush(stdout);
+        if (g_signal) {  // the run in progress ended with its interrupted record
+            code = kExitInterrupted;
+            break;
+        }
+    }
+    close(saved_out);
+    close(saved_err);
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Args args;
+    if (const int rc = parse_args(argc, argv, args)) return rc;
+    if (!args.runs_from.empty()) return run_list(args);
+    return run_guarded(args);
 }

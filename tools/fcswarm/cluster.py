@@ -20,6 +20,7 @@ import functools
 import hashlib
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -71,14 +72,60 @@ def summary_task(scenario_text, log_every, log_path=None):
             f.write(scenario_text)
         sp, cp = os.path.join(d, "summary.json"), os.path.join(d, "series.csv")
         rc, tail = C.run_batch(path, log_path, log_every=log_every, summary_path=sp, series_path=cp)
-        out = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
-               "message": " ".join(tail) if rc else "", "summary": None, "series": None,
-               "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+        out = _task_result(rc, tail)
         if os.path.exists(sp):
             with open(sp) as f:
                 out["summary"] = json.load(f)
             out["series"] = _series(cp)
         return out
+
+
+def _task_result(rc, tail):
+    return {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+            "message": " ".join(tail) if rc else "", "summary": None, "series": None,
+            "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+
+
+def summary_chunk_task(scenario_texts, log_every, log_paths=None):
+    """Several Monte Carlo runs in one fcswarm-batch process (--runs-from: no process
+    start per run): the list of what summary_task returns for each text, in order, the
+    same per run. log_paths (local runs only): None, or per run a path to keep its log at
+    (or None)."""
+    with tempfile.TemporaryDirectory(prefix="fcswarm-task-") as d:
+        lines, files = [], []
+        for j, text in enumerate(scenario_texts):
+            rd = os.path.join(d, f"{j:05d}")
+            os.mkdir(rd)
+            path = os.path.join(rd, "scenario.toml")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            sp, cp, dp = (os.path.join(rd, n) for n in ("summary.json", "series.csv", "stderr.txt"))
+            lp = (log_paths[j] if log_paths else None) or "-"
+            if any(c in p for p in (path, sp, cp, dp, lp) for c in "\t\n"):
+                raise ValueError(f"a path of run {j} holds a tab or a newline: {lp!r}")
+            lines.append("\t".join((path, sp, cp, dp, lp)))
+            files.append((sp, cp, dp))
+        listp = os.path.join(d, "runs.txt")
+        with open(listp, "w", encoding="utf-8") as f:
+            f.write("".join(line + "\n" for line in lines))
+        cmd = [C.batch_binary(), "--runs-from", listp]
+        if log_every and log_every > 1:
+            cmd += ["--log-every", str(int(log_every))]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        rcs = {int(m.group(1)): int(m.group(2)) for m in re.finditer(r"^run (\d+) rc=(-?\d+)$", p.stdout, re.M)}
+        if p.returncode != 0 or sorted(rcs) != list(range(len(lines))):
+            raise RuntimeError(f"fcswarm-batch --runs-from exited {p.returncode} after {len(rcs)} of "
+                               f"{len(lines)} runs: {p.stderr.strip()[-400:]}")
+        outs = []
+        for j, (sp, cp, dp) in enumerate(files):
+            with open(dp, encoding="utf-8", errors="replace") as f:
+                out = _task_result(rcs[j], f.read().strip().splitlines()[-3:])
+            if os.path.exists(sp):
+                with open(sp) as f:
+                    out["summary"] = json.load(f)
+                out["series"] = _series(cp)
+            outs.append(out)
+        return outs
 
 
 def metrics_task(scenario_text, keep_dir=None):

@@ -19,9 +19,18 @@ import numpy as np
 
 from . import campaign as C
 from . import metrics as M
-from .cluster import run_tasks, summary_task
+from .cluster import run_tasks, summary_chunk_task, summary_task
 
 LOG_EVERY = 10  # 10 Hz truth/telemetry: enough for final errors and the envelope figure
+CHUNK_MAX = 25  # runs per fcswarm-batch process (summary_chunk_task)
+
+
+def chunk_size(n_todo, jobs, scheduler):
+    """Runs per task: up to CHUNK_MAX, and small enough that every core (8 tasks per job
+    here) or a cluster (64 tasks at least) has many tasks to balance and a lost worker
+    costs little."""
+    tasks = 64 if scheduler else 8 * max(1, jobs)
+    return max(1, min(CHUNK_MAX, n_todo // tasks))
 
 
 def _summarise(log):
@@ -57,8 +66,9 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
                  keep_logs=False, log=print, scheduler=None):
     """Runs (or resumes) the campaign; returns the list of per-run summaries.
 
-    scheduler: a Dask scheduler address (tcp://HOST:PORT), one task per run
-    (cluster.run_tasks); None runs them here, `jobs` at a time."""
+    scheduler: a Dask scheduler address (tcp://HOST:PORT), one task per chunk of runs
+    (chunk_size; cluster.run_tasks); None runs the chunks here, `jobs` at a time, each in
+    one fcswarm-batch process."""
     if scheduler and keep_logs:
         raise ValueError("--keep-logs needs a local campaign: on a cluster the logs stay in the "
                          "workers' temporary directories")
@@ -78,7 +88,7 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
             if os.path.exists(os.path.join(run_dir(i), "summary.json"))}
     todo = [i for i in range(runs) if i not in done]
 
-    def prepare(i):
+    def prepare_one(i):
         doc, drawn = C.draw_montecarlo(base, seeds[i])
         doc["run"]["name"] = f"mc{i:04d}"
         path = os.path.join(run_dir(i), "scenario.toml")
@@ -96,9 +106,19 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
         C.write_json(os.path.join(run_dir(i), "summary.json"), _finite(res))
         return res
 
-    new = run_tasks(todo, prepare, summary_task, finish, jobs, f"montecarlo {os.path.basename(scenario)}",
-                    scheduler=scheduler)
-    fresh = dict(zip(todo, new))
+    # one fcswarm-batch process per chunk of runs (--runs-from), each run's result the same
+    size = chunk_size(len(todo), jobs, scheduler)
+    chunks = [tuple(todo[j:j + size]) for j in range(0, len(todo), size)]
+
+    def prepare(chunk):
+        args = [prepare_one(i) for i in chunk]
+        logs = [a[2] for a in args] if keep_logs else None
+        return [a[0] for a in args], LOG_EVERY, logs
+
+    new = run_tasks(chunks, prepare, summary_chunk_task,
+                    lambda chunk, outs: [finish(i, out) for i, out in zip(chunk, outs)], jobs,
+                    f"montecarlo {os.path.basename(scenario)} ({size} runs per task)", scheduler=scheduler)
+    fresh = dict(zip(todo, (r for chunk in new for r in chunk)))
     results = [done[i] if i in done else fresh[i] for i in range(runs)]
     _write_table(results, os.path.join(out_dir, "runs.csv"))
     return results
