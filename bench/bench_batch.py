@@ -3,22 +3,27 @@
     python bench/bench_batch.py --bin build/host/sitl --scenario sitl/scenarios/cubic.toml --out DIR
 
 Prints (a benchmark: figures, no assertions beyond the runs succeeding):
-- the wall time of the simulation (the batch's own `done ... wall=` line; best of
-  --repeat runs, the machine is shared) and the real-time factor, with the log written
-  by the writer thread (default) and from the simulation thread (--log-sync), and the
-  log's size; both logs must be byte-identical;
+- the wall and CPU time of the simulation (the batch's own `done ... wall=` line and the
+  process's user + system time; best wall of --repeat runs, the machine is shared: the
+  load average is printed beside them) and the real-time factor, with the step split over
+  2 threads (--threads 2) and not, and with the log written from the simulation thread
+  (--log-sync); every log must be byte-identical;
 - instructions per UAV-step from callgrind over a --callgrind-s run (counts, not
-  seconds: repeatable on a busy machine), split into plant, firmware and log encoding
-  and writing by inclusive cost.
+  seconds: repeatable on a busy machine), split by part by inclusive cost (bench/cgprof.py).
 """
 
 import argparse
 import hashlib
+import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import cgprof  # noqa: E402
 
 
 def done_fields(text):
@@ -31,53 +36,23 @@ def done_fields(text):
 
 
 def run_batch(batch, scenario, log, extra):
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     r = subprocess.run([batch, scenario, "--log", str(log), "--progress-every", "0", *extra],
                        capture_output=True, text=True, timeout=600)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
         raise SystemExit(f"bench_batch: {batch} exited {r.returncode}: {r.stderr.strip()}")
     f = done_fields(r.stdout)
-    return float(f["wall"]), float(f["t"])
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return float(f["wall"]), float(f["t"]), cpu
 
 
 def sha(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-# Inclusive callgrind cost per part: functions whose name starts with one of these
-# (chosen so that no two nest: Plant::sensors runs inside SwarmStep::sensors).
-PARTS = {
-    "plant": ["fcswarm::Plant::step(", "fcswarm::SwarmStep::sensors(", "fcswarm::SwarmStep::truth(",
-              "fcswarm::SwarmStep::target("],
-    "firmware": ["fc_node_compute"],
-    "log": [re.compile(r"fcswarm_\w+_t_encode$"), "fcswarm::EventLogWriter::frame(",
-            "fcswarm::EventLogWriter::drain("],
-}
-
-
-def matches(name, key):
-    return key.match(name) is not None if hasattr(key, "match") else name.startswith(key)
-
-
-def callgrind(batch, scenario, out, seconds, n_uavs):
-    cg = out / "callgrind.out"
-    r = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", batch, scenario,
-                        "--log", str(out / "cg.lcmlog"), "--duration", str(seconds), "--progress-every", "0"],
-                       capture_output=True, text=True, timeout=1800)
-    if r.returncode != 0:
-        raise SystemExit(f"bench_batch: callgrind run failed: {r.stderr[-400:]}")
-    total = int(re.search(r"refs:\s+([\d,]+)", r.stderr).group(1).replace(",", ""))
-    ann = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(cg)],
-                         capture_output=True, text=True, timeout=300).stdout
-    incl = {}
-    for line in ann.splitlines():
-        m = re.match(r"\s*([\d,]+) \([^)]*\)\s+\S*?:(.*?)(?: \[.*\])?$", line)
-        if m:
-            incl[m.group(2)] = max(incl.get(m.group(2), 0), int(m.group(1).replace(",", "")))
-    parts = {}
-    for part, keys in PARTS.items():
-        parts[part] = sum(v for name, v in incl.items() if any(matches(name, k) for k in keys))
-    uav_steps = n_uavs * round(seconds / 0.01)
-    return total, parts, uav_steps
+def load():
+    return "load {:.1f}".format(os.getloadavg()[0])
 
 
 def main():
@@ -95,29 +70,37 @@ def main():
     batch = str(Path(a.bin) / "fcswarm-batch")
 
     rows = {}
-    for label, extra in (("writer thread", []), ("--log-sync", ["--log-sync"])):
-        log = out / f"{label.strip('-').replace(' ', '_')}.lcmlog"
-        walls = []
+    configs = (("2 threads + writer", ["--threads", "2"]), ("1 thread + writer", ["--threads", "1"]),
+               ("1 thread, --log-sync", ["--threads", "1", "--log-sync"]))
+    for label, extra in configs:
+        log = out / f"{re.sub(r'[^a-z0-9]+', '_', label)}.lcmlog"
+        best = None
         for _ in range(a.repeat):
-            wall, t = run_batch(batch, a.scenario, log, extra)
-            walls.append(wall)
-        rows[label] = (min(walls), t, log)
-    hashes = {sha(log) for _, _, log in rows.values()}
-    if len(hashes) != 1:
-        raise SystemExit("bench_batch: the two logs differ")
-    size = rows["writer thread"][2].stat().st_size
-    print(f"bench-batch: {a.scenario}, full log ({size / 1e6:.1f} MB, identical with and without the writer thread)")
-    for label, (wall, t, _) in rows.items():
-        print(f"bench-batch:   log by {label:14s} wall {wall:.3f} s (best of {a.repeat})  real-time factor {t / wall:.0f}x")
-    sync_wall, thr_wall = rows["--log-sync"][0], rows["writer thread"][0]
-    print(f"bench-batch:   the writer thread saves {100 * (1 - thr_wall / sync_wall):.0f} % of the wall time")
+            wall, t, cpu = run_batch(batch, a.scenario, log, extra)
+            if best is None or wall < best[0]:
+                best = (wall, t, cpu, load())
+        rows[label] = best + (log,)
+    if len({sha(row[-1]) for row in rows.values()}) != 1:
+        raise SystemExit("bench_batch: the logs differ")
+    size = next(iter(rows.values()))[-1].stat().st_size
+    print(f"bench-batch: {a.scenario}, full log ({size / 1e6:.1f} MB, byte-identical in every configuration)")
+    for label, (wall, t, cpu, ld, _) in rows.items():
+        print(f"bench-batch:   {label:22s} wall {wall:.3f} s (best of {a.repeat}, {ld})  real-time factor "
+              f"{t / wall:.0f}x  CPU {cpu:.2f} s")
+    w2, w1 = rows["2 threads + writer"][0], rows["1 thread + writer"][0]
+    print(f"bench-batch:   the second thread of the step: {w1 / w2:.2f}x the speed of one "
+          f"(target real-time factor 600x)")
 
     if shutil.which("valgrind"):
-        total, parts, uav_steps = callgrind(batch, a.scenario, out, a.callgrind_s, a.uavs)
-        split = ", ".join(f"{k} {v / uav_steps:,.0f}" for k, v in parts.items())
+        cmd = [batch, a.scenario, "--log", out / "cg.lcmlog", "--duration", f"{a.callgrind_s:g}",
+               "--progress-every", "0"]
+        total, incl = cgprof.profile(cmd, out / "callgrind.out")
+        uav_steps = a.uavs * round(a.callgrind_s / 0.01)
+        parts = cgprof.step_parts(incl)
+        split = ", ".join(f"{k.split(' (')[0]} {v / uav_steps:,.0f}" for k, v in parts.items())
         rest = total - sum(parts.values())
-        print(f"bench-batch: callgrind over {a.callgrind_s:g} s: {total / uav_steps:,.0f} instructions per UAV-step "
-              f"({split}, other {rest / uav_steps:,.0f})")
+        print(f"bench-batch: callgrind over {a.callgrind_s:g} s, 1 thread: {total / uav_steps:,.0f} instructions per "
+              f"UAV-step, start-up included ({split}, other {rest / uav_steps:,.0f})")
     else:
         print("bench-batch: valgrind not found, no instruction counts", file=sys.stderr)
 

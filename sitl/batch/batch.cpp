@@ -328,16 +328,22 @@ int run(const Args& args)
     std::vector<std::vector<std::size_t>> senders(n);
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t r : ss.receivers(i)) senders[r].push_back(i);
+    // Part 0 (this thread) also steps the plant while the others verify, so it takes
+    // fewer receivers: the plant's step costs about as much as 0.7 verifications per UAV
+    // (callgrind, docs/sitl.md), its controllers the same for every UAV.
     const int n_parts = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(args.threads, n)));
-    std::vector<std::vector<std::size_t>> part_uavs(static_cast<std::size_t>(n_parts));
+    std::vector<std::vector<std::size_t>> part_uavs(static_cast<std::size_t>(n_parts)),
+        part_receivers(static_cast<std::size_t>(n_parts));
     {
-        std::vector<std::size_t> load(part_uavs.size(), 0);
+        std::vector<double> load(part_receivers.size(), 0.0);
+        load[0] = n_parts > 1 ? 0.7 * static_cast<double>(n) : 0.0;
         for (std::size_t i = 0; i < n; ++i) {
+            part_uavs[i * part_uavs.size() / n].push_back(i);
             std::size_t best = 0;
             for (std::size_t p = 1; p < load.size(); ++p)
                 if (load[p] < load[best]) best = p;
-            part_uavs[best].push_back(i);
-            load[best] += 3 + 2 * senders[i].size();
+            part_receivers[best].push_back(i);
+            load[best] += static_cast<double>(senders[i].size());
         }
     }
     StepPool pool(n_parts);
@@ -359,8 +365,17 @@ int run(const Args& args)
     };
     // neighbour(k) goes to every receiver, whose network model decides whether and at
     // which step it arrives (ideal network: at k + 1)
+    const std::vector<UavTruth>* stepped = nullptr;  // the plant's truth(k), or
+    std::exception_ptr plant_error;                   // what its step threw
     auto deliver = [&](int part) {
-        for (std::size_t r : part_uavs[static_cast<std::size_t>(part)]) {
+        if (part == 0) {
+            try {
+                stepped = &plant.step(commands);
+            } catch (...) {
+                plant_error = std::current_exception();
+            }
+        }
+        for (std::size_t r : part_receivers[static_cast<std::size_t>(part)]) {
             const std::int64_t now = fc_node_time_us(&nodes[r], static_cast<std::uint32_t>(k));
             for (std::size_t i : senders[r])
                 if (!down[i] && fc_node_verify_neighbour(&nodes[r], &nbr[i], now) == FC_AUTH_OK)
@@ -394,9 +409,12 @@ int run(const Args& args)
                 FCS_LOG(log, FC_CH_CMD, fcswarm_command_t, &cmd[i], sens[i].utime);
             }
         }
-        pool.run(deliver);
+        stepped = nullptr;
+        plant_error = nullptr;
+        pool.run(deliver);  // and the plant's step k, on part 0
         try {
-            ss.truth(plant.step(commands), held, truth);
+            if (plant_error) std::rethrow_exception(plant_error);
+            ss.truth(*stepped, held, truth);
         } catch (const PlantDiverged& e) {
             std::vector<UavTruth> rec;
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));

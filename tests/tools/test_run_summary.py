@@ -4,6 +4,7 @@ completes, one with faults drawn as a campaign draws them, and one that diverges
 
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -97,3 +98,125 @@ def test_series_needs_a_summary_and_an_output_is_needed(tmp_path):
     assert r.returncode == 2 and "--series needs --summary" in r.stderr
     r = _batch([REPO / "sitl/scenarios/cubic.toml"])
     assert r.returncode == 2 and "no --log or --summary" in r.stderr
+
+
+def _crash_scenario(tmp_path, duration=6.0):
+    """cubic_crash with its crash moved inside a short run (down at 2 s, up at 3 s) and
+    a lossy, delayed radio, so the thread split meets a restart, losses and latency."""
+    doc = C.load_doc(str(REPO / "sitl/scenarios/cubic_crash.toml"))
+    C.set_duration(doc, duration)
+    doc["network"]["crash"][0].update({"at_s": 2.0, "restart_s": 3.0})
+    doc["network"].update({"loss_prob": 0.2, "delay_s": 0.02})
+    path = tmp_path / "crash.toml"
+    C.write_scenario(doc, str(path))
+    return path
+
+
+def test_the_thread_split_leaves_log_and_summary_byte_identical(tmp_path):
+    path = _crash_scenario(tmp_path)
+    got = {}
+    for threads in (1, 2, 5):
+        d = tmp_path / f"t{threads}"
+        d.mkdir()
+        r = _batch([path, "--log", d / "run.lcmlog", "--summary", d / "s.json", "--series", d / "s.csv",
+                    "--threads", threads, "--progress-every", "0"])
+        assert r.returncode == 0, r.stderr
+        got[threads] = tuple((d / n).read_bytes() for n in ("run.lcmlog", "s.json", "s.csv"))
+    assert got[1] == got[2] == got[5]
+    log = read_log(tmp_path / "t2" / "run.lcmlog")
+    assert (log.truth.cmd_held == 1).any()  # the crash happened inside the run
+    assert log.telemetry.present.all(axis=1).sum() < len(log.truth.t)
+
+
+def test_bad_thread_counts_are_refused():
+    for bad in ("0", "-1", "1.5", "65", "x"):
+        r = _batch([REPO / "sitl/scenarios/cubic.toml", "--summary", "/dev/null", "--threads", bad])
+        assert r.returncode == 2 and "--threads" in r.stderr, (bad, r.stderr)
+
+
+def test_runs_from_a_list_equal_the_runs_one_by_one(tmp_path):
+    base = C.load_doc(str(REPO / "sitl/scenarios/cubic.toml"))
+    C.set_duration(base, 4)
+    doc, _ = C.draw_montecarlo(base, 777)
+    drawn = tmp_path / "drawn.toml"
+    C.write_scenario(doc, str(drawn))
+    lit = C.load_doc(str(REPO / "sitl/scenarios/cubic_literal.toml"))
+    C.set_duration(lit, 20)  # diverges within seconds
+    literal = tmp_path / "literal.toml"
+    C.write_scenario(lit, str(literal))
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[run\nname = 'x'\n")
+    scenarios = [drawn, literal, broken, _crash_scenario(tmp_path, 4.0)]
+    one, lines = [], []
+    for j, sc in enumerate(scenarios):
+        d = tmp_path / f"one{j}"
+        d.mkdir()
+        r = _batch([sc, "--summary", d / "s.json", "--series", d / "s.csv", "--log-every", "7",
+                    "--progress-every", "0"])
+        one.append((r.returncode, r.stderr, d))
+        m = tmp_path / f"list{j}"
+        m.mkdir()
+        lines.append("\t".join(map(str, (sc, m / "s.json", m / "s.csv", m / "err.txt", m / "run.lcmlog"))))
+    assert [rc for rc, _, _ in one] == [0, 3, 2, 0]
+    lst = tmp_path / "runs.txt"
+    lst.write_text("\n".join(lines) + "\n\n")  # an empty line is skipped
+    r = _batch(["--runs-from", lst, "--log-every", "7"])
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines() == [f"run {j} rc={rc}" for j, (rc, _, _) in enumerate(one)]
+    for j, (rc, err, d) in enumerate(one):
+        m = tmp_path / f"list{j}"
+        assert (m / "err.txt").read_text() == err
+        for n in ("s.json", "s.csv"):
+            assert (m / n).exists() == (d / n).exists(), (j, n)
+            if (d / n).exists():
+                assert (m / n).read_bytes() == (d / n).read_bytes(), (j, n)
+    # the log a list line asks for is the log of the same run with --log
+    d = tmp_path / "logged"
+    d.mkdir()
+    r = _batch([scenarios[0], "--log", d / "run.lcmlog", "--summary", d / "s.json", "--log-every", "7",
+                "--progress-every", "0"])
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "list0" / "run.lcmlog").read_bytes() == (d / "run.lcmlog").read_bytes()
+
+
+@pytest.mark.parametrize("text", ["only\tthree\tfields\n", "a\tb\tc\td\te\tf\n", "a\t\tc\td\n", "a b c d\n"])
+def test_bad_run_lists_are_refused(tmp_path, text):
+    lst = tmp_path / "runs.txt"
+    lst.write_text(text)
+    r = _batch(["--runs-from", lst])
+    assert r.returncode == 2 and "runs.txt:1: expected" in r.stderr, r.stderr
+    assert r.stdout == ""  # nothing ran
+
+
+def test_runs_from_refuses_a_missing_list_and_single_run_options(tmp_path):
+    r = _batch(["--runs-from", tmp_path / "absent.txt"])
+    assert r.returncode == 2 and "cannot read" in r.stderr
+    lst = tmp_path / "runs.txt"
+    lst.write_text("")
+    r = _batch(["--runs-from", lst, "--summary", tmp_path / "s.json"])
+    assert r.returncode == 2 and "--runs-from takes no" in r.stderr
+    r = _batch(["--runs-from", lst])  # an empty list runs nothing
+    assert r.returncode == 0 and r.stdout == ""
+
+
+def test_chunked_campaign_tasks_equal_single_run_tasks(tmp_path):
+    from fcswarm.cluster import summary_chunk_task, summary_task
+    base = C.load_doc(str(REPO / "sitl/scenarios/cubic.toml"))
+    C.set_duration(base, 3)
+    texts = []
+    for j, seed in enumerate(C.run_seeds(5, 3)):
+        doc, _ = C.draw_montecarlo(base, seed)
+        p = tmp_path / f"{j}.toml"
+        C.write_scenario(doc, str(p))
+        texts.append(p.read_text())
+    texts.append("not [ toml")
+    chunk = summary_chunk_task(texts, 10)
+    assert len(chunk) == len(texts)
+    for text, got in zip(texts, chunk):
+        want = summary_task(text, 10)
+        for k in ("rc", "status", "summary", "series"):
+            assert got[k] == want[k], k
+        # the message names the run's temporary scenario file, whose path differs
+        strip = lambda m: re.sub(r"\S*scenario\.toml", "scenario.toml", m)
+        assert strip(got["message"]) == strip(want["message"])
+    assert [c["rc"] for c in chunk] == [0, 0, 0, 2]
