@@ -101,6 +101,16 @@ def main():
         rest = total - sum(parts.values())
         print(f"bench-batch: callgrind over {a.callgrind_s:g} s, 1 thread: {total / uav_steps:,.0f} instructions per "
               f"UAV-step, start-up included ({split}, other {rest / uav_steps:,.0f})")
+        # the thread split in instructions (wall time cannot show it on a loaded machine):
+        # each thread's count over the same run with --threads 2
+        th = cgprof.thread_totals(cmd + ["--threads", "2"], out / "threads.out")
+        names = ["main (part 0 + plant)", "log writer", "step part 1"] + [f"thread {j}" for j in range(3, len(th))]
+        per = ", ".join(f"{nm} {t / uav_steps:,.0f}" for nm, t in zip(names, th))
+        crit = max(th[0], th[2]) if len(th) >= 3 else max(th)
+        one = total - (th[1] if len(th) >= 2 else 0)  # the simulation thread's share without the split
+        print(f"bench-batch: callgrind --threads 2, instructions per UAV-step by thread: {per}; on two idle cores "
+              f"the step's critical path is the longer of main and part 1: {crit / uav_steps:,.0f} against "
+              f"{one / uav_steps:,.0f} on one thread ({one / crit:.2f}x)")
     else:
         print("bench-batch: valgrind not found, no instruction counts", file=sys.stderr)
 

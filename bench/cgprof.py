@@ -62,3 +62,19 @@ def step_parts(incl):
 
 FIRMWARE = ("controller (fc_controller_step)", "signing (fc_auth_sign)", "verification (fc_node_verify_neighbour)",
             "rest of fc_node_compute (pack, messages)")
+
+
+def thread_totals(cmd, cg_path, timeout=3600):
+    """Runs cmd under callgrind --separate-threads=yes; returns the instructions of each
+    thread, in the order the threads started (main first)."""
+    import glob
+    r = subprocess.run(["valgrind", "--tool=callgrind", "--separate-threads=yes", f"--callgrind-out-file={cg_path}",
+                        *map(str, cmd)], capture_output=True, text=True, timeout=timeout)
+    if r.returncode != 0:
+        raise SystemExit(f"callgrind run of {' '.join(map(str, cmd))} failed: {r.stderr[-400:]}")
+    totals = []
+    for f in sorted(glob.glob(f"{cg_path}-[0-9]*")):
+        with open(f) as fh:
+            m = re.search(r"^totals:\s+(\d+)", fh.read(), re.M)
+        totals.append(int(m.group(1)) if m else 0)
+    return totals

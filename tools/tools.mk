@@ -57,19 +57,25 @@ tools-tests: lcmtypes lcm-java $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm
 TEST_TARGETS += tools-tests
 
 # The 500-run Monte Carlo of the canonical cubic scenario (200 s each), from scratch, on all
-# cores: wall time and runs per second (a benchmark, never a test).
+# cores: wall time and runs per second with the load average beside them, then the cost per
+# UAV-step by part, this machine's instructions per CPU-second and the campaign's floors
+# (bench/bench_montecarlo.py; a benchmark, never a test). BENCH_MC_RUNS=N times N runs.
 BENCH_MC_DIR := out/bench-montecarlo
+BENCH_MC_RUNS ?= 500
 .PHONY: bench-montecarlo
 bench-montecarlo: lcmtypes $(BUILD)/sitl/fcswarm-batch $(BUILD)/sitl/fcswarm-scenario
 	@rm -rf $(BENCH_MC_DIR) && mkdir -p $(dir $(BENCH_MC_DIR))
-	@start=$$(date +%s.%N); \
+	@l0=$$(cut -d' ' -f1 /proc/loadavg); start=$$(date +%s.%N); \
 	FCSWARM_LCMGEN=$(LCMGEN_PY) PYTHONPATH=tools MPLBACKEND=Agg $(PY) -m fcswarm montecarlo \
-	  --scenario sitl/scenarios/cubic.toml --runs 500 --out $(BENCH_MC_DIR) > $(BENCH_MC_DIR).log 2>&1 \
+	  --scenario sitl/scenarios/cubic.toml --runs $(BENCH_MC_RUNS) --out $(BENCH_MC_DIR) > $(BENCH_MC_DIR).log 2>&1 \
 	  || { tail -5 $(BENCH_MC_DIR).log; exit 1; }; \
 	end=$$(date +%s.%N); \
-	awk -v s=$$start -v e=$$end -v c=$$(nproc) 'BEGIN { w = e - s; \
-	  printf "bench montecarlo: 500 runs of cubic (200 s each) on %d cores: %.0f s wall, %.2f runs/s\n", c, w, 500 / w }'; \
+	awk -v s=$$start -v e=$$end -v c=$$(nproc) -v n=$(BENCH_MC_RUNS) -v l0=$$l0 -v l1=$$(cut -d' ' -f1 /proc/loadavg) \
+	  'BEGIN { w = e - s; \
+	  printf "bench montecarlo: %d runs of cubic (200 s each) on %d cores: %.0f s wall, %.2f runs/s (load average %s at the start, %s at the end)\n", n, c, w, n / w, l0, l1 }'; \
 	grep '^montecarlo:' $(BENCH_MC_DIR).log
+	@FCSWARM_LCMGEN=$(LCMGEN_PY) MPLBACKEND=Agg $(PY) bench/bench_montecarlo.py --bin $(BUILD)/sitl \
+	  --scenario sitl/scenarios/cubic.toml --out $(BUILD)/bench/montecarlo
 BENCH_TARGETS += bench-montecarlo
 
 # make bench-cluster: Monte Carlo throughput on a local Dask cluster of 1 and 2 worker

@@ -4,9 +4,9 @@
 // never changes what it computes: the batch gives each part a fixed set of UAVs whose
 // state no other part touches, so the run is bit-identical for any number of parts.
 //
-// The hand-over at both ends spins briefly (a phase lasts tens of microseconds) and then
-// sleeps on a condition variable, so a thread that waits on a loaded machine gives its
-// core away instead of burning it.
+// The hand-over at both ends spins briefly and then sleeps on a condition variable (a
+// phase lasts tens of microseconds), so a thread that waits on a loaded machine gives
+// its core away instead of burning it.
 #ifndef FCSWARM_STEP_POOL_HPP
 #define FCSWARM_STEP_POOL_HPP
 
@@ -28,8 +28,11 @@ namespace fcswarm {
 
 class StepPool {
 public:
-    // Polls of the shared counter before sleeping (~ 10-30 us of pause instructions).
-    static constexpr int kSpin = 2000;
+    // Polls of the shared counter before sleeping (a few microseconds of pause
+    // instructions). Longer spins cost CPU and no wall time here: at 2000 polls a
+    // 50 s cubic run with --threads 2 took 1.8x the CPU of one thread on this loaded
+    // 2-core machine, at 50 polls 1.2-1.3x (user + system time).
+    static constexpr int kSpin = 50;
 
     explicit StepPool(int parts) : parts_(parts < 1 ? 1 : parts)
     {

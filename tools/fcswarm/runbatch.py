@@ -1,6 +1,7 @@
 """`fcswarm batch`: the whole swarm in one process (fcswarm-batch FILE --log DIR/run.lcmlog),
 with the display and the outputs of `fcswarm run`."""
 
+import os
 import time
 
 from . import keys
@@ -23,7 +24,9 @@ class BatchRun(Launch):
         self.ui.info(keys.describe(self.key_file))
         batch = self.kids.start(Child(
             "batch", [self.exe["batch"], str(self.copy), "--log", str(self.log_path),
-                      "--progress-every", str(self.progress_every(info))],
+                      "--progress-every", str(self.progress_every(info)),
+                      # the step split over two cores (the output is the same for any count)
+                      "--threads", str(min(2, os.cpu_count() or 1))],
             self.logs / "batch.log", on_line=self.progress.feed, env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
