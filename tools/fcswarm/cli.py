@@ -341,8 +341,8 @@ def _report(args):
 
 def _scheduler_arg(p):
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on the Dask distributed cluster of this scheduler, one task per run "
-                        "(docs/campaigns.md); default: this machine's cores")
+                   help="run on the Dask distributed cluster of this scheduler, one task per sweep run "
+                        "or per chunk of Monte Carlo runs (docs/campaigns.md); default: this machine's cores")
 
 
 def versions():

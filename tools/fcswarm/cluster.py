@@ -1,9 +1,10 @@
 """Where the runs of a campaign execute: this machine's cores, or a Dask cluster.
 
-`fcswarm montecarlo/sweep --scheduler tcp://HOST:PORT` sends one task per run to a Dask
+`fcswarm montecarlo/sweep --scheduler tcp://HOST:PORT` sends one task per sweep run, or
+per chunk of Monte Carlo runs (one fcswarm-batch --runs-from process each), to a Dask
 distributed scheduler (started with `dask scheduler`, workers with `dask worker
-tcp://HOST:PORT`; docs/campaigns.md). A task is a pure function of the run's scenario
-text: it runs fcswarm-batch in a temporary directory of the worker and returns what the
+tcp://HOST:PORT`; docs/campaigns.md). A task is a pure function of its scenario texts:
+it runs fcswarm-batch in a temporary directory of the worker and returns what the
 campaign keeps (summary figures, the series of its figure), so workers need no shared
 file system, only the same fcswarm (the tools on PYTHONPATH and a built fcswarm-batch,
 FCSWARM_BATCH naming it if not at build/host/sitl/). The client writes every file of the
@@ -169,13 +170,23 @@ class BinaryMismatch(RuntimeError):
     """A worker ran another fcswarm-batch than the one the campaign's identity names."""
 
 
-def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
+def _note(res):
+    if isinstance(res, dict):
+        return str(res.get("status", ""))
+    if isinstance(res, list):  # a chunk's runs
+        return " ".join(sorted({str(r.get("status", "")) for r in res if isinstance(r, dict)}))
+    return ""
+
+
+def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None, sizes=None):
     """For every item: args = prepare(item) here; result = task(*args) here (threads,
     `jobs` at a time) or on the Dask cluster at `scheduler`; finish(item, result) here.
     Returns finish's values in the order of items. With a scheduler, a task whose worker
-    ran another batch binary than this machine's raises BinaryMismatch."""
+    ran another batch binary than this machine's raises BinaryMismatch. sizes: the runs
+    of each item (a chunk), for the progress line (default 1 each)."""
     results = [None] * len(items)
-    prog = C.Progress(len(items), label + (f" on {scheduler}" if scheduler else ""))
+    sizes = list(sizes) if sizes is not None else [1] * len(items)
+    prog = C.Progress(sum(sizes), label + (f" on {scheduler}" if scheduler else ""))
     if not items:
         return results
     if scheduler is None:
@@ -184,7 +195,7 @@ def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
             for fut in cf.as_completed(futs):
                 i = futs[fut]
                 results[i] = fut.result()
-                prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+                prog.update(sizes[i], _note(results[i]))
         return results
 
     from distributed import Client, as_completed
@@ -197,11 +208,12 @@ def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
         for fut in as_completed(futs):
             i = index[fut.key]
             res = fut.result()
-            if res.get("batch_sha256") != mine:
-                raise BinaryMismatch(f"worker {res.get('host')} ran fcswarm-batch {str(res.get('batch_sha256'))[:12]}, "
-                                     f"this machine has {mine[:12]}: build the same fcswarm everywhere")
+            for r in res if isinstance(res, list) else [res]:  # a chunk's runs, or one run
+                if r.get("batch_sha256") != mine:
+                    raise BinaryMismatch(f"worker {r.get('host')} ran fcswarm-batch {str(r.get('batch_sha256'))[:12]}, "
+                                         f"this machine has {mine[:12]}: build the same fcswarm everywhere")
             results[i] = finish(items[i], res)
-            prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+            prog.update(sizes[i], _note(results[i]))
     return results
 
 

@@ -117,7 +117,8 @@ def run_campaign(scenario, out_dir, runs=500, jobs=None, base_seed=2024, duratio
 
     new = run_tasks(chunks, prepare, summary_chunk_task,
                     lambda chunk, outs: [finish(i, out) for i, out in zip(chunk, outs)], jobs,
-                    f"montecarlo {os.path.basename(scenario)} ({size} runs per task)", scheduler=scheduler)
+                    f"montecarlo {os.path.basename(scenario)} ({size} runs per task)", scheduler=scheduler,
+                    sizes=[len(c) for c in chunks])
     fresh = dict(zip(todo, (r for chunk in new for r in chunk)))
     results = [done[i] if i in done else fresh[i] for i in range(runs)]
     _write_table(results, os.path.join(out_dir, "runs.csv"))
