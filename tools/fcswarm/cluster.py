@@ -1,9 +1,10 @@
 """Where the runs of a campaign execute: this machine's cores, or a Dask cluster.
 
-`fcswarm montecarlo/sweep --scheduler tcp://HOST:PORT` sends one task per run to a Dask
+`fcswarm montecarlo/sweep --scheduler tcp://HOST:PORT` sends one task per sweep run, or
+per chunk of Monte Carlo runs (one fcswarm-batch --runs-from process each), to a Dask
 distributed scheduler (started with `dask scheduler`, workers with `dask worker
-tcp://HOST:PORT`; docs/campaigns.md). A task is a pure function of the run's scenario
-text: it runs fcswarm-batch in a temporary directory of the worker and returns what the
+tcp://HOST:PORT`; docs/campaigns.md). A task is a pure function of its scenario texts:
+it runs fcswarm-batch in a temporary directory of the worker and returns what the
 campaign keeps (summary figures, the series of its figure), so workers need no shared
 file system, only the same fcswarm (the tools on PYTHONPATH and a built fcswarm-batch,
 FCSWARM_BATCH naming it if not at build/host/sitl/). The client writes every file of the
@@ -20,6 +21,7 @@ import functools
 import hashlib
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -71,14 +73,60 @@ def summary_task(scenario_text, log_every, log_path=None):
             f.write(scenario_text)
         sp, cp = os.path.join(d, "summary.json"), os.path.join(d, "series.csv")
         rc, tail = C.run_batch(path, log_path, log_every=log_every, summary_path=sp, series_path=cp)
-        out = {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
-               "message": " ".join(tail) if rc else "", "summary": None, "series": None,
-               "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+        out = _task_result(rc, tail)
         if os.path.exists(sp):
             with open(sp) as f:
                 out["summary"] = json.load(f)
             out["series"] = _series(cp)
         return out
+
+
+def _task_result(rc, tail):
+    return {"rc": rc, "status": {0: "ok", 3: "diverged"}.get(rc, f"exit {rc}"),
+            "message": " ".join(tail) if rc else "", "summary": None, "series": None,
+            "host": socket.gethostname(), "worker": _where(), "batch_sha256": batch_sha256()}
+
+
+def summary_chunk_task(scenario_texts, log_every, log_paths=None):
+    """Several Monte Carlo runs in one fcswarm-batch process (--runs-from: no process
+    start per run): the list of what summary_task returns for each text, in order, the
+    same per run. log_paths (local runs only): None, or per run a path to keep its log at
+    (or None)."""
+    with tempfile.TemporaryDirectory(prefix="fcswarm-task-") as d:
+        lines, files = [], []
+        for j, text in enumerate(scenario_texts):
+            rd = os.path.join(d, f"{j:05d}")
+            os.mkdir(rd)
+            path = os.path.join(rd, "scenario.toml")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            sp, cp, dp = (os.path.join(rd, n) for n in ("summary.json", "series.csv", "stderr.txt"))
+            lp = (log_paths[j] if log_paths else None) or "-"
+            if any(c in p for p in (path, sp, cp, dp, lp) for c in "\t\n"):
+                raise ValueError(f"a path of run {j} holds a tab or a newline: {lp!r}")
+            lines.append("\t".join((path, sp, cp, dp, lp)))
+            files.append((sp, cp, dp))
+        listp = os.path.join(d, "runs.txt")
+        with open(listp, "w", encoding="utf-8") as f:
+            f.write("".join(line + "\n" for line in lines))
+        cmd = [C.batch_binary(), "--runs-from", listp]
+        if log_every and log_every > 1:
+            cmd += ["--log-every", str(int(log_every))]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        rcs = {int(m.group(1)): int(m.group(2)) for m in re.finditer(r"^run (\d+) rc=(-?\d+)$", p.stdout, re.M)}
+        if p.returncode != 0 or sorted(rcs) != list(range(len(lines))):
+            raise RuntimeError(f"fcswarm-batch --runs-from exited {p.returncode} after {len(rcs)} of "
+                               f"{len(lines)} runs: {p.stderr.strip()[-400:]}")
+        outs = []
+        for j, (sp, cp, dp) in enumerate(files):
+            with open(dp, encoding="utf-8", errors="replace") as f:
+                out = _task_result(rcs[j], f.read().strip().splitlines()[-3:])
+            if os.path.exists(sp):
+                with open(sp) as f:
+                    out["summary"] = json.load(f)
+                out["series"] = _series(cp)
+            outs.append(out)
+        return outs
 
 
 def metrics_task(scenario_text, keep_dir=None):
@@ -122,13 +170,23 @@ class BinaryMismatch(RuntimeError):
     """A worker ran another fcswarm-batch than the one the campaign's identity names."""
 
 
-def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
+def _note(res):
+    if isinstance(res, dict):
+        return str(res.get("status", ""))
+    if isinstance(res, list):  # a chunk's runs
+        return " ".join(sorted({str(r.get("status", "")) for r in res if isinstance(r, dict)}))
+    return ""
+
+
+def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None, sizes=None):
     """For every item: args = prepare(item) here; result = task(*args) here (threads,
     `jobs` at a time) or on the Dask cluster at `scheduler`; finish(item, result) here.
     Returns finish's values in the order of items. With a scheduler, a task whose worker
-    ran another batch binary than this machine's raises BinaryMismatch."""
+    ran another batch binary than this machine's raises BinaryMismatch. sizes: the runs
+    of each item (a chunk), for the progress line (default 1 each)."""
     results = [None] * len(items)
-    prog = C.Progress(len(items), label + (f" on {scheduler}" if scheduler else ""))
+    sizes = list(sizes) if sizes is not None else [1] * len(items)
+    prog = C.Progress(sum(sizes), label + (f" on {scheduler}" if scheduler else ""))
     if not items:
         return results
     if scheduler is None:
@@ -137,7 +195,7 @@ def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
             for fut in cf.as_completed(futs):
                 i = futs[fut]
                 results[i] = fut.result()
-                prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+                prog.update(sizes[i], _note(results[i]))
         return results
 
     from distributed import Client, as_completed
@@ -150,11 +208,12 @@ def run_tasks(items, prepare, task, finish, jobs, label, scheduler=None):
         for fut in as_completed(futs):
             i = index[fut.key]
             res = fut.result()
-            if res.get("batch_sha256") != mine:
-                raise BinaryMismatch(f"worker {res.get('host')} ran fcswarm-batch {str(res.get('batch_sha256'))[:12]}, "
-                                     f"this machine has {mine[:12]}: build the same fcswarm everywhere")
+            for r in res if isinstance(res, list) else [res]:  # a chunk's runs, or one run
+                if r.get("batch_sha256") != mine:
+                    raise BinaryMismatch(f"worker {r.get('host')} ran fcswarm-batch {str(r.get('batch_sha256'))[:12]}, "
+                                         f"this machine has {mine[:12]}: build the same fcswarm everywhere")
             results[i] = finish(items[i], res)
-            prog.update(1, str(results[i].get("status", "")) if isinstance(results[i], dict) else "")
+            prog.update(sizes[i], _note(results[i]))
     return results
 
 
