@@ -27,8 +27,13 @@
 // needs no per-step resolution (Monte Carlo); the run itself is unchanged.
 //
 // Authentication: with a key file ([network] key_file, or --key-file, which overrides it)
-// every UAV signs its neighbour messages and verifies those it receives (fc_node), as the
-// nodes of a multi-process run do; without one it is off (said once at start).
+// every UAV's node keeps the replay windows and freshness checks of its neighbours'
+// messages (fc_node), as the nodes of a multi-process run do; without one it is off (said
+// once at start). The batch's nodes hand each other the sender's own bytes in memory, so
+// by default they skip the tags themselves (fc_node_set_in_process: two BLAKE2s
+// compressions per message sent and per message received, ~70 % of a UAV-step);
+// --verify-tags signs and verifies every message as a node process does. The log is the
+// same either way (tests/tools/test_run_summary.py, over a crash, losses and reordering).
 //
 // Exit codes: 0 ok, 2 bad arguments / refused scenario (`file:key: message`),
 // 3 plant diverged (the PlantDiverged message), 1 other errors, 130 SIGINT/SIGTERM (after
@@ -73,7 +78,7 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 const char* kUsage =
     "usage: fcswarm-batch SCENARIO.toml [--log OUT.lcmlog] [--summary OUT.json [--series OUT.csv]]\n"
     "                     [--progress-every N] [--duration S] [--log-every N] [--log-sync]\n"
-    "                     [--key-file PATH] [--threads N]\n"
+    "                     [--key-file PATH] [--verify-tags] [--threads N]\n"
     "       fcswarm-batch --runs-from LIST [--duration S] [--log-every N] [--key-file PATH] [--threads N]\n"
     "  Runs the plant and every UAV's firmware in one process (no bus) and writes the\n"
     "  LCM log a multi-process run records. --duration overrides the scenario's;\n"
@@ -85,6 +90,9 @@ const char* kUsage =
     "  --log-sync writes the log from the simulation thread (by default a writer thread\n"
     "  of its own does the file I/O; the bytes are the same).\n"
     "  --key-file: the swarm's key file (default: the scenario's [network] key_file).\n"
+    "  --verify-tags: sign and verify every neighbour message (by default the batch's nodes,\n"
+    "    which pass each other the senders' own bytes, keep the replay and freshness checks\n"
+    "    but skip the tags: the log is identical).\n"
     "  --threads N: split each step's controllers over N threads (output identical; default 1).\n"
     "  --runs-from LIST: many runs in one process (one per line: SCENARIO<TAB>SUMMARY<TAB>SERIES\n"
     "  <TAB>DIAGNOSTICS[<TAB>LOG], '-' for none), printing 'run N rc=RC' after each.\n";
@@ -95,6 +103,7 @@ struct Args {
     long threads = 1;
     long log_every = 1;
     bool log_sync = false;
+    bool verify_tags = false;
     double duration = -1.0;
 };
 
@@ -149,6 +158,8 @@ int parse_args(int argc, char** argv, Args& a)
             a.runs_from = v;
         } else if (arg == "--log-sync") {
             a.log_sync = true;
+        } else if (arg == "--verify-tags") {
+            a.verify_tags = true;
         } else if (arg == "--log-every") {
             const char* v = value("--log-every");
             double d;
@@ -277,6 +288,7 @@ int run(const Args& args)
             std::fprintf(stderr, "uav %d: cannot set up authentication with %s\n", ss.id(i), key_file.c_str());
             return kExitError;
         }
+        fc_node_set_in_process(&nodes[i], !args.verify_tags);
     }
     fc_keyfile_wipe(master, sizeof master);
 

@@ -128,6 +128,29 @@ def test_the_thread_split_leaves_log_and_summary_byte_identical(tmp_path):
     assert log.telemetry.present.all(axis=1).sum() < len(log.truth.t)
 
 
+def test_skipping_the_tags_in_the_batch_changes_nothing_but_the_cost(tmp_path):
+    """The batch's nodes skip the BLAKE2s tags of the messages they hand each other
+    (fc_node_set_in_process) and keep every other check: the log, summary and series are
+    those of --verify-tags, which signs and verifies every message as a node process does,
+    over a crash, losses and a jittered latency that reorders messages."""
+    path = _crash_scenario(tmp_path)
+    doc = C.load_doc(str(path))
+    doc["network"]["jitter_s"] = 0.15
+    C.write_scenario(doc, str(path))
+    got = {}
+    for mode in ("default", "--verify-tags"):
+        d = tmp_path / mode.strip("-")
+        d.mkdir()
+        r = _batch([path, "--log", d / "run.lcmlog", "--summary", d / "s.json", "--series", d / "s.csv",
+                    "--progress-every", "0", "--threads", 2] + ([mode] if mode != "default" else []))
+        assert r.returncode == 0, r.stderr
+        got[mode] = tuple((d / n).read_bytes() for n in ("run.lcmlog", "s.json", "s.csv"))
+    assert got["default"] == got["--verify-tags"]
+    log = read_log(tmp_path / "default" / "run.lcmlog")
+    assert (log.telemetry.auth_on[log.telemetry.present] == 1).all()  # authentication was on
+    assert (log.truth.cmd_held == 1).any()
+
+
 def test_bad_thread_counts_are_refused():
     for bad in ("0", "-1", "1.5", "65", "x"):
         r = _batch([REPO / "sitl/scenarios/cubic.toml", "--summary", "/dev/null", "--threads", bad])
