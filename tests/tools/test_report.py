@@ -239,9 +239,36 @@ def test_fig14_puts_the_claims_quantity_first(long_run, captured, tmp_path):
 
 
 def test_planar_residual_has_one_unit_per_axis(long_run, captured, tmp_path):
-    PL.planar_residual({"planar": long_run, "planar_sigma0_0.25": long_run}, {"bound_m": 30.0}, tmp_path / "p.png")
+    runs = {"planar": long_run, MS.sigma0_key("planar", 0.5): long_run, MS.sigma0_key("planar", 0.25): long_run}
+    PL.planar_residual(runs, {"bound_m": 30.0}, tmp_path / "p.png")
     for ax in captured["p.png"].axes:
         assert len(re.findall(r"\[[^\]]+\]", ax.get_ylabel())) == 1, ax.get_ylabel()
+
+
+def test_sigma0_experiments_measure_the_papers_estimator_with_the_extensions_off():
+    """Fig. 10 and the planar sigma0 claim are about (16), whose lag X2 removes: every run
+    they vary sigma0 in has the extensions off, and the planar lag they compare is read
+    from those runs, not from the default's."""
+    for exp in (EX.FIG10, EX.PLANAR):
+        swept = [(k, ch) for k, _, ch in exp.runs if any(p == "sigma0" for p, _ in ch)]
+        assert swept, exp.id
+        for key, ch in swept:
+            assert ("extensions", "off") in ch, (exp.id, key)
+    assert {k for k, _, _ in EX.FIG10.runs} == {MS.sigma0_key("cubic", s) for s in MS.SIGMA0}
+    assert "extensions off" in " ".join(EX.FIG10.commands) and "extensions off" in " ".join(EX.PLANAR.commands)
+    n = {"lag": 1.0, "lag25": 0.4, "lag_default": 0.02}
+    (c,) = [c for c in EX.PLANAR.claims if c.id == "planar.sigma0"]
+    assert c.holds(n) and not c.holds(dict(n, lag25=0.6))
+
+
+def test_batch_command_chains_one_sweep_per_change_on_the_previous_scenario():
+    cmd = EX.batch_command("planar", [("extensions", "off"), ("sigma0", 0.25)])
+    first, second = cmd.split(" && ")
+    assert first == ("fcswarm sweep extensions off --scenario sitl/scenarios/planar.toml "
+                     "--out out/planar_extensions")
+    # run_sweep writes each value's scenario to OUT/<stem>_<param>_<value>/scenario.toml
+    assert second == ("fcswarm sweep sigma0 0.25 --scenario out/planar_extensions/planar_extensions_off/"
+                      "scenario.toml --out out/planar_extensions_sigma0")
 
 
 def test_report_time_plots_mark_the_fault_onsets(long_run, captured, tmp_path):

@@ -4,8 +4,8 @@ table and the paper's claims with the test each is held to (claims.Claim)."""
 from . import measures as MS
 from . import plotting as PL
 from .claims import Claim, Experiment, Row
-from .measures import (FORMATION_CLAIM_M, HULL_TOL_M, LAWS, REPAIRS, SIGMA0, SIGMA1, VARIANTS,
-                       variant_run)
+from .measures import (FORMATION_CLAIM_M, HULL_TOL_M, LAWS, NO_EXTENSIONS, REPAIRS, SIGMA0, SIGMA1,
+                       VARIANTS, sigma0_run, variant_run)
 from .degradation import NETWORK
 from .runs import batch_command
 
@@ -121,9 +121,10 @@ def _chat_chain(n):
 
 
 FIG10 = Experiment(
-    "fig10", "Fig. 10 — DFTE estimate error vs σ0 (cubic)", "fig10_dfte_sigma0.png",
-    [(f"cubic_sigma0_{s0:g}", "cubic", [("sigma0", s0)]) for s0 in SIGMA0], MS.dfte_sigma0, PL.dfte_sigma0,
-    _const([Row(f"sigma0 = {s0:g}: DFTE position / velocity error max over the last quarter; time to < 1 m; "
+    "fig10", "Fig. 10 — DFTE estimate error vs σ0 (cubic; the paper's estimator (16): extensions off)",
+    "fig10_dfte_sigma0.png",
+    [sigma0_run("cubic", s0) for s0 in SIGMA0], MS.dfte_sigma0, PL.dfte_sigma0,
+    _const([Row(f"sigma0 = {s0:g}, extensions off: DFTE position / velocity error max over the last quarter; time to < 1 m; "
                 "q~ chattering; formation error",
                 f"{{ep_{s0:g}|m}} / {{eq_{s0:g}|m/s}}; {{conv_{s0:g}|s}}; {{chat_{s0:g}|m/s per step^2}}; "
                 f"{{form_{s0:g}|m}}") for s0 in SIGMA0]),
@@ -137,7 +138,9 @@ FIG10 = Experiment(
            lambda n: _lt(n["ep_0.25"], MS.ESTIMATE_CLAIM_M) and _lt(n["ep_0.5"], MS.ESTIMATE_CLAIM_M),
            "position estimate errors {ep_0.25|m} (0.25) and {ep_0.5|m} (0.5) over the last quarter "
            f"(claim: under {MS.ESTIMATE_CLAIM_M:g} m)")],
-    ["fcswarm sweep sigma0 " + " ".join(f"{s:g}" for s in SIGMA0) + " --scenario sitl/scenarios/cubic.toml"])
+    [batch_command("cubic", NO_EXTENSIONS) + " && fcswarm sweep sigma0 " + " ".join(f"{s:g}" for s in SIGMA0)
+     + " --scenario out/cubic_extensions/cubic_extensions_off/scenario.toml --out out/cubic_extensions_sigma0"
+     " (the extensions off: X2 changes (16), whose sigma0 this figure is about)"])
 
 FIG11 = Experiment(
     "fig11", "Fig. 11 — UAV 1's s_1x vs σ1 (cubic)", "fig11_sigma1.png",
@@ -232,12 +235,16 @@ LITERAL = Experiment(
 
 PLANAR = Experiment(
     "planar", "The planar residual and its three causes (SPEC §8)", "planar_residual.png",
-    [("planar", "planar", []), ("planar_sigma0_0.25", "planar", [("sigma0", 0.25)])],
+    [("planar", "planar", []), sigma0_run("planar", 0.5), sigma0_run("planar", 0.25)],
     MS.planar_residual, PL.planar_residual,
-    _const([Row("leaders' formation error max over the last quarter, sigma0 = 0.5 / 0.25", "{form|m} / {form25|m}"),
+    _const([Row("leaders' formation error max over the last quarter, default (repairs + X1 + X2)", "{form|m}"),
+            Row("leaders' formation error max over the last quarter, the paper's estimator (16) (extensions off), "
+                "sigma0 = 0.5 / 0.25", "{form50|m} / {form25|m}"),
             Row("(1) target acceleration |a0|, max", "{acc_max|m/s^2}", "~1.5 m/s^2"),
-            Row("(1) leaders' velocity-estimate lag, max over the second half, sigma0 = 0.5 / 0.25",
-                "{lag|m/s} / {lag25|m/s}", "~(a/m2)^(1/sigma0)"),
+            Row("(1) leaders' velocity-estimate lag, max over the second half, (16) (extensions off), "
+                "sigma0 = 0.5 / 0.25", "{lag|m/s} / {lag25|m/s}", "~(a/m2)^(1/sigma0)"),
+            Row("(1) leaders' velocity-estimate lag, max over the second half, default (X2's acceleration estimate)",
+                "{lag_default|m/s}"),
             Row("(2) time with some leader's thrust at 0 N, per cycloid period ({period|s}), second half",
                 "{tmin_per_period|s}", "~40 s"),
             Row("(2) longest stretch of one leader's thrust at 0 N", "{tmin_longest|s}"),
@@ -251,8 +258,10 @@ PLANAR = Experiment(
            and n["l1_end"] <= MS.l1_clamp_default(),
            "{form|m}, hull distance {hull|m}, final l1 {l1_end}"),
      Claim("planar.sigma0", "sigma0 = 0.25 shrinks the estimator lag several-fold",
-           lambda n: n["lag25"] * 2 < n["lag"], "{lag|m/s} -> {lag25|m/s}")],
-    [batch_command("planar"), batch_command("planar", [("sigma0", 0.25)])])
+           lambda n: n["lag25"] * 2 < n["lag"],
+           "{lag|m/s} -> {lag25|m/s} with the paper's estimator (16), extensions off (the default's X2: {lag_default|m/s})")],
+    [batch_command("planar"), batch_command("planar", NO_EXTENSIONS),
+     batch_command("planar", NO_EXTENSIONS + [("sigma0", 0.25)])])
 
 
 def _mc_rows(n):

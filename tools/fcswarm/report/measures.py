@@ -57,6 +57,18 @@ def variant_key(scenario, variant):
     return variant_run(scenario, variant)[0]
 
 
+# Fig. 10's sweep and the planar residual's sigma0 claim measure the paper's estimator
+# (16): its error and its velocity lag are what X2 removes (X2 adds an acceleration
+# estimate to (16)), so they run with the extensions off (the repairs design), every sigma0.
+def sigma0_run(scenario, s0):
+    """(run key, base scenario, changes) of `scenario` with the paper's estimator (16) at sigma0 s0."""
+    return f"{scenario}_repairs_sigma0_{s0:g}", scenario, list(NO_EXTENSIONS) + [("sigma0", s0)]
+
+
+def sigma0_key(scenario, s0):
+    return sigma0_run(scenario, s0)[0]
+
+
 def trajectories(runs, R):
     n = {}
     for name in ("cubic", "planar"):
@@ -191,7 +203,7 @@ def gains(runs, R):
 def dfte_sigma0(runs, R):
     n = {}
     for s0 in SIGMA0:
-        res = runs[f"cubic_sigma0_{s0:g}"]
+        res = runs[sigma0_key("cubic", s0)]
         t = res["log"].truth.t
         ep, eq = dfte_errors(res)
         late = last_quarter(t)
@@ -326,16 +338,24 @@ def planar_causes(run):
 
 
 def planar_residual(runs, R):
-    res, res25 = runs["planar"], runs["planar_sigma0_0.25"]
+    """The default design's residual and causes (2), (3); cause (1), the velocity lag of the
+    paper's estimator (16), and its sigma0 claim with the extensions off (sigma0_run)."""
+    res = runs["planar"]
+    r50, r25 = runs[sigma0_key("planar", 0.5)], runs[sigma0_key("planar", 0.25)]
     t = res["log"].truth.t
     dt = float(res["log"].run_info["dt"])
-    c, c25 = planar_causes(res), planar_causes(res25)
+    c = planar_causes(res)
     late = second_half(t)
     period = 2 * math.pi / 0.05  # the planar target's cycloid
+
+    def lag(r):
+        return float(np.nanmax(planar_causes(r)["lag"][second_half(r["log"].truth.t)]))
+
     per_period = period / (late.sum() * dt)
-    return {"form": _lastw(res, "leader_formation_err_max_m"), "form25": _lastw(res25, "leader_formation_err_max_m"),
-            "acc_max": float(np.nanmax(c["acc"])), "lag": float(np.nanmax(c["lag"][late])),
-            "lag25": float(np.nanmax(c25["lag"][second_half(res25["log"].truth.t)])),
+    return {"form": _lastw(res, "leader_formation_err_max_m"),
+            "form50": _lastw(r50, "leader_formation_err_max_m"), "form25": _lastw(r25, "leader_formation_err_max_m"),
+            "acc_max": float(np.nanmax(c["acc"])), "lag_default": float(np.nanmax(c["lag"][late])),
+            "lag": lag(r50), "lag25": lag(r25),
             "period": period, "tmin_per_period": float(c["at_min"][late].any(axis=1).sum() * dt * per_period),
             "tmin_longest": float(M.longest_runs(c["at_min"]).max() * dt), "v_stall": c["v_stall"],
             "alpha_max_deg": c["alpha_max_deg"],

@@ -10,7 +10,7 @@ import numpy as np
 from .. import plots as P
 from .claims import fmt
 from .measures import (DEG, ESTIMATE_CLAIM_M, FORMATION_CLAIM_M, LAWS, RELATIVE_CLAIM, SIGMA0,
-                       SIGMA1, planar_causes)
+                       SIGMA1, planar_causes, sigma0_key)
 from .runs import column, dfte_errors, followers, leaders, saturation, window
 
 plt = P.plt
@@ -169,8 +169,8 @@ def _estimate_errors(items, path, title):
 
 
 def dfte_sigma0(runs, numbers, path):
-    _estimate_errors([(runs[f"cubic_sigma0_{s0:g}"], f"sigma0 = {s0:g}") for s0 in SIGMA0], path,
-                     "DFTE estimate errors vs sigma0 (cubic)")
+    _estimate_errors([(runs[sigma0_key("cubic", s0)], f"sigma0 = {s0:g}") for s0 in SIGMA0], path,
+                     "DFTE (16) estimate errors vs sigma0 (cubic, extensions off)")
 
 
 def sigma1(runs, numbers, path):
@@ -278,19 +278,20 @@ def literal(runs, numbers, path):
 
 def planar_residual(runs, numbers, path):
     """One quantity, one unit, per panel: the residual, then its three causes."""
-    res, res25 = runs["planar"], runs["planar_sigma0_0.25"]
+    res = runs["planar"]
+    r50, r25 = runs[sigma0_key("planar", 0.5)], runs[sigma0_key("planar", 0.25)]
     t = res["log"].truth.t
     c = planar_causes(res)
-    lag25 = planar_causes(res25)["lag"]
     fig, axs = plt.subplots(5, 1, figsize=(11, 13), sharex=True)
-    axs[0].plot(t, np.nanmax(res["series"]["leader_formation"], axis=1), lw=0.8, label="sigma0 = 0.5 (paper)")
-    axs[0].plot(res25["log"].truth.t, np.nanmax(res25["series"]["leader_formation"], axis=1), lw=0.8,
-                label="sigma0 = 0.25")
+    axs[0].plot(t, np.nanmax(res["series"]["leader_formation"], axis=1), lw=0.8, label="default (X1 + X2)")
+    for r, lab in ((r50, "(16), extensions off, sigma0 = 0.5 (paper)"), (r25, "(16), extensions off, sigma0 = 0.25")):
+        axs[0].plot(r["log"].truth.t, np.nanmax(r["series"]["leader_formation"], axis=1), lw=0.8, label=lab)
     _threshold(axs[0], numbers["bound_m"], f"bound of the claim {numbers['bound_m']:g} m")
     axs[0].set_yscale("log")
     axs[0].set_ylabel("formation error, max leader [m]")
-    axs[1].plot(t, c["lag"], lw=0.8, label="sigma0 = 0.5")
-    axs[1].plot(res25["log"].truth.t, lag25, lw=0.8, label="sigma0 = 0.25")
+    axs[1].plot(t, c["lag"], lw=0.8, label="default (X2)")
+    for r, lab in ((r50, "(16), sigma0 = 0.5"), (r25, "(16), sigma0 = 0.25")):
+        axs[1].plot(r["log"].truth.t, planar_causes(r)["lag"], lw=0.8, label=lab)
     axs[1].set_ylabel("(1) lag ||q~ - q0 - h'|| [m/s]")
     axs[2].plot(t, c["acc"], lw=0.8, color="tab:purple", label="target |a0|")
     axs[2].set_ylabel("(1) target |a0| [m/s^2]")

@@ -87,12 +87,17 @@ def loaded(log_path):
 
 
 def batch_command(base, changes=()):
-    """The command a user runs to reproduce one run of the report."""
+    """The command a user runs to reproduce one run of the report: with several changes,
+    one `fcswarm sweep` per change, each on the scenario the previous one wrote."""
     if not changes:
         return f"fcswarm batch sitl/scenarios/{base}.toml --out out/{base}"
-    (param, value), = changes
-    return (f"fcswarm sweep {param} {value} --scenario sitl/scenarios/{base}.toml "
-            f"--out out/{base}_{param}")
+    scenario, stem, out, cmds = f"sitl/scenarios/{base}.toml", base, f"out/{base}", []
+    for param, value in changes:
+        out = f"{out}_{param}"
+        cmds.append(f"fcswarm sweep {param} {value} --scenario {scenario} --out {out}")
+        scenario = f"{out}/{stem}_{param.replace('.', '_')}_{value}/scenario.toml"
+        stem = "scenario"
+    return " && ".join(cmds)
 
 
 # ------------------------------------------------------------------------- helpers
