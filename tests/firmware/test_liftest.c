@@ -31,10 +31,13 @@ START_TEST(offset_follows_the_derived_first_order_response_at_any_airspeed)
     const double c = 22.918 * 2.0 * M_PI / 180.0; /* a 2 deg alpha bias: 0.8 */
     const float dt = 0.01f;
     fc_vec3 n = fc_v3(0.0f, 0.8f, 0.6f);
+    /* six time constants 1/gamma of the default gamma */
+    const int steps = (int)ceil(6.0 / ((double)lp.rate * (double)dt));
     int k;
     ck_assert_int_eq(fc_liftest_init(&a, &lp), FC_OK);
     ck_assert_int_eq(fc_liftest_init(&b, &lp), FC_OK);
-    for (k = 1; k <= 3000; ++k) {
+    ck_assert(steps > 0 && steps <= 1000000);
+    for (k = 1; k <= steps; ++k) {
         /* a: the airspeed sweeps 15 .. 45 m/s (q S by 9x); b: held at 30 m/s */
         double v = 30.0 + 15.0 * sin(0.05 * k * dt);
         fc_vec3 sa = sensitivity_at(v, n), sb = sensitivity_at(30.0, n);
@@ -48,7 +51,7 @@ START_TEST(offset_follows_the_derived_first_order_response_at_any_airspeed)
         ck_assert_msg(fabs(a.offset - b.offset) <= 1e-5 * c, "step %d: %g vs %g", k, a.offset,
                       b.offset);
     }
-    /* 30 s = 6 time constants at gamma = 0.2/s: within e^-6 = 0.25 % of c */
+    /* 6 time constants: within (1 - gamma dt)^steps <= e^-6 = 0.25 % of c */
     ck_assert(fabs(c - a.offset) <= 0.0025 * c);
 }
 END_TEST
