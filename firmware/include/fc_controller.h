@@ -180,6 +180,7 @@ typedef struct {
     bool initialised;
     uint8_t history_known; /* bit j: history[j] holds an accepted estimate (a bit, not a
                               bool per slot: the state stays < 1 KiB) */
+    bool unit_weights;     /* every a_ij of the neighbours is 1 (the law skips w x) */
     fc_neighbour_counts total_counts;
 } fc_controller;
 

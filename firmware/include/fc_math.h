@@ -54,7 +54,8 @@ float fc_cosf(float x);
 float fc_powabsf(float x, float a);
 /* *xa = |x|^a and *xb = |x|^b, bit for bit fc_powabsf(x, a) and fc_powabsf(x, b), with one
  * logarithm of x for both where both take the log2/exp2 path (the two exponents of the
- * switching law (27) on the same surface s). */
+ * switching law (27) on the same surface s), and one square root for (a, b) = (3/4, 1/2)
+ * (the FTESO (24) at kappa = 1/2). */
 void fc_powabsf2(float x, float a, float b, float *xa, float *xb);
 /* libm: powf only for init-time constants (never in the step) */
 float fc_powf(float x, float y);
@@ -64,6 +65,22 @@ float fc_atan2f(float y, float x);
 float fc_expf(float x);
 
 /* --- scalar helpers --- */
+/* sqrtf as one VSQRT.F32 on an FPU with it (the M4's FPv4-SP, the M7's FPv5): with
+ * math-errno on (C99's default), GCC guards its inline VSQRT with a compare, a flag transfer
+ * and a branch to libm's sqrtf for a negative argument, three instructions per root on the
+ * common path, where the module's roots are of |x| (or NaN). The result is the same
+ * correctly rounded root (IEEE 754 sqrt); a negative x gives the default NaN, as sqrtf
+ * does, without setting errno (the module never reads it). Elsewhere sqrtf. */
+#if defined(__GNUC__) && defined(__ARM_FP) && (__ARM_FP & 4) && !defined(__SOFTFP__)
+static inline float fc_rootf(float x)
+{
+    float r;
+    __asm__("vsqrt.f32 %0, %1" : "=t"(r) : "t"(x));
+    return r;
+}
+#else
+static inline float fc_rootf(float x) { return sqrtf(x); }
+#endif
 static inline bool fc_isfinite(float x)
 {
     /* x - x is 0 for finite x and NaN for inf/NaN; no libm call, no 64-bit float. */
@@ -97,6 +114,14 @@ static inline float fc_sgnf(float x)
  * 0 and NaN stays NaN. Odd, continuous for a > 0. */
 static inline float fc_sigf(float x, float a)
 {
+    if (a == 0.5f) {
+        /* inline, no call: fc_powabsf's a = 1/2 is the root of |x|, bit for bit */
+        float r = fc_rootf(fc_absf(x));
+        if (x > 0.0f) {
+            return r;
+        }
+        return x < 0.0f ? -r : x;
+    }
     if (x > 0.0f) {
         return fc_powabsf(x, a);
     }

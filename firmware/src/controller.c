@@ -226,6 +226,10 @@ fc_status fc_controller_init(fc_controller *c, const fc_controller_params *p, fc
         c->history[j].step = 0u;
     }
     c->history_known = 0u;
+    c->unit_weights = true;
+    for (j = 0; j < p->n_neighbours; ++j) {
+        c->unit_weights = c->unit_weights && p->neighbour_weights[j] == 1.0f;
+    }
     c->next_step = 0u;
     c->out.id = p->id;
     c->out.step = 0u;
@@ -426,7 +430,8 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
 
 static uint32_t sat_add(uint32_t a, uint32_t b)
 {
-    return a > 0xffffffffu - b ? 0xffffffffu : a + b;
+    uint32_t s = a + b;
+    return s < a ? 0xffffffffu : s; /* the carry out: an add, a conditional move */
 }
 
 static void add_counts(fc_neighbour_counts *a, const fc_neighbour_counts *b)
@@ -554,18 +559,26 @@ typedef struct {
     fc_vec3 sum_ep, sum_eq;
 } law_sums;
 
-/* One neighbour's D1-predicted fields into the sums: the consensus sums as
- * fc_dfte_sums_add (offsets: leaders), the error sums of (26). Inlined twice with a
- * constant offsets, so that a follower's step neither loads nor predicts h, h'. */
+/* add_neighbour: one neighbour's D1-predicted fields into the sums: the consensus sums as
+ * fc_dfte_sums_add (offsets: leaders), the error sums of (26). Inlined four times with
+ * constant offsets and unit, so that a follower's step neither loads nor predicts h, h',
+ * and unit weights (a_ij = 1, the paper's) cost no multiply. */
 #if defined(__GNUC__)
 #define ALWAYS_INLINE __attribute__((always_inline)) static inline
 #else
 #define ALWAYS_INLINE static inline
 #endif
+ALWAYS_INLINE fc_vec3 weighted_add(fc_vec3 sum, float w, fc_vec3 x, bool unit)
+{
+    /* sum + w x; with w = 1, sum + x: the same bits (1 x = x exactly), 12 multiplies fewer
+     * per neighbour */
+    return unit ? fc_v3_add(sum, x) : fc_v3_axpy(sum, w, x);
+}
+
 ALWAYS_INLINE void add_neighbour(fc_vec3 *sp, fc_vec3 *sq, fc_vec3 *sep, fc_vec3 *seq,
                                  fc_vec3 e_p, fc_vec3 e_q,
                                  const fc_dfte_sums *ds, const fc_neighbour_msg *m, float w,
-                                 float lead, float lead_eq, bool offsets)
+                                 float lead, float lead_eq, bool offsets, bool unit)
 {
     fc_vec3 pj = fc_v3_axpy(m->p_est, lead, m->q_est);
     fc_vec3 qj = fc_v3_axpy(m->q_est, lead, m->q_est_dot);
@@ -573,10 +586,10 @@ ALWAYS_INLINE void add_neighbour(fc_vec3 *sp, fc_vec3 *sq, fc_vec3 *sep, fc_vec3
         pj = fc_v3_sub(pj, fc_v3_axpy(m->h, lead, m->h_dot));
         qj = fc_v3_sub(qj, fc_v3_axpy(m->h_dot, lead, m->h_ddot));
     }
-    *sp = fc_v3_axpy(*sp, w, fc_v3_sub(ds->own_p, pj));
-    *sq = fc_v3_axpy(*sq, w, fc_v3_sub(ds->own_q, qj));
-    *sep = fc_v3_axpy(*sep, w, fc_v3_sub(e_p, fc_v3_axpy(m->e_p, lead, m->e_q)));
-    *seq = fc_v3_axpy(*seq, w, fc_v3_sub(e_q, fc_v3_axpy(m->e_q, lead_eq, m->e_q_dot)));
+    *sp = weighted_add(*sp, w, fc_v3_sub(ds->own_p, pj), unit);
+    *sq = weighted_add(*sq, w, fc_v3_sub(ds->own_q, qj), unit);
+    *sep = weighted_add(*sep, w, fc_v3_sub(e_p, fc_v3_axpy(m->e_p, lead, m->e_q)), unit);
+    *seq = weighted_add(*seq, w, fc_v3_sub(e_q, fc_v3_axpy(m->e_q, lead_eq, m->e_q_dot)), unit);
 }
 
 /* The law runs in two halves that the caller calls one after the other, so that the
@@ -599,7 +612,7 @@ LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour
     int chosen[FC_MAX_NEIGHBOURS];
     fc_neighbour_counts cnt;
     fc_formation_ref ref;
-    fc_dfte_sums ds;
+    fc_dfte_sums *ds = &out->ds; /* built in place: no copy at the end */
     fc_vec3 e_p, e_q, sum_ep = fc_v3_zero(), sum_eq = fc_v3_zero();
     uint32_t k = s->step;
     int j;
@@ -642,10 +655,10 @@ LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour
     /* the sums of (16)/(22) and (26), one neighbour message at a time (no copies). The
      * operations and their order are those of fc_dfte_sums_add and (26): bit for bit; the
      * sums in locals, not in ds behind a pointer, stay in registers */
-    fc_dfte_sums_begin(&c->dfte, &ref, &ds);
+    fc_dfte_sums_begin(&c->dfte, &ref, ds);
     {
-        fc_vec3 sp = ds.sum_p, sq = ds.sum_q;
-        bool offsets = c->dfte.p.use_offsets;
+        fc_vec3 sp = ds->sum_p, sq = ds->sum_q;
+        bool offsets = c->dfte.p.use_offsets, unit = c->unit_weights;
         for (j = 0; j < p->n_neighbours; ++j) {
             const fc_neighbour_msg *msg;
             float w = p->neighbour_weights[j];
@@ -668,21 +681,27 @@ LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour
                 lead_eq = (float)(age < p->error_rate_horizon ? age : p->error_rate_horizon) * p->dt;
             }
             /* predicted and accumulated in one pass (no copies: stack budget) */
-            if (offsets) {
-                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, &ds, msg, w, lead, lead_eq,
-                              true);
+            if (offsets && unit) {
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, ds, msg, w, lead, lead_eq,
+                              true, true);
+            } else if (offsets) {
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, ds, msg, w, lead, lead_eq,
+                              true, false);
+            } else if (unit) {
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, ds, msg, w, lead, lead_eq,
+                              false, true);
             } else {
-                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, &ds, msg, w, lead, lead_eq,
-                              false);
+                add_neighbour(&sp, &sq, &sum_ep, &sum_eq, e_p, e_q, ds, msg, w, lead, lead_eq,
+                              false, false);
             }
         }
-        ds.sum_p = sp;
-        ds.sum_q = sq;
+        ds->sum_p = sp;
+        ds->sum_q = sq;
         if (p->hears_target) {
             if (target_usable(c, s)) {
                 /* the target: p~_0 = p0, q~_0 = q0, h_0 = 0 (16); its tracking error is 0 */
                 float w = p->target_weight;
-                fc_dfte_sums_add(&c->dfte, &ds, s->target_p, s->target_q, fc_v3_zero(),
+                fc_dfte_sums_add(&c->dfte, ds, s->target_p, s->target_q, fc_v3_zero(),
                                  fc_v3_zero(), w);
                 sum_ep = fc_v3_axpy(sum_ep, w, fc_v3_sub(e_p, fc_v3_zero()));
                 sum_eq = fc_v3_axpy(sum_eq, w, fc_v3_sub(e_q, fc_v3_zero()));
@@ -699,7 +718,6 @@ LAW_HALF fc_status law(fc_controller *c, const fc_sensors *s, const fc_neighbour
         tel->h = ref.h;
         tel->step_counts = cnt;
     }
-    out->ds = ds;
     out->sum_ep = sum_ep;
     out->sum_eq = sum_eq;
     return status;

@@ -6,7 +6,8 @@
 #include <string.h>
 
 float fc_powf(float x, float y) { return powf(x, y); }
-float fc_sqrtf(float x) { return sqrtf(x); }
+
+float fc_sqrtf(float x) { return fc_rootf(x); }
 float fc_atanf(float x) { return atanf(x); }
 float fc_atan2f(float y, float x) { return atan2f(y, x); }
 float fc_expf(float x) { return expf(x); }
@@ -312,6 +313,14 @@ void fc_powabsf2(float x, float a, float b, float *xa, float *xb)
 {
     float ax = fc_absf(x);
     fc_log2_parts l;
+    if (a == 0.75f && b == 0.5f && ax >= 8.6736174e-19f && ax <= 1.8446744e19f) {
+        /* the pair of the FTESO (24) at kappa = 1/2: one root for both, fc_powabsf's
+         * unscaled x^(3/4) = sqrt(x sqrt(x)) on this range (a NaN fails the compares) */
+        float r = fc_rootf(ax);
+        *xb = r;
+        *xa = fc_rootf(ax * r);
+        return;
+    }
     if (!general_exponent(a) || !general_exponent(b) || !(ax > 0.0f) ||
         !(ax <= 3.40282347e38f)) {
         *xa = fc_powabsf(x, a);

@@ -28,8 +28,12 @@ void fc_fteso_step(fc_fteso_state *st, fc_vec3 p, fc_vec3 u, float dt)
     const fc_fteso_params *k = &st->p;
     float a12 = 0.5f * (k->kappa + 1.0f);
     fc_vec3 e = fc_v3_sub(p, st->p_hat);
-    fc_vec3 s12 = fc_v3_sig(e, a12);
-    fc_vec3 s3 = fc_v3_sig(e, k->kappa);
+    fc_vec3 s12, s3;
+    int j;
+    for (j = 0; j < 3; ++j) {
+        /* sig^a12(e), sig^kappa(e) bit for bit, sharing one root where kappa = 1/2 */
+        fc_sig2f(e.v[j], a12, k->kappa, &s12.v[j], &s3.v[j]);
+    }
     fc_vec3 p_dot = fc_v3_axpy(st->q_hat, k->k1, s12);
     fc_vec3 q_dot = fc_v3_add(fc_v3_axpy(st->d_hat, k->k2, s12), u);
     fc_vec3 d_dot = fc_v3_scale(s3, k->k3);

@@ -25,12 +25,49 @@ static void cubic_target(double t, double p[3], double q[3])
     q[2] = -r * w * sin(a); /* SPEC E2: 30 m/s */
 }
 
+/* The model disturbance of sec 4.1 (E11): amplitudes g [0.1, 0.15, 0.15], angular rate 0.1 pi. */
+#define DIST_G 9.81
+#define DIST_RATE (0.1 * M_PI) /* rad/s */
+static const double dist_amplitude[3] = {0.1 * DIST_G, 0.15 * DIST_G, 0.15 * DIST_G};
+
 static void model_disturbance(int id, double t, double d[3])
 {
-    double a = 0.1 * M_PI * t + (id - 1) * M_PI / 6.0, g = 9.81;
-    d[0] = 0.1 * cos(a) * g;
-    d[1] = 0.15 * cos(a) * g;
-    d[2] = 0.15 * sin(a) * g;
+    double a = DIST_RATE * t + (id - 1) * M_PI / 6.0;
+    d[0] = dist_amplitude[0] * cos(a);
+    d[1] = dist_amplitude[1] * cos(a);
+    d[2] = dist_amplitude[2] * sin(a);
+}
+
+/* Bound of |d^ - d| over a run, per channel, from the FTESO's gains and the disturbance.
+ * The FTESO (24) for kappa = 1 (a12 = 1) is the linear extended state observer; with
+ * e_p = p - p^, e_q = q - q^, e_d = d - d^ (p'' = u + d, the observer fed the u the double
+ * integrator applies):
+ *   e_p' = e_q - k1 e_p,  e_q' = e_d - k2 e_p,  e_d' = d' - k3 e_p,
+ * characteristic polynomial s^3 + k1 s^2 + k2 s + k3 = (s + w)^3 for the default gains
+ * (18, 108, 216: w = 6 /s, checked below). e_d(0) and d' enter e_d through the same
+ *   H(s) = (s^2 + k1 s + k2) / (s + w)^3 = 1/(s + w) + w/(s + w)^2 + w^2/(s + w)^3,
+ *   h(t) = e^(-w t) (1 + w t + (w t)^2 / 2),
+ * which is positive and decreasing (h' = -w^3 t^2 / 2 e^(-w t)) from h(0) = 1, with
+ * ||h||_1 = H(0) = 3/w. So |e_d(t)| <= h(t) |e_d(0)| + ||h||_1 sup|d'|, and with E8's
+ * start (p^ = p, q^ = q, d^ = 0: e_d(0) = d(0), |d(0)| <= A) and |d'| <= A rate:
+ *   |d^ - d| <= A (1 + 3 rate / w)  per channel of amplitude A.
+ * Paper values: 1.4715 (1 + 0.157) = 1.703 m/s^2 in the 0.15 g channels. That is the
+ * linear observer's bound; at kappa = 1/2 the same gains act through sig^(3/4) and
+ * sig^(1/2) of e_p, which here stays far below 1 m, where |e|^a > |e|: stronger
+ * corrections than the linear ones, so the linear bound is used for it (the peak is the
+ * start-up error |d(0)| itself, the observer never exceeding it afterwards). A controller
+ * that reads an actuator shortfall as disturbance (the wind-up below) breaks it at once. */
+static double dhat_error_bound(const fc_fteso_params *f)
+{
+    double w = cbrt((double)f->k3), worst = 0.0;
+    int c;
+    ck_assert_msg(fabs((double)f->k1 - 3.0 * w) < 1e-6 * w && fabs((double)f->k2 - 3.0 * w * w) < 1e-6 * w * w,
+                  "FTESO gains %.3f %.3f %.3f are not (s + w)^3", (double)f->k1, (double)f->k2,
+                  (double)f->k3);
+    for (c = 0; c < 3; ++c) {
+        worst = fmax(worst, dist_amplitude[c] * (1.0 + 3.0 * DIST_RATE / w));
+    }
+    return worst;
 }
 
 cl_result run_closed_loop(const cl_config *cfg)
@@ -280,7 +317,9 @@ START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_
      * shortfall for disturbance */
     ck_assert_msg(def.leader_form_err_max < lag_formation_bound(&def_params).formation,
                   "default: %.3f m", def.leader_form_err_max);
-    ck_assert_msg(def.max_dhat_err < 3.0, "default: |d^ - d| peak %.2f", def.max_dhat_err);
+    ck_assert_msg(def.max_dhat_err < dhat_error_bound(&def_params.fteso),
+                  "default: |d^ - d| peak %.3f (bound %.3f)", def.max_dhat_err,
+                  dhat_error_bound(&def_params.fteso));
     /* literal: the observer reads the shortfall as disturbance (wind-up) */
     ck_assert_msg(lit.max_dhat_err > 10.0 * def.max_dhat_err,
                   "literal |d^ - d| peak %.2f vs default %.2f", lit.max_dhat_err, def.max_dhat_err);
@@ -299,8 +338,9 @@ START_TEST(with_acceleration_limits_the_literal_design_winds_up_and_the_default_
                       (double)lp.switching.delta_s);
         ck_assert_msg(ctl.convergence_time > 0.0 && ctl.convergence_time < 150.0,
                       "literal without a limit: converged at %.1f s", ctl.convergence_time);
-        ck_assert_msg(ctl.max_dhat_err < 3.0, "literal without a limit: |d^ - d| peak %.2f",
-                      ctl.max_dhat_err);
+        ck_assert_msg(ctl.max_dhat_err < dhat_error_bound(&lp.fteso),
+                      "literal without a limit: |d^ - d| peak %.3f (bound %.3f)", ctl.max_dhat_err,
+                      dhat_error_bound(&lp.fteso));
     }
     /* Wind-up itself: s = q - q(0) - integral of (25). The clipped acceleration can change
      * a velocity by at most accel_limit * t_end (800 m/s) over the run, so an |s| beyond
