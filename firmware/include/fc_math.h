@@ -181,9 +181,12 @@ static inline fc_vec3 fc_v3_sig(fc_vec3 x, float a)
 {
     return fc_v3(fc_sigf(x.v[0], a), fc_sigf(x.v[1], a), fc_sigf(x.v[2], a));
 }
+/* A finite sum proves every term finite (a NaN or an infinity anywhere makes the sum
+ * non-finite); only a sum that overflows from finite terms needs the three tests. */
 static inline bool fc_v3_isfinite(fc_vec3 a)
 {
-    return fc_isfinite(a.v[0]) && fc_isfinite(a.v[1]) && fc_isfinite(a.v[2]);
+    return fc_isfinite(a.v[0] + a.v[1] + a.v[2]) ||
+           (fc_isfinite(a.v[0]) && fc_isfinite(a.v[1]) && fc_isfinite(a.v[2]));
 }
 
 /* Path-frame rotation R(theta, psi) of eq (12): columns are the flight-path
@@ -192,7 +195,26 @@ typedef struct {
     float m[3][3];
 } fc_mat3;
 
-fc_mat3 fc_path_rotation(float theta, float psi);
+/* inline: returned through memory, the call and the copy of its nine floats cost more
+ * than the six products */
+static inline fc_mat3 fc_path_rotation(float theta, float psi)
+{
+    /* eq (12) */
+    fc_mat3 r;
+    float ct, st, cp, sp;
+    fc_sincosf(theta, &st, &ct);
+    fc_sincosf(psi, &sp, &cp);
+    r.m[0][0] = ct * cp;
+    r.m[0][1] = -st * cp;
+    r.m[0][2] = sp;
+    r.m[1][0] = st;
+    r.m[1][1] = ct;
+    r.m[1][2] = 0.0f;
+    r.m[2][0] = -ct * sp;
+    r.m[2][1] = st * sp;
+    r.m[2][2] = cp;
+    return r;
+}
 static inline fc_vec3 fc_m3_mul(const fc_mat3 *r, fc_vec3 x) /* R x */
 {
     return fc_v3(r->m[0][0] * x.v[0] + r->m[0][1] * x.v[1] + r->m[0][2] * x.v[2],

@@ -159,12 +159,14 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     fc_mat3 r;
     fc_vec3 um;
     float qs, normal, cphi, sphi, ca, sa, alpha_raw;
-    bool bank_exact, sincos_valid;
+    bool bank_exact, sincos_valid, exact = exact_model(st);
     int k;
 
     res.saturated = 0u;
-    if (!fc_v3_isfinite(u) || !fc_isfinite(theta_m) || !fc_isfinite(psi_m) ||
-        !fc_isfinite(airspeed)) {
+    /* a finite sum of the inputs proves them finite (fc_v3_isfinite); else each is tested */
+    if (!fc_isfinite(u.v[0] + u.v[1] + u.v[2] + theta_m + psi_m + airspeed) &&
+        (!fc_v3_isfinite(u) || !fc_isfinite(theta_m) || !fc_isfinite(psi_m) ||
+         !fc_isfinite(airspeed))) {
         res = fc_alloc_hold(st);
         if (fc_isfinite(theta_m) && fc_isfinite(psi_m) && fc_isfinite(airspeed)) {
             res.u_ach = fc_alloc_forward(st, st->last, theta_m, psi_m, airspeed);
@@ -194,7 +196,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     }
     alpha_raw = (normal / qs - st->cl0) / p->cl_alpha;
     sincos_valid = false;
-    if (exact_model(st)) {
+    if (exact) {
         /* Newton refinement on the exact model: with T = (m u_m1 + D(a))/cos a,
          * g(a) = L(a) + (m u_m1 + D(a)) tan a - F = 0 (eq (2) with T cos a, T sin a).
          * Starts from the E4 closed form; converges quadratically (g' ~ CLa qS).
@@ -224,7 +226,7 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     if (!sincos_valid || c.alpha != alpha_raw) {
         fc_sincosf(c.alpha, &sa, &ca);
     }
-    if (exact_model(st)) {
+    if (exact) {
         c.thrust = (p->mass * um.v[0] + fc_alloc_drag(st, c.alpha, qs)) / ca;
     } else if (p->mode == FC_ALLOC_EQ13) {
         c.thrust = p->mass * um.v[0] + linear_drag(st, c.alpha, qs);
@@ -233,7 +235,8 @@ fc_alloc_result fc_alloc_step(fc_alloc_state *st, fc_vec3 u, float theta_m, floa
     }
     res.unsat.alpha = alpha_raw;
     res.unsat.thrust = c.thrust;
-    if (!fc_isfinite(c.thrust) || !fc_isfinite(alpha_raw) || !fc_isfinite(c.phi)) {
+    if (!fc_isfinite(c.thrust + alpha_raw + c.phi) &&
+        (!fc_isfinite(c.thrust) || !fc_isfinite(alpha_raw) || !fc_isfinite(c.phi))) {
         /* a finite but huge request overflowed an intermediate: the safe command, never a
          * limit (fc_satf passes the NaN through to this check) */
         res.cmd = st->last;

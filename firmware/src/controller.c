@@ -296,24 +296,29 @@ static bool v3_in_bounds(const fc_vec3 *x, float bound)
            magnitude_bits(&x->v[2]) <= b;
 }
 
-static bool msg_finite(const fc_neighbour_msg *m)
-{
-    return fc_v3_isfinite(m->p_est) && fc_v3_isfinite(m->q_est) && fc_v3_isfinite(m->h) &&
-           fc_v3_isfinite(m->h_dot) && fc_v3_isfinite(m->e_p) && fc_v3_isfinite(m->e_q) &&
-           fc_v3_isfinite(m->q_est_dot) && fc_v3_isfinite(m->h_ddot) &&
-           fc_v3_isfinite(m->e_q_dot);
-}
-
 /* A neighbour's estimates are states of the same estimator inside the same bounds. False
- * for a non-finite field too (the bounds are finite: a NaN or inf fails its compare). */
-static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m)
+ * for a non-finite field too (the bounds are finite: a NaN or inf fails its compare).
+ * Every field this UAV reads is gated: the formation fields h, h', h'' only where (16)
+ * reads them (leaders, offsets); a follower's (22) never loads them, so it spends no
+ * compare on them (nine per message) and a bad formation field of a leader's message
+ * cannot reach it (docs/firmware.md, "Plausibility gates"). */
+static bool msg_plausible(const fc_controller *c, const fc_neighbour_msg *m, bool offsets)
 {
     float v = c->speed_max;
     return v3_in_bounds(&m->p_est, FC_POSITION_BOUND) && v3_in_bounds(&m->q_est, v) &&
-           v3_in_bounds(&m->h, FC_POSITION_BOUND) && v3_in_bounds(&m->h_dot, v) &&
            v3_in_bounds(&m->e_p, 2.0f * FC_POSITION_BOUND) && v3_in_bounds(&m->e_q, 2.0f * v) &&
-           v3_in_bounds(&m->q_est_dot, c->accel_gate) && v3_in_bounds(&m->h_ddot, c->accel_gate) &&
-           v3_in_bounds(&m->e_q_dot, c->accel_gate);
+           v3_in_bounds(&m->q_est_dot, c->accel_gate) && v3_in_bounds(&m->e_q_dot, c->accel_gate) &&
+           (!offsets || (v3_in_bounds(&m->h, FC_POSITION_BOUND) && v3_in_bounds(&m->h_dot, v) &&
+                         v3_in_bounds(&m->h_ddot, c->accel_gate)));
+}
+
+/* The fields msg_plausible gates are finite. */
+static bool msg_finite(const fc_neighbour_msg *m, bool offsets)
+{
+    return fc_v3_isfinite(m->p_est) && fc_v3_isfinite(m->q_est) && fc_v3_isfinite(m->e_p) &&
+           fc_v3_isfinite(m->e_q) && fc_v3_isfinite(m->q_est_dot) && fc_v3_isfinite(m->e_q_dot) &&
+           (!offsets || (fc_v3_isfinite(m->h) && fc_v3_isfinite(m->h_dot) &&
+                         fc_v3_isfinite(m->h_ddot)));
 }
 
 /* The history gate: over a steps since its last accepted estimate, a neighbour's p~
@@ -367,6 +372,7 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
                               int n, int chosen[FC_MAX_NEIGHBOURS], fc_neighbour_counts *cnt)
 {
     const fc_controller_params *p = &c->p;
+    bool offsets = c->dfte.p.use_offsets; /* a leader's (16): the formation fields too */
     int i, j;
     for (j = 0; j < p->n_neighbours; ++j) {
         chosen[j] = -1;
@@ -391,8 +397,8 @@ static void select_neighbours(fc_controller *c, uint32_t k, const fc_neighbour_m
         }
         /* counted as the first of: non-finite, flagged invalid, implausible (the bounds'
          * compares reject non-finite fields too, so finiteness is told apart only then) */
-        if (!msg_plausible(c, m)) {
-            if (!msg_finite(m)) {
+        if (!msg_plausible(c, m, offsets)) {
+            if (!msg_finite(m, offsets)) {
                 cnt->nonfinite++;
             } else if (!m->valid) {
                 cnt->invalid++;

@@ -331,22 +331,3 @@ void fc_powabsf2(float x, float a, float b, float *xa, float *xb)
     *xa = exp2_of(&l, a);
     *xb = exp2_of(&l, b);
 }
-
-fc_mat3 fc_path_rotation(float theta, float psi)
-{
-    /* eq (12) */
-    fc_mat3 r;
-    float ct, st, cp, sp;
-    fc_sincosf(theta, &st, &ct);
-    fc_sincosf(psi, &sp, &cp);
-    r.m[0][0] = ct * cp;
-    r.m[0][1] = -st * cp;
-    r.m[0][2] = sp;
-    r.m[1][0] = st;
-    r.m[1][1] = ct;
-    r.m[1][2] = 0.0f;
-    r.m[2][0] = -ct * sp;
-    r.m[2][1] = st * sp;
-    r.m[2][2] = cp;
-    return r;
-}

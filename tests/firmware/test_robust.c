@@ -410,6 +410,47 @@ START_TEST(a_poisoned_neighbour_estimate_does_not_spread)
 }
 END_TEST
 
+/* The formation fields h, h', h'' are read by a leader's (16) only: a leader rejects a
+ * message whose h alone is out of bounds (or NaN); a follower's (22), which never loads them,
+ * uses it, and ends in the state of a follower fed the clean message, bit for bit. */
+START_TEST(formation_fields_are_gated_where_they_are_read)
+{
+    static const int ids[2] = {2, 9}; /* a leader hearing 1 and 3, a follower hearing 1, 2, 10, 12 */
+    static const int heard[2][4] = {{1, 3, 0, 0}, {1, 2, 10, 12}};
+    int r;
+    for (r = 0; r < 2; ++r) {
+        fc_controller a, b;
+        fc_controller_params p = canon_params(ids[r]);
+        fc_sensors s = canon_sensors(1, ids[r]);
+        fc_neighbour_msg clean[4], bad[4];
+        fc_telemetry ta, tb;
+        int j, n = r == 0 ? 2 : 4;
+        bool leader = r == 0;
+        ck_assert_int_eq(fc_controller_init(&a, &p, s.p, s.q), FC_OK);
+        ck_assert_int_eq(fc_controller_init(&b, &p, s.p, s.q), FC_OK);
+        a.next_step = 1u;
+        b.next_step = 1u;
+        for (j = 0; j < n; ++j) {
+            clean[j] = canon_message(heard[r][j], 0u);
+            bad[j] = clean[j];
+        }
+        bad[0].h.v[_i % 3] = _i < 3 ? 4.0e6f : NAN; /* beyond 2^20 m, or not a number */
+        bad[0].h_dot.v[_i % 3] = _i < 3 ? 0.0f : NAN;
+        fc_controller_step(&a, &s, bad, n, &ta);
+        fc_controller_step(&b, &s, clean, n, &tb);
+        if (leader) {
+            ck_assert_uint_eq(ta.step_counts.used, (uint32_t)n - 1u);
+            ck_assert_uint_eq(_i < 3 ? ta.step_counts.implausible : ta.step_counts.nonfinite, 1u);
+        } else {
+            ck_assert_uint_eq(ta.step_counts.used, (uint32_t)n);
+            ck_assert_uint_eq(ta.step_counts.implausible + ta.step_counts.nonfinite, 0u);
+            ck_assert(same_state(&a, &b));
+        }
+        ck_assert_uint_eq(tb.step_counts.used, (uint32_t)n);
+    }
+}
+END_TEST
+
 /* Inside the mission box, but 3 km from where its own last estimate and velocity put it. */
 START_TEST(a_neighbour_estimate_far_from_its_history_is_rejected)
 {
@@ -551,6 +592,7 @@ Suite *robust_suite(void)
     tcase_add_test(tc, random_huge_samples_never_disable_the_controller);
     tcase_add_test(tc, a_poisoned_neighbour_estimate_does_not_spread);
     tcase_add_test(tc, a_neighbour_estimate_far_from_its_history_is_rejected);
+    tcase_add_loop_test(tc, formation_fields_are_gated_where_they_are_read, 0, 6);
     tcase_add_test(tc, the_bounds_reject_non_finite_inputs_for_any_airframe);
     tcase_add_test(tc, a_bad_sensor_step_still_sends_the_current_step_flagged_invalid);
     tcase_add_test(tc, status_codes_name_the_field_at_fault);
