@@ -61,9 +61,9 @@ $(RT_NODE): sitl/node/node.c $(RT_LIB) $(FW_LIB) $(RT_LCMTYPES) $(RT_HDRS) $(FW_
 	@mkdir -p $(dir $@)
 	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(FW_LIB) $(RT_LCM_LIBS) -lm -o $@
 
-$(RT_LOGGER): sitl/plantd/logger.c $(RT_LIB) $(RT_LCMTYPES) $(RT_HDRS)
+$(RT_LOGGER): sitl/plantd/logger.c $(RT_LIB) $(FW_LIB) $(RT_LCMTYPES) $(RT_HDRS)
 	@mkdir -p $(dir $@)
-	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(RT_LCM_LIBS) -lm -o $@
+	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(FW_LIB) $(RT_LCM_LIBS) -lm -o $@
 
 $(RT_PLANT): sitl/plantd/plantd.cpp $(RT_LIB) $(SCN_LIB) $(PLANT_LIB) $(FW_LIB) $(RT_LCMTYPES) \
              $(RT_HDRS) $(SCN_HDRS) $(PLANT_HDRS)

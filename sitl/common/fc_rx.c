@@ -92,7 +92,7 @@ static const type_info k_types[FC_MSG_COUNT] = {
 };
 
 static const char *const k_reasons[FC_RX_REASONS] = {
-    "ok", "fingerprint", "truncated", "trailing", "length", "nonfinite", "step", "id", "channel"};
+    "ok", "fingerprint", "truncated", "trailing", "length", "nonfinite", "step", "id", "channel", "notag", "badtag"};
 
 static uint64_t be_uint(const unsigned char *p, size_t n)
 {

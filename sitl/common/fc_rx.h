@@ -58,6 +58,8 @@ typedef enum {
     FC_RX_STEP,        /* a step that cannot be right now (receiver's judgement) */
     FC_RX_ID,          /* an id not in the run / not addressed to this receiver */
     FC_RX_CHANNEL,     /* a channel nobody of the run publishes on this group (logger) */
+    FC_RX_NOTAG,       /* shorter than the run key's tag trailer (fc_runkey.h) */
+    FC_RX_BADTAG,      /* its trailer is not the run key's tag: untagged, forged, another run's */
     FC_RX_REASONS
 } fc_rx_reason;
 
@@ -65,7 +67,7 @@ typedef enum {
  * flood of junk on one channel crowd out the real messages while a process computes). */
 #define FC_RX_QUEUE 16384
 
-typedef struct {
+typedef struct fc_rx_counts_s {
     uint64_t accepted;
     uint64_t rejected[FC_RX_REASONS]; /* [FC_RX_OK] unused */
 } fc_rx_counts;

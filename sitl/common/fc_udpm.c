@@ -2,6 +2,8 @@
 #define _GNU_SOURCE /* recvmmsg */
 #include "fc_udpm.h"
 
+#include "fc_runkey.h"
+
 #include <arpa/inet.h>
 #include <errno.h>
 #include <netinet/in.h>
@@ -118,8 +120,8 @@ static void dispatch(fc_udpm *u, const unsigned char *d, size_t len)
 {
     const char *channel;
     const unsigned char *payload;
-    size_t n;
-    int i;
+    size_t n, inner = 0u;
+    int i, checked = 0;
     if (!fc_udpm_frame(d, len, &channel, &payload, &n)) {
         ++u->dropped;
         return;
@@ -127,9 +129,17 @@ static void dispatch(fc_udpm *u, const unsigned char *d, size_t len)
     for (i = 0; i < u->n_subs; ++i) {
         if (strcmp(u->subs[i].channel, channel) == 0) {
             lcm_recv_buf_t rb;
+            if (!checked) { /* the run key's trailer, before any layout check (fc_runkey.h) */
+                const fc_rx_reason r = fc_runkey_check(channel, payload, n, &inner);
+                if (r != FC_RX_OK) {
+                    fc_rx_count(u->counts, r);
+                    return;
+                }
+                checked = 1;
+            }
             memset(&rb, 0, sizeof rb);
             rb.data = (void *)(uintptr_t)payload; /* LCM's type: handlers only read it */
-            rb.data_size = (uint32_t)n;
+            rb.data_size = (uint32_t)inner;
             u->subs[i].handler(&rb, channel, u->subs[i].user);
         }
     }

@@ -17,7 +17,9 @@
  * a few kB; a fragmented message ("LC03"), a datagram of another protocol, a channel name
  * longer than 63 bytes or without its NUL is dropped here, as LCM drops a datagram it
  * cannot frame, and counted in `dropped`. A channel nobody subscribed is ignored, as LCM
- * does.
+ * does. With a run key (fc_runkey.h) a subscribed channel's datagram is handed on only if
+ * its trailer is the run key's tag, and without the trailer; else it is counted in
+ * `counts` (FC_RX_NOTAG, FC_RX_BADTAG) and dropped.
  */
 #ifndef FC_UDPM_H
 #define FC_UDPM_H
@@ -49,6 +51,9 @@ typedef struct {
     fc_udpm_sub subs[FC_UDPM_MAX_SUBS];
     uint64_t received; /* datagrams taken from the socket */
     uint64_t dropped;  /* not an unfragmented LCM datagram (above) */
+    /* where a subscribed channel's datagram without the run key's tag is counted
+     * (FC_RX_NOTAG / FC_RX_BADTAG, fc_runkey.h; may be NULL): set after fc_udpm_open */
+    struct fc_rx_counts_s *counts;
 } fc_udpm;
 
 /* Receive buffers of one thread: every receiver of a process may share one (a handler

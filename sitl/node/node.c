@@ -48,6 +48,7 @@
 #include "fc_node.h"
 #include "fc_rx.h"
 #include "fc_udpm.h"
+#include "fc_runkey.h"
 
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -247,7 +248,7 @@ static void on_resend(node_ctx *c, const fcswarm_resend_t *msg)
 {
     const fcswarm_neighbour_t *m = &c->sent_nb[(uint32_t)msg->step % SENT_KEPT];
     if (c->have_last && m->step == msg->step && c->outbound != NULL) {
-        (void)fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, m);
+        (void)FC_RUNKEY_PUBLISH(fcswarm_neighbour_t, c->outbound, c->ch_nbr_out, m);
     }
 }
 
@@ -360,6 +361,7 @@ static int join_bus(node_ctx *c, fc_udpm *u, fc_bus_class cls, int id)
         fprintf(stderr, "uav %d: cannot join the bus: %s\n", c->id, err);
         return -1;
     }
+    u->counts = &c->rx; /* datagrams without the run key's tag (fc_runkey.h) */
     return 0;
 }
 
@@ -384,7 +386,7 @@ static void publish_ready(node_ctx *c, fc_status st)
     memset(&r, 0, sizeof r);
     r.id = c->id;
     r.status = (int32_t)st;
-    (void)fcswarm_ready_t_publish(c->control, FC_CH_READY, &r);
+    (void)FC_RUNKEY_PUBLISH(fcswarm_ready_t, c->control, FC_CH_READY, &r);
 }
 
 /* After the configuration: controller, neighbour groups, ready. */
@@ -482,7 +484,7 @@ static int wait_config(node_ctx *c)
             return EXIT_TIMEOUT;
         }
         if (t >= next_hello) {
-            (void)fcswarm_hello_t_publish(c->control, FC_CH_HELLO, &h);
+            (void)FC_RUNKEY_PUBLISH(fcswarm_hello_t, c->control, FC_CH_HELLO, &h);
             next_hello = t + HELLO_PERIOD_S;
         }
         until = next_hello < deadline ? next_hello : deadline;
@@ -557,7 +559,7 @@ static int wait_sensors(node_ctx *c, uint32_t *k)
         c->step = *k;
         if (c->resend_outputs) {
             c->resend_outputs = 0;
-            (void)fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &c->last_tel);
+            (void)FC_RUNKEY_PUBLISH(fcswarm_telemetry_t, c->control, FC_CH_TEL, &c->last_tel);
         }
         got_s = c->have_sensors && (uint32_t)c->sensors.step == *k;
         got_t = !hears || (c->have_target && (uint32_t)c->target.step == *k);
@@ -619,7 +621,7 @@ static void ask_again(node_ctx *c, int j, uint32_t s)
     r.step = (int32_t)s;
     r.utime = c->sensors.utime;
     fc_bus_channel(ch, sizeof ch, FC_CH_RESEND, nid);
-    (void)fcswarm_resend_t_publish(c->ask[j], ch, &r);
+    (void)FC_RUNKEY_PUBLISH(fcswarm_resend_t, c->ask[j], ch, &r);
 }
 
 static int wait_neighbours(node_ctx *c, uint32_t k)
@@ -753,8 +755,8 @@ static int run(node_ctx *c)
                         &tel, &cmd);
         /* neighbour first, so that it is out before the plant can start step k + 1; the
          * telemetry carries the command (cmd, the same fields, is the batch's record) */
-        if (fcswarm_neighbour_t_publish(c->outbound, c->ch_nbr_out, &nb) != 0 ||
-            fcswarm_telemetry_t_publish(c->control, FC_CH_TEL, &tel) != 0) {
+        if (FC_RUNKEY_PUBLISH(fcswarm_neighbour_t, c->outbound, c->ch_nbr_out, &nb) != 0 ||
+            FC_RUNKEY_PUBLISH(fcswarm_telemetry_t, c->control, FC_CH_TEL, &tel) != 0) {
             fprintf(stderr, "uav %d: publishing step %u failed\n", c->id, (unsigned)k);
             return EXIT_ERR;
         }
@@ -768,10 +770,13 @@ static int run(node_ctx *c)
 
 static const char *usage =
     "usage: fcswarm-node --id N --bus URL [--timeout S] [--single-group] [--key-file PATH]\n"
+    "                    [--run-key-fd N]\n"
     "  One UAV's firmware over LCM. URL: udpm://GROUP:PORT[?options], the base URL of the\n"
     "  run (sitl/common/PROTOCOL.md). --timeout: wait for the configuration (default 30 s).\n"
     "  --single-group: every class on the base URL (benchmark comparison layout).\n"
-    "  --key-file: the swarm's key file: neighbour messages signed and verified.\n";
+    "  --key-file: the swarm's key file: neighbour messages signed and verified.\n"
+    "  --run-key-fd: read the run's 32-byte key from descriptor N (and close it): every\n"
+    "  datagram but the neighbour messages tagged and checked (sitl/common/fc_runkey.h).\n";
 
 static int parse_double(const char *s, double *out)
 {
@@ -807,6 +812,15 @@ int main(int argc, char **argv)
                 return EXIT_USAGE;
             }
             c->key_file = argv[++i];
+        } else if (strcmp(a, "--run-key-fd") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "fcswarm-node: %s needs a value\n%s", a, usage);
+                return EXIT_USAGE;
+            }
+            if (fc_runkey_read_fd(fc_runkey_fd_arg(argv[++i]), err, sizeof err) != 0) {
+                fprintf(stderr, "fcswarm-node: %s\n", err);
+                return EXIT_USAGE;
+            }
         } else if ((strcmp(a, "--id") == 0 || strcmp(a, "--bus") == 0 || strcmp(a, "--timeout") == 0)) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "fcswarm-node: %s needs a value\n%s", a, usage);
@@ -846,6 +860,7 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
     c->bus.single = single != 0;
+    fc_runkey_note_unauthenticated("fcswarm-node");
     if (c->key_file != NULL) {
         if (fc_keyfile_load(c->key_file, c->master, err, sizeof err) != 0) {
             fprintf(stderr, "fcswarm-node: %s\n", err);

@@ -40,6 +40,7 @@
 #include <lcm/lcm.h>
 
 #include "fc_rx.h"
+#include "fc_runkey.h"
 
 static volatile sig_atomic_t g_signal = 0;
 
@@ -72,23 +73,32 @@ static int64_t message_utime(const uint8_t *data, size_t size, int64_t fallback)
 #define SELF_TEST_CHANNEL "LCM_SELF_TEST"
 #define SELF_TEST_PAYLOAD "lcm self test"
 
-static fc_rx_reason judge(const lcm_recv_buf_t *rbuf, const char *channel)
+/* What of rbuf is recorded: FC_RX_OK and *len, the payload without the run key's trailer
+ * (fc_runkey.h: checked first, on every channel of the run; never logged). */
+static fc_rx_reason judge(const lcm_recv_buf_t *rbuf, const char *channel, size_t *len)
 {
     const int type = fc_rx_type_of_channel(channel);
-    if (strcmp(channel, SELF_TEST_CHANNEL) == 0) {
+    fc_rx_reason r;
+    *len = rbuf->data_size;
+    if (strcmp(channel, SELF_TEST_CHANNEL) == 0) { /* LCM's own, untagged: its fixed text only */
         return rbuf->data_size == strlen(SELF_TEST_PAYLOAD) &&
                        memcmp(rbuf->data, SELF_TEST_PAYLOAD, rbuf->data_size) == 0
                    ? FC_RX_OK
                    : FC_RX_FINGERPRINT;
     }
-    return type < 0 ? FC_RX_CHANNEL : fc_rx_check((fc_msg_type)type, rbuf->data, rbuf->data_size);
+    if (type < 0) {
+        return FC_RX_CHANNEL;
+    }
+    r = fc_runkey_check(channel, rbuf->data, rbuf->data_size, len);
+    return r != FC_RX_OK ? r : fc_rx_check((fc_msg_type)type, rbuf->data, *len);
 }
 
 static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     logger *lg = (logger *)user;
     lcm_eventlog_event_t ev;
-    const fc_rx_reason r = judge(rbuf, channel);
+    size_t len = 0u;
+    const fc_rx_reason r = judge(rbuf, channel, &len);
     if (r != FC_RX_OK) {
         fc_rx_count(&lg->rx, r);
         return;
@@ -97,11 +107,10 @@ static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     memset(&ev, 0, sizeof ev);
     ev.eventnum = lg->events;
     ev.timestamp = lg->receive_time ? rbuf->recv_utime
-                                    : message_utime((const uint8_t *)rbuf->data, rbuf->data_size,
-                                                    lg->last_timestamp);
+                                    : message_utime((const uint8_t *)rbuf->data, len, lg->last_timestamp);
     lg->last_timestamp = ev.timestamp;
     ev.channellen = (int32_t)strlen(channel);
-    ev.datalen = (int32_t)rbuf->data_size;
+    ev.datalen = (int32_t)len;
     ev.channel = (char *)channel;
     ev.data = rbuf->data;
     if (lcm_eventlog_write_event(lg->log, &ev) != 0) {
@@ -120,10 +129,11 @@ static double now_s(void)
 
 static const char *usage =
     "usage: fcswarm-logger [-l URL | --lcm-url=URL] [-f|--force] [-q|--quiet] [-c REGEX]\n"
-    "                      [--receive-time] FILE\n"
+    "                      [--receive-time] [--run-key-fd N] FILE\n"
     "  Records every message on URL to FILE (an LCM event log), with an unbounded\n"
     "  subscription queue; event timestamps are the messages' simulated utime (receive\n"
-    "  times with --receive-time). Stops on SIGINT or SIGTERM.\n";
+    "  times with --receive-time). Stops on SIGINT or SIGTERM. --run-key-fd N: read the run's\n"
+    "  32-byte key from descriptor N: only datagrams with its tag are recorded, without it.\n";
 
 int main(int argc, char **argv)
 {
@@ -159,6 +169,12 @@ int main(int argc, char **argv)
             } else {
                 regex = argv[++i];
             }
+        } else if (strcmp(a, "--run-key-fd") == 0 && i + 1 < argc) {
+            char err[256];
+            if (fc_runkey_read_fd(fc_runkey_fd_arg(argv[++i]), err, sizeof err) != 0) {
+                fprintf(stderr, "fcswarm-logger: %s\n", err);
+                return 2;
+            }
         } else if (strncmp(a, "--channel=", 10) == 0) {
             regex = a + 10;
         } else if (a[0] == '-') {
@@ -192,6 +208,7 @@ int main(int argc, char **argv)
     sigdelset(&wait_mask, SIGINT);
     sigdelset(&wait_mask, SIGTERM);
 
+    fc_runkey_note_unauthenticated("fcswarm-logger");
     memset(&lg, 0, sizeof lg);
     lg.receive_time = receive_time;
     lg.log = lcm_eventlog_create(path, "w");

@@ -41,6 +41,7 @@
 #include "fc_msgmap.h"
 #include "fc_rx.h"
 #include "fc_udpm.h"
+#include "fc_runkey.h"
 #include "fcswarm/scenario.hpp"
 #include "fcswarm_command_t.h"
 #include "fcswarm_hello_t.h"
@@ -70,7 +71,7 @@ double now_s()
 const char* kUsage =
     "usage: fcswarm-plant SCENARIO.toml --bus URL [--progress-every N] [--duration S]\n"
     "                     [--startup-timeout S] [--max-rtf R] [--single-group] [--print-layout]\n"
-    "                     [--log FILE] [--realtime]\n"
+    "                     [--log FILE] [--realtime] [--run-key-fd N]\n"
     "  The plant process of a multi-process run; URL: udpm://GROUP:PORT[?options], the\n"
     "  base URL (sitl/common/PROTOCOL.md). Start lcm-logger on URL and one fcswarm-node per\n"
     "  UAV with the same URL. --duration overrides the scenario's; --startup-timeout is the\n"
@@ -81,7 +82,9 @@ const char* kUsage =
     "  writes), waiting for every telemetry too, so that no lost datagram is missing from it\n"
     "  (fcswarm run --kernel-loss); then no logger is needed. --realtime: no lockstep; step k\n"
     "  starts at k dt / R of wall clock (R = --max-rtf, default 1), the plant applies the\n"
-    "  newest command it has and counts the late and the missing ones.\n";
+    "  newest command it has and counts the late and the missing ones. --run-key-fd N: read\n"
+    "  the run's 32-byte key from descriptor N (and close it): every datagram but the\n"
+    "  neighbour messages tagged and checked (sitl/common/fc_runkey.h).\n";
 
 struct Args {
     std::string scenario, bus, log;
@@ -130,6 +133,14 @@ int parse_args(int argc, char** argv, Args& a)
             const char* v = value("--log");
             if (!v) return kExitUsage;
             a.log = v;
+        } else if (arg == "--run-key-fd") {
+            const char* v = value("--run-key-fd");
+            if (!v) return kExitUsage;
+            char err[256];
+            if (fc_runkey_read_fd(fc_runkey_fd_arg(v), err, sizeof err) != 0) {
+                std::fprintf(stderr, "fcswarm-plant: %s\n", err);
+                return kExitUsage;
+            }
         } else if (arg == "--realtime") {
             a.realtime = true;
         } else if (arg == "--single-group") {
@@ -300,7 +311,7 @@ private:
     int pump(double deadline);  // 1 handled, 0 deadline, -1 signal/error
     void publish(lcm_t* l, const char* ch, const std::vector<std::uint8_t>& b)
     {
-        lcm_publish(l, ch, b.data(), static_cast<unsigned int>(b.size()));
+        fc_runkey_publish(l, ch, b.data(), b.size());
     }
     void send_config(std::size_t i, std::int64_t start_step = 0);
     // A UAV process (re)joins at step k: hello (unless already heard), its configuration
@@ -382,7 +393,7 @@ void PlantProcess::send_config(std::size_t i, std::int64_t start_step)
     char ch[64];
     fc_bus_channel(ch, sizeof ch, FC_CH_CONFIG, ss_.id(i));
     cm.msg.realtime = args_.realtime ? 1 : 0;
-    fcswarm_node_config_t_publish(inbound_[i], ch, &cm.msg);
+    FC_RUNKEY_PUBLISH(fcswarm_node_config_t, inbound_[i], ch, &cm.msg);
 }
 
 std::string PlantProcess::rejoin(std::size_t i, std::int64_t k, double timeout, int& rc)
@@ -423,7 +434,7 @@ void PlantProcess::ensure_start()
     started_ = true;
     RunInfoMsg ri;
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_START, "running", 0, ri);
-    fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+    FC_RUNKEY_PUBLISH(fcswarm_run_info_t, control_, FC_CH_RUN_INFO, ri.msg());
     if (log_) {  // the records the batch writes before step 0
         log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), 0);
         for (std::size_t i = 0; i < ss_.size(); ++i) {
@@ -452,19 +463,19 @@ int PlantProcess::finish(const std::string& status_in, const std::string& word, 
     const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
     RunInfoMsg ri;
     ss_.run_info(FCSWARM_RUN_INFO_T_PHASE_END, status, t_end, ri);
-    fcswarm_run_info_t_publish(control_, FC_CH_RUN_INFO, ri.msg());
+    FC_RUNKEY_PUBLISH(fcswarm_run_info_t, control_, FC_CH_RUN_INFO, ri.msg());
     const fcswarm_shutdown_t sd = SwarmStep::shutdown(t_end, steps_, status);
     if (log_) {
         log_->write(FC_CH_RUN_INFO, FCS_ENCODE(fcswarm_run_info_t, ri.msg()), t_end);
         log_->write(FC_CH_SHUTDOWN, FCS_ENCODE(fcswarm_shutdown_t, &sd), t_end);
         log_->close();
     }
-    fcswarm_shutdown_t_publish(control_, FC_CH_SHUTDOWN, &sd);
+    FC_RUNKEY_PUBLISH(fcswarm_shutdown_t, control_, FC_CH_SHUTDOWN, &sd);
     // a lost shutdown would leave a node waiting for its timeout: sent to the nodes'
     // groups kShutdownRepeats times, 10 ms apart (all lost: P^5, 3e-7 at 5 % loss)
     for (int r = 0; r < kShutdownRepeats && !bus_.single; ++r) {
         if (r > 0) pump(now_s() + 0.01);
-        for (lcm_t* l : inbound_) fcswarm_shutdown_t_publish(l, FC_CH_SHUTDOWN, &sd);
+        for (lcm_t* l : inbound_) FC_RUNKEY_PUBLISH(fcswarm_shutdown_t, l, FC_CH_SHUTDOWN, &sd);
     }
     if (!err.empty()) std::fprintf(stderr, "%s\n", err.c_str());
     progress_.done(word, steps_);
@@ -536,6 +547,7 @@ int PlantProcess::run()
         if (fc_udpm_open(&control_rx_, bus_.addr, fc_bus_port(&bus_, FC_BUS_CONTROL, 0), fc_bus_recv_buf(&bus_), err,
                          sizeof err) != 0)
             throw std::runtime_error(std::string("cannot join the control group: ") + err);
+        control_rx_.counts = &in_.rx;  // datagrams without the run key's tag (fc_runkey.h)
     }
     for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
     for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
@@ -631,6 +643,10 @@ int PlantProcess::run()
                 if (pump(due) < 0) return g_signal ? interrupted() : bus_error();
         }
         in_.step = k;
+        // a hello during the lockstep is a new process only from a UAV whose command of
+        // step k - 1 did not come: the same run's hello replayed (it passes the run key)
+        // for a UAV that computes is ignored (sitl/common/PROTOCOL.md, "The run key")
+        const std::vector<bool> answered = in_.got;
         std::fill(in_.got.begin(), in_.got.end(), false);
         std::fill(in_.got_tel.begin(), in_.got_tel.end(), !log_);
         // [[network.crash]]: the launcher kills the process at the crash and starts a
@@ -649,7 +665,7 @@ int PlantProcess::run()
                 if (rc < 0) return g_signal ? interrupted() : bus_error();
                 if (!m.empty()) return finish("timeout: " + m, "timeout", kExitTimeout, m);
                 lost[i] = false;
-            } else if (!down[i] && in_.rejoin[i]) {  // a process started again after it died
+            } else if (!down[i] && in_.rejoin[i] && !answered[i]) {  // a process started again after it died
                 int rc = 0;
                 const std::string m = rejoin(i, k, startup, rc);
                 if (rc < 0) return g_signal ? interrupted() : bus_error();
@@ -665,10 +681,10 @@ int PlantProcess::run()
         auto send_inputs = [&](std::size_t i) {  // target(k) (if it hears it) and sensors(k)
             if (ss_.hears_target(i)) {
                 fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
-                fcswarm_target_t_publish(inbound_[i], ch, &target);
+                FC_RUNKEY_PUBLISH(fcswarm_target_t, inbound_[i], ch, &target);
             }
             fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
-            fcswarm_sensors_t_publish(inbound_[i], ch, &sensors[i]);
+            FC_RUNKEY_PUBLISH(fcswarm_sensors_t, inbound_[i], ch, &sensors[i]);
         };
         for (std::size_t i = 0; i < n; ++i) {
             if (down[i]) continue;
@@ -761,16 +777,16 @@ int PlantProcess::run()
             std::vector<UavTruth> rec;
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
             ss_.truth(rec, held, truth);
-            fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+            FC_RUNKEY_PUBLISH(fcswarm_truth_t, control_, FC_CH_TRUTH, truth.msg());
             if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
             steps_ = k + 1;
             return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
         }
-        fcswarm_truth_t_publish(control_, FC_CH_TRUTH, truth.msg());
+        FC_RUNKEY_PUBLISH(fcswarm_truth_t, control_, FC_CH_TRUTH, truth.msg());
         if (!log_) {  // a logger on the control group writes the log: the commands it
             // took from the telemetry go on FCS_CMD, so that it has the batch's records
             for (std::size_t i = 0; i < n; ++i)
-                if (in_.got[i]) fcswarm_command_t_publish(control_, FC_CH_CMD, &in_.cmd[i]);
+                if (in_.got[i]) FC_RUNKEY_PUBLISH(fcswarm_command_t, control_, FC_CH_CMD, &in_.cmd[i]);
         }
         if (log_) log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
         steps_ = k + 1;
@@ -837,6 +853,7 @@ int main(int argc, char** argv)
             SwarmStep ss(sc);
             return PlantProcess::print_layout(sc, ss, bus);
         }
+        fc_runkey_note_unauthenticated("fcswarm-plant");
         PlantProcess p(args, sc, bus);
         return p.run();
     } catch (const std::invalid_argument& e) {

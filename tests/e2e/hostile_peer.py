@@ -57,7 +57,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
 
-from fcswarm import keys, lcmgen  # noqa: E402
+from fcswarm import keys, lcmgen, runkey  # noqa: E402
 
 LCM_MAGIC_SHORT = 0x4C433032  # "LC02": an unfragmented LCM message
 MAX_PAYLOAD = 65000
@@ -65,9 +65,14 @@ MALFORMED = ("raw", "random", "fingerprint", "truncated", "trailing", "mutated",
              "nonfinite", "far_step", "bad_id", "channel")
 NEIGHBOUR_FORGED = ("forged_neighbour", "ahead_neighbour", "untagged_neighbour", "wrong_key_neighbour", "replay",
                     "replay_old")
-FORGED = NEIGHBOUR_FORGED + ("forged_command",)
+# the SITL's own channels (the run key's, sitl/common/fc_runkey.h): well-formed forgeries
+# without a trailer or with another run's, and same-run replays (valid trailer, same step)
+CONTROL_FORGED = ("forged_command", "other_run_command", "forged_sensors", "other_run_sensors",
+                  "replay_control")
+FORGED = NEIGHBOUR_FORGED + CONTROL_FORGED
 REPLAY_OLD_STEPS = 100  # > FC_NODE_HISTORY and FC_AUTH_WINDOW (64): neither stored nor in the window
-ALL = MALFORMED + FORGED + ("forged_shutdown",)
+SHUTDOWNS = ("forged_shutdown", "other_run_shutdown")
+ALL = MALFORMED + FORGED + SHUTDOWNS
 CONTROL_CHANNELS = ("FCS_HELLO", "FCS_READY", "FCS_CMD", "FCS_TEL", "FCS_TRUTH", "FCS_RUN_INFO",
                     "FCS_SHUTDOWN")
 # the plant takes each step's command from the UAV's telemetry (one datagram per step)
@@ -115,8 +120,9 @@ class Layout:
     port, the UAV the address): (group, channel) -> the processes that count a datagram
     there."""
 
-    def __init__(self, layout, addr):
+    def __init__(self, layout, addr, run_keyed=False):
         self.addr = addr
+        self.run_keyed = run_keyed  # the run checks the run key's trailer (fc_runkey.h)
         self.control = None
         self.inbound, self.neighbour, self.receivers_of = {}, {}, {}
         for g in layout["groups"]:
@@ -133,7 +139,11 @@ class Layout:
     def counted_by(self, port, channel, structural):
         """Processes that count a datagram on (port, channel): every subscriber for a
         malformed one (structural); for a well-formed one with a wrong value only those
-        that act on it (the logger records well-formed messages)."""
+        that act on it (the logger records well-formed messages). With the run key every
+        datagram on one of its channels without the run's tag is refused by every
+        subscriber, before any check of its contents."""
+        if self.run_keyed and channel is not None and runkey.covers(channel):
+            structural = True
         if port == self.control:
             who = []
             if channel in PLANT_CHANNELS:
@@ -164,6 +174,12 @@ class Peer:
         self.auth = bool(getattr(args, "auth", False))
         self.expected_auth = {}  # node -> datagrams its authentication must refuse
         self.stranger_master = self.rng.randbytes(keys.KEY_BYTES)
+        # the run's key (only to check that what the run sends carries its tag: the peer
+        # never tags with it) and another run's
+        self.run_key = getattr(args, "run_key", None)
+        self.stranger_run_key = self.rng.randbytes(runkey.KEY_BYTES)
+        self.expected_tag = {}  # process -> well-formed forgeries only the run key refuses
+        self.tags = {"valid": 0, "invalid": 0}  # what the run sent on the run key's channels
         self.captures = {}  # channel -> [payload, ...] (the newest last)
         self.step = 0       # newest step seen while capturing
 
@@ -206,7 +222,9 @@ class Peer:
                                 continue
                             ch, payload = m
                             self.captures.setdefault(ch, []).append(payload)
-                            if ch == "FCS_TRUTH":
+                            inner = self.check_tag(ch, payload)
+                            if ch == "FCS_TRUTH" and inner is not None:
+                                payload = inner
                                 self.step = max(self.step, struct.unpack_from(">i", payload, 16)[0])
                                 if started is None:
                                     started = time.monotonic()
@@ -215,6 +233,26 @@ class Peer:
         finally:
             for s in socks:
                 s.close()
+
+    def check_tag(self, channel, data):
+        """The payload of a datagram the run sent (its trailer checked with the run key and
+        counted in self.tags), or data itself without a run key."""
+        if self.run_key is None or not runkey.covers(channel):
+            return data
+        inner = runkey.untag(self.run_key, channel, data)
+        self.tags["valid" if inner is not None else "invalid"] += 1
+        return inner
+
+    def send_forged(self, cls, port, channel, payload, key=None):
+        """A well-formed forgery on a channel of the run key: without a trailer, or with
+        the trailer of key (another run's). With the run key on, every subscriber refuses
+        it (expected_tag); without, it is measured only."""
+        data = runkey.tagged(key, channel, payload) if key is not None else payload
+        before = dict(self.expected)
+        self.send(cls, port, channel, data, counted=False)
+        if self.lay.run_keyed and self.expected == before:
+            for who in self.lay.counted_by(port, channel, True):
+                self.expected_tag[who] = self.expected_tag.get(who, 0) + 1
 
     # ------------------------------------------------------------ sending
     def send(self, cls, port, channel, payload, counted=True, structural=True, auth=False):
@@ -406,7 +444,10 @@ class Peer:
         steps), and neighbour messages are replayed 5 messages (steps) later."""
         import select
         ports = list(self.lay.neighbour.values()) + [self.lay.control]
+        if any(c in classes for c in ("forged_sensors", "other_run_sensors", "replay_control")):
+            ports += list(self.lay.inbound.values())
         socks = [self._listener(p) for p in ports]
+        st = self.types["sensors_t"]
         self.tx.sendto(b"", (self.lay.addr, 9))  # binds tx: its own datagrams are skipped
         own = self.tx.getsockname()[1]
         nt, ct = self.types["neighbour_t"], self.types["telemetry_t"]
@@ -452,10 +493,8 @@ class Peer:
                                 if "replay_old" in classes and len(h) > REPLAY_OLD_STEPS:
                                     self.send("replay_old", dest, ch, h[-1 - REPLAY_OLD_STEPS], counted=False, auth=True)
                                 del h[:-1 - REPLAY_OLD_STEPS]
-                            elif ch == "FCS_TEL" and "forged_command" in classes:
-                                msg = ct.decode(payload)
-                                msg.thrust *= 1.5
-                                self.send("forged_command", self.lay.control, ch, msg.encode(), counted=False)
+                            elif ch == "FCS_TEL" or ch.startswith("FCS_SENSORS_"):
+                                self.answer_control(classes, ch, payload, ct, st)
                     except BlockingIOError:
                         pass
             return False
@@ -463,10 +502,41 @@ class Peer:
             for sk in socks:
                 sk.close()
 
-    def forged_shutdown(self):
+    def answer_control(self, classes, ch, data, ct, st):
+        """The run's own telemetry (the command) or sensors, answered at once: the same
+        message with a changed value (thrust x 1.5, airspeed + 5 m/s) for the same UAV and
+        step, untagged or with another run's trailer; and the real datagram replayed
+        verbatim (its valid trailer: the same step again)."""
+        payload = self.check_tag(ch, data) if self.run_key is not None else data
+        if payload is None:
+            return
+        if len(payload) > 16 and self.run_key is None and self.lay.run_keyed:
+            payload = payload[:-runkey.TAG_BYTES]  # the run's trailer, unverified
+        port = self.lay.control if ch == "FCS_TEL" else self.lay.inbound[int(ch[len("FCS_SENSORS_"):])]
+        if ch == "FCS_TEL":
+            msg = ct.decode(payload)
+            msg.thrust *= 1.5
+            forged, names = msg.encode(), ("forged_command", "other_run_command")
+        else:
+            msg = st.decode(payload)
+            msg.airspeed += 5.0
+            forged, names = msg.encode(), ("forged_sensors", "other_run_sensors")
+        if names[0] in classes:
+            self.send_forged(names[0], port, ch, forged)
+        if names[1] in classes:
+            self.send_forged(names[1], port, ch, forged, key=self.stranger_run_key)
+        if "replay_control" in classes:
+            self.send("replay_control", port, ch, data, counted=False)
+
+    def forged_shutdown(self, classes, rounds=10):
+        """Shutdowns (status ok) on every inbound group and the control group: untagged, or
+        with another run's trailer."""
         p = self.sample("shutdown_t", status="ok")
-        for i in self.lay.ids:
-            self.send("forged_shutdown", self.lay.inbound[i], "FCS_SHUTDOWN", p, counted=False)
+        for _ in range(rounds):
+            for cls, key in (("forged_shutdown", None), ("other_run_shutdown", self.stranger_run_key)):
+                if cls in classes:
+                    for dest in [self.lay.inbound[i] for i in self.lay.ids] + [self.lay.control]:
+                        self.send_forged(cls, dest, "FCS_SHUTDOWN", p, key=key)
 
 
 def run_alive(port):
@@ -482,21 +552,11 @@ def run_alive(port):
 
 # ------------------------------------------------------------------ a whole attacked run
 
-RX_LINE = re.compile(r"rx accepted=(\d+) rejected=(\d+)((?: \w+=\d+)*)")
-
-
 def rx_counts(log_text):
     """{'accepted': n, 'rejected': m, reason: k, ...} of a process's exit line, or None."""
-    m = None
-    for m in RX_LINE.finditer(log_text):
-        pass
-    if m is None:
-        return None
-    out = {"accepted": int(m.group(1)), "rejected": int(m.group(2))}
-    for kv in m.group(3).split():
-        k, v = kv.split("=")
-        out[k] = int(v)
-    return out
+    from fcswarm.runmulti import rx_census
+
+    return rx_census(log_text)
 
 
 AUTH_LINE = re.compile(r"authentication refused((?: \w+ \d+)*) \(accepted (\d+), resends (\d+)\)")
@@ -524,13 +584,14 @@ def udp_rcvbuf_errors():
 
 
 def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.0, seed=1,
-                 max_rtf=None, timeout_s=300.0):
+                 max_rtf=None, timeout_s=300.0, run_key=True):
     """Runs logger, one node per UAV and the plant (with --max-rtf) on a private bus,
     attacks it with `count` datagrams of `classes` (0: no attack) once it is in its
     lockstep, and returns {'report', 'rc' {process: exit code}, 'rx' {process: counts},
     'auth' {process: resends and refusals of its exit line}, 'log', 'kernel_drops'}.
     The nodes authenticate when the scenario names a key file (--key-file, as the
-    launcher does), and the peer is told so (--auth)."""
+    launcher does), and the peer is told so (--auth). run_key: every process gets a fresh
+    run key through a pipe (--run-key-fd, as the launcher does; runkey.py), False: none."""
     import subprocess
     import threading
 
@@ -544,10 +605,19 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
     bus, reservation = launch.private_bus(ids)
     procs, files = {}, []
 
+    the_key = runkey.new_key() if run_key else None
+
     def start(name, argv):
         f = open(out / f"{name}.log", "w")
         files.append(f)
-        procs[name] = subprocess.Popen(argv, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        fd = runkey.key_pipe(the_key) if the_key is not None else None
+        try:
+            procs[name] = subprocess.Popen(argv + ([runkey.OPTION, str(fd)] if fd is not None else []),
+                                           stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                           pass_fds=(fd,) if fd is not None else ())
+        finally:
+            if fd is not None:
+                os.close(fd)
 
     try:
         layout_path = out / "layout.json"
@@ -574,7 +644,8 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
             args = ["--bus", str(bus), "--layout", str(layout_path), "--count", str(count),
                     "--rate", str(rate), "--classes", classes, "--seed", str(seed),
                     "--report", str(out / "attack.json")] + (["--auth"] if key_file else [])
-            th = threading.Thread(target=lambda: result.setdefault("rc", main(args)), daemon=True)
+            th = threading.Thread(target=lambda: result.setdefault("rc", main(args, run_key=the_key)),
+                                  daemon=True)
             th.start()
             th.join(timeout_s)
             if th.is_alive():
@@ -602,7 +673,7 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
     rx = {name: rx_counts((out / f"{name}.log").read_text()) for name in procs}
     auth = {name: auth_counts((out / f"{name}.log").read_text()) for name in procs}
     return {"report": report, "rc": rc, "rx": rx, "auth": auth, "log": log, "kernel_drops": drops,
-            "peer_rc": result.get("rc"), "key_file": key_file}
+            "peer_rc": result.get("rc"), "key_file": key_file, "run_keyed": the_key is not None}
 
 
 # ------------------------------------------------------------------ effect on a run
@@ -630,7 +701,9 @@ def max_deviation(a, b):
     return max(math.dist(u.p, v.p) for k in a if k in b for u, v in zip(a[k].uav, b[k].uav))
 
 
-def main(argv=None):
+def main(argv=None, run_key=None):
+    """run_key: the run's key, when the caller started the run (attacked_run): used only
+    to check that the run's own datagrams carry its tag (report "run_tags")."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bus", required=True)
     ap.add_argument("--layout", required=True, help="JSON of fcswarm-plant --print-layout")
@@ -643,7 +716,10 @@ def main(argv=None):
     ap.add_argument("--listen", type=float, default=1.0, help="s of capture before the attack")
     ap.add_argument("--report", help="write the JSON report here (else stdout)")
     ap.add_argument("--auth", action="store_true", help="the run authenticates its neighbour link")
+    ap.add_argument("--run-keyed", action="store_true",
+                    help="the run checks the run key's trailer on its own channels (fc_runkey.h)")
     a = ap.parse_args(argv)
+    a.run_key = run_key
     classes = {"malformed": MALFORMED, "forged": FORGED, "all": ALL}.get(a.classes)
     if classes is None:
         classes = tuple(c.strip() for c in a.classes.split(",") if c.strip())
@@ -651,7 +727,7 @@ def main(argv=None):
         if bad:
             ap.error(f"--classes: unknown {', '.join(bad)} (known: {', '.join(ALL)})")
     addr = a.bus.split("://", 1)[1].split(":", 1)[0]
-    layout = Layout(json.loads(Path(a.layout).read_text()), addr)
+    layout = Layout(json.loads(Path(a.layout).read_text()), addr, run_keyed=a.run_keyed or run_key is not None)
     peer = Peer(layout, a)
     if not peer.capture(a.wait, a.listen):
         print(f"hostile_peer: no truth record within {a.wait:.0f} s", file=sys.stderr)
@@ -670,8 +746,8 @@ def main(argv=None):
             if n % 2000 == 1999 and not run_alive(layout.control[1]):
                 ended_early = True
                 break
-    if "forged_shutdown" in classes:
-        peer.forged_shutdown()
+    if any(c in classes for c in SHUTDOWNS):
+        peer.forged_shutdown(classes)
     forged = [c for c in classes if c in FORGED]
     if forged:
         ended_early = peer.forge(forged, a.count)
@@ -679,6 +755,7 @@ def main(argv=None):
     report = {"sent": peer.sent, "total": sum(peer.sent.values()), "wall_s": round(wall, 3),
               "rate": round(sum(peer.sent.values()) / max(wall, 1e-9)),
               "expected_rejected": peer.expected, "expected_auth": peer.expected_auth,
+              "expected_tag": peer.expected_tag, "run_tags": peer.tags, "run_keyed": layout.run_keyed,
               "auth": peer.auth, "ended_early": ended_early,
               "first_step": first, "captured": {k: len(v) for k, v in peer.captures.items()}}
     text = json.dumps(report, indent=1, sort_keys=True)

@@ -27,7 +27,7 @@ class NodeSupervisor:
         suffix = f".{generation}" if generation else ""
         node = Child(f"node {uav}" + (f" (restart {generation})" if generation else ""),
                      r.in_netns([r.exe["node"], "--id", str(uav)] + self.node_args),
-                     r.logs / f"node-{uav}{suffix}.log", nice=self.sim_nice)
+                     r.logs / f"node-{uav}{suffix}.log", nice=self.sim_nice, run_key=r.run_key)
         node.uav, node.generation = uav, generation
         return r.kids.start(node)
 

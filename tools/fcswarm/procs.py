@@ -16,6 +16,9 @@ always reaped.
   each child and says what it is waiting for.
 - A child's stdout and stderr go to one log file; with `on_line` they go through a pipe
   and a reader thread that copies every line to the log and hands it to `on_line`.
+- With `run_key` (runkey.py) the child gets the run's key through a pipe of its own that
+  it inherits as descriptor N (`--run-key-fd N` appended to its argv: the number only),
+  made afresh at every start, so a restarted node gets it too.
 """
 
 import os
@@ -25,6 +28,8 @@ import subprocess
 import sys
 import threading
 import time
+
+from . import runkey
 
 
 def _pdeathsig_prefix():
@@ -106,8 +111,9 @@ def tail(path, n=12):
 class Child:
     """One child process: name (e.g. 'node 3'), argv, log file."""
 
-    def __init__(self, name, argv, log_path, on_line=None, env=None, nice=0, stage=1):
+    def __init__(self, name, argv, log_path, on_line=None, env=None, nice=0, stage=1, run_key=None):
         self.name = name
+        self.run_key = run_key
         self.nice = nice
         self.stage = stage  # Children stops lower stages first
         self.argv = [str(a) for a in argv]
@@ -125,14 +131,21 @@ class Child:
     def start(self):
         self._log = open(self.log_path, "wb", buffering=0)
         out = subprocess.PIPE if self.on_line else self._log
+        key_fd = runkey.key_pipe(self.run_key) if self.run_key is not None else None
+        argv = self.argv + ([runkey.OPTION, str(key_fd)] if key_fd is not None else [])
         try:
             self.proc = subprocess.Popen(
-                _pdeathsig_prefix() + self.argv, stdin=subprocess.DEVNULL, stdout=out,
-                stderr=subprocess.STDOUT, env=self.env, close_fds=True, process_group=0)
+                _pdeathsig_prefix() + argv, stdin=subprocess.DEVNULL, stdout=out,
+                stderr=subprocess.STDOUT, env=self.env, close_fds=True, process_group=0,
+                pass_fds=(key_fd,) if key_fd is not None else ())
         except OSError as e:
             self._log.write(f"cannot start {self.argv[0]}: {e}\n".encode())
             self._log.close()
             raise
+        finally:
+            if key_fd is not None:
+                os.close(key_fd)
+        self.argv = argv
         _apply_nice(self.proc.pid, self.nice)
         self.started_at = time.monotonic()
         if self.on_line:

@@ -4,10 +4,11 @@ per local UAV, then fcswarm-plant; supervised to the plant's end, the nodes foll
 the logger is stopped last (so that it has every record)."""
 
 import os
+import re
 import signal
 import time
 
-from . import kernelloss, keys, procs
+from . import kernelloss, keys, procs, runkey
 from .bus import Bus, port_free, private_bus
 from .logcheck import check_log
 from .nodes import NodeSupervisor
@@ -24,6 +25,21 @@ LOGGER_RCVBUF = 8 << 20  # lcm-logger's receive buffer wish (the kernel caps it 
 # nodes run at nice SIM_NICE so that the logger goes first.
 SIM_NICE = 5
 LISTEN_WAIT_S = 10.0   # for the logger and the nodes to bind their LCM ports
+# a process's exit census of what it refused (fc_rx_format): "rx accepted=N rejected=M reason=n ..."
+RX_LINE = re.compile(r"rx accepted=(\d+) rejected=(\d+)((?: \w+=\d+)*)")
+
+
+def rx_census(text):
+    """{'accepted': n, 'rejected': m, reason: k, ...} of the last exit census in a
+    process's log, or None (it refused nothing)."""
+    m = None
+    for m in RX_LINE.finditer(text):
+        pass
+    if m is None:
+        return None
+    out = {"accepted": int(m.group(1)), "rejected": int(m.group(2))}
+    out.update({k: int(v) for k, v in (kv.split("=") for kv in m.group(3).split())})
+    return out
 
 
 def parse_ids(spec, ids):
@@ -53,6 +69,7 @@ class MultiRun(Launch):
         super().__init__(args)
         self.netns = None   # --kernel-loss: the run's KernelLoss
         self.nodes = None   # the NodeSupervisor
+        self.run_key = None  # runkey.py: made in _run, handed to every process by a pipe
 
     def binaries(self):
         exe = {"plant": tool("fcswarm-plant"), "node": tool("fcswarm-node")}
@@ -76,6 +93,34 @@ class MultiRun(Launch):
     def after_children(self):
         if self.netns is not None:  # after every child has been stopped
             self.netns.remove()
+        self.run_key = None
+        if self.kids is not None and self.kids.all:  # what each process refused, by reason
+            census = {}
+            for c in self.kids.all:
+                try:
+                    with open(c.log_path, errors="replace") as f:
+                        census[c.name] = rx_census(f.read())
+                except OSError:
+                    census[c.name] = None
+            self.manifest["rx"] = census
+
+    def _make_run_key(self, every_process_here):
+        """The run's key (runkey.py), or None with a foreign logger (lcm-logger cannot check
+        the trailer and would record it) or when processes of the run are started elsewhere
+        (--no-plant, --nodes: another launcher could not have this key): the run is then not
+        authenticated, said once."""
+        if not every_process_here:
+            self.ui.say("note: processes of this run start on another host (--no-plant / --nodes): the "
+                        "SITL's own traffic of this run is not authenticated (no shared run key)")
+            self.manifest["run_key"] = "off (processes elsewhere)"
+            return None
+        if self.logger_wanted() and os.path.basename(self.exe["logger"]) != "fcswarm-logger":
+            self.ui.say(f"note: {os.path.basename(self.exe['logger'])} cannot check the run key: the "
+                        "SITL's own traffic of this run is not authenticated")
+            self.manifest["run_key"] = "off (foreign logger)"
+            return None
+        self.manifest["run_key"] = "on"
+        return runkey.new_key()
 
     def in_netns(self, argv):
         return (self.netns.argv_prefix() if self.netns is not None else []) + argv
@@ -142,7 +187,8 @@ class MultiRun(Launch):
                       else bus.with_options(recv_buf_size=LOGGER_RCVBUF))
         logger = self.kids.start(Child(
             "logger", [self.exe["logger"], f"--lcm-url={logger_url}", "--force",
-                       str(self.log_path)], self.logs / "logger.log", nice="high", stage=2))
+                       str(self.log_path)], self.logs / "logger.log", nice="high", stage=2,
+            run_key=self.run_key))
         ok = procs.wait_bound(logger, [bus.port], LISTEN_WAIT_S)
         if ok is False:
             if not logger.running():
@@ -192,7 +238,7 @@ class MultiRun(Launch):
             "plant", self.in_netns([self.exe["plant"], str(self.copy), "--bus", str(bus),
                                     "--progress-every", str(self.progress_every(info))] + plant_log),
             self.logs / "plant.log", on_line=self._plant_line, nice=sim_nice, stage=0,
-            env=keys.child_env(self.key_file)))
+            env=keys.child_env(self.key_file), run_key=self.run_key))
         self.progress.started = time.monotonic()
         self.write_manifest()
         return plant
@@ -210,6 +256,7 @@ class MultiRun(Launch):
         self.manifest = {"mode": "run", "bus": str(bus), "scenario": str(self.copy),
                          "source": str(self.scenario), "timeout_s": deadline_s}
         self._announce(bus, ids, local)
+        self.run_key = self._make_run_key(not a.no_plant and len(local) == len(ids))
         deadline = time.monotonic() + deadline_s
         self._start_kernel_loss()
         # the plant writes the log itself (and recovers lost datagrams) unless --logger

@@ -476,7 +476,7 @@ START_TEST(the_exit_line_names_every_reason)
     fc_rx_reject(&c, FC_RX_STEP);
     fc_rx_format(&c, line, sizeof line);
     ck_assert_str_eq(line, "rx accepted=4 rejected=2 fingerprint=1 truncated=0 trailing=0 length=0 "
-                           "nonfinite=0 step=1 id=0 channel=0");
+                           "nonfinite=0 step=1 id=0 channel=0 notag=0 badtag=0");
 }
 END_TEST
 
