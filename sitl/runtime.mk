@@ -133,3 +133,14 @@ BENCH_TARGETS += bench-batch
 bench-scale: $(RT_BATCH) $(BUILD)/sitl/fcswarm-scenario
 	@FCSWARM_ALLOW_LARGE=1 FCSWARM_BATCH=$(abspath $(RT_BATCH)) $(PY) bench/bench_scale.py --bin $(RT_BIN_DIR) --out $(BUILD)/bench/scale
 BENCH_TARGETS += bench-scale
+
+# make bench-runkey: host cost of the run key's tag trailer (fc_runkey.h), tag and check
+# per datagram of a sensors_t and a telemetry_t payload (prints figures)
+RT_BENCH_RUNKEY := $(BUILD)/bench/bench_runkey
+$(RT_BENCH_RUNKEY): bench/bench_runkey.c $(RT_LIB) $(FW_LIB) $(RT_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) $< $(RT_LIB) $(FW_LIB) $(RT_LCM_LIBS) -lm -o $@
+.PHONY: bench-runkey
+bench-runkey: $(RT_BENCH_RUNKEY)
+	@$(RT_BENCH_RUNKEY)
+BENCH_TARGETS += bench-runkey

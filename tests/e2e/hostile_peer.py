@@ -584,14 +584,16 @@ def udp_rcvbuf_errors():
 
 
 def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.0, seed=1,
-                 max_rtf=None, timeout_s=300.0, run_key=True):
+                 max_rtf=None, timeout_s=300.0, run_key=True, logger=True):
     """Runs logger, one node per UAV and the plant (with --max-rtf) on a private bus,
     attacks it with `count` datagrams of `classes` (0: no attack) once it is in its
     lockstep, and returns {'report', 'rc' {process: exit code}, 'rx' {process: counts},
     'auth' {process: resends and refusals of its exit line}, 'log', 'kernel_drops'}.
     The nodes authenticate when the scenario names a key file (--key-file, as the
     launcher does), and the peer is told so (--auth). run_key: every process gets a fresh
-    run key through a pipe (--run-key-fd, as the launcher does; runkey.py), False: none."""
+    run key through a pipe (--run-key-fd, as the launcher does; runkey.py), False: none.
+    logger False: no logger process, the plant writes the log (--log, as `fcswarm run` by
+    default)."""
     import subprocess
     import threading
 
@@ -625,9 +627,10 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
             [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--print-layout"],
             check=True, capture_output=True, text=True, timeout=60).stdout)
         log = out / "run.lcmlog"
-        start("logger", [str(Path(bin_dir) / "fcswarm-logger"), f"--lcm-url={bus}", "-f", str(log)])
+        if logger:
+            start("logger", [str(Path(bin_dir) / "fcswarm-logger"), f"--lcm-url={bus}", "-f", str(log)])
         t_end = time.monotonic() + 10.0
-        while not run_alive(bus.port):
+        while logger and not run_alive(bus.port):
             if time.monotonic() > t_end or procs["logger"].poll() is not None:
                 raise RuntimeError(f"the logger did not listen on port {bus.port} within 10 s")
             time.sleep(0.02)
@@ -637,6 +640,8 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
         argv = [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--progress-every", "0"]
         if max_rtf:
             argv += ["--max-rtf", str(max_rtf)]
+        if not logger:
+            argv += ["--log", str(log)]
         start("plant", argv)
         result = {}
         drops0 = udp_rcvbuf_errors()
@@ -658,8 +663,9 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
             except subprocess.TimeoutExpired:
                 procs[name].kill()
                 rc[name] = procs[name].wait()
-        procs["logger"].terminate()
-        rc["logger"] = procs["logger"].wait(30)
+        if logger:
+            procs["logger"].terminate()
+            rc["logger"] = procs["logger"].wait(30)
         drops = udp_rcvbuf_errors() - drops0
     finally:
         for p in procs.values():

@@ -1,5 +1,8 @@
 """A hostile peer against a live multi-process run (tests/e2e/hostile_peer.py), the
-canonical cubic's test key on (authentication of the neighbour link, issue 10).
+canonical cubic's test key on (authentication of the neighbour link, issue 10) and a run
+key handed to every process (its own channels' datagrams tagged, fc_runkey.h): the
+malformed datagrams on those channels are refused by the run key first (notag/badtag),
+one count each as before, by every subscriber (the logger too).
 
 Asserted, for >= 10^5 datagrams of the malformed classes: no process crashes, the run
 completes, its truth records are bit-identical to the same run without the attacker (the
@@ -13,9 +16,10 @@ values, no tag, a tag of another key, replays 5 and 100 steps old): the same, an
 one a node received is accounted for by its authentication (refused, by reason, or a
 resend of a stored message, which is never used twice).
 
-Measured, not asserted: forged commands (the plant's channel, not authenticated yet),
-whose effect on the formation error is printed; the same neighbour attack without
-authentication: tests/e2e/attack_report.py (docs/results/attack.md).
+Measured, not asserted: the forged classes together (neighbour and control channels; the
+control-channel forgeries are asserted in test_run_key.py), whose effect on the formation
+error is printed; the same neighbour attack without authentication:
+tests/e2e/attack_report.py (docs/results/attack.md).
 """
 
 import math
@@ -102,6 +106,9 @@ def test_every_malformed_datagram_received_is_counted(attacked):
               + ", ".join(f"{k} {v}" for k, v in counts.items() if k not in ("accepted", "rejected") and v))
     assert expected.get("plant", 0) > 0 and expected.get("logger", 0) > 0
     assert all(expected.get(f"node{i}", 0) > 0 for i in range(1, 13))
+    assert attacked["run_keyed"] and attacked["report"]["run_keyed"]
+    tag_refusals = sum((c or {}).get("badtag", 0) + (c or {}).get("notag", 0) for c in attacked["rx"].values())
+    assert tag_refusals > 0, "the run key refused nothing"
     assert_authentication_accounts(attacked)
 
 

@@ -12,6 +12,7 @@ so tag() here equals the processes' fc_runkey_tag.
 """
 
 import hashlib
+import hmac
 import os
 
 KEY_BYTES = 32
@@ -46,7 +47,7 @@ def untag(key, channel, data):
     if len(data) < TAG_BYTES:
         return None
     payload, t = bytes(data[:-TAG_BYTES]), bytes(data[-TAG_BYTES:])
-    return payload if hashlib.compare_digest(t, tag(key, channel, payload)) else None
+    return payload if hmac.compare_digest(t, tag(key, channel, payload)) else None
 
 
 def key_pipe(key):
