@@ -208,3 +208,12 @@ def wait_for_progress(out, t_min, proc, timeout=60.0, log="plant.log"):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     pytest.fail(f"waited {timeout} s for progress t >= {t_min} in {path}")
+
+
+def batch_payloads(scenario, log):
+    """payloads() of the batch run of scenario, its log written to log: the reference of
+    a multi-process run (bit-identical to it)."""
+    r = subprocess.run([str(BIN_DIR / "fcswarm-batch"), str(scenario), "--log", str(log)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return payloads(log)

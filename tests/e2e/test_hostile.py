@@ -27,7 +27,7 @@ import subprocess
 
 import pytest
 
-from e2e_support import BIN_DIR, assert_same_records, payloads, write_scenario
+from e2e_support import BIN_DIR, assert_same_records, batch_payloads, payloads, write_scenario
 from hostile_peer import NEIGHBOUR_FORGED, attacked_run, formation_error, max_deviation, truth_by_step
 
 MALFORMED_DATAGRAMS = 100_000
@@ -45,11 +45,7 @@ def scenario(binaries, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def reference(scenario, tmp_path_factory):
-    log = tmp_path_factory.mktemp("hostile_ref") / "batch.lcmlog"
-    r = subprocess.run([str(BIN_DIR / "fcswarm-batch"), str(scenario), "--log", str(log)],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return payloads(log)
+    return batch_payloads(scenario, tmp_path_factory.mktemp("hostile_ref") / "batch.lcmlog")
 
 
 @pytest.fixture(scope="module")
