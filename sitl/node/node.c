@@ -24,6 +24,10 @@
  * it authentication is off (said once at start). The key is read from the file, never
  * from the command line.
  *
+ * --run-key-fd N: the run's 32-byte key, read from the inherited descriptor N (then
+ * closed): every datagram but the neighbour messages tagged when sent and checked when
+ * received (sitl/common/fc_runkey.h). Without it: untagged, unchecked, said once.
+ *
  * --timeout S: how long to wait for the configuration (default 30 s). The lockstep waits
  * use the scenario's bus.timeout_s from the configuration: neighbours timeout_s (with
  * on_timeout = "hold": timeout_s / 2, then the node goes on without the silent
