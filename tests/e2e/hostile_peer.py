@@ -68,7 +68,7 @@ NEIGHBOUR_FORGED = ("forged_neighbour", "ahead_neighbour", "untagged_neighbour",
 # the SITL's own channels (the run key's, sitl/common/fc_runkey.h): well-formed forgeries
 # without a trailer or with another run's, and same-run replays (valid trailer, same step)
 CONTROL_FORGED = ("forged_command", "other_run_command", "forged_sensors", "other_run_sensors",
-                  "replay_control")
+                  "replay_control", "replay_hello")
 FORGED = NEIGHBOUR_FORGED + CONTROL_FORGED
 REPLAY_OLD_STEPS = 100  # > FC_NODE_HISTORY and FC_AUTH_WINDOW (64): neither stored nor in the window
 SHUTDOWNS = ("forged_shutdown", "other_run_shutdown")
@@ -505,8 +505,9 @@ class Peer:
     def answer_control(self, classes, ch, data, ct, st):
         """The run's own telemetry (the command) or sensors, answered at once: the same
         message with a changed value (thrust x 1.5, airspeed + 5 m/s) for the same UAV and
-        step, untagged or with another run's trailer; and the real datagram replayed
-        verbatim (its valid trailer: the same step again)."""
+        step, untagged or with another run's trailer; the real datagram replayed verbatim
+        (its valid trailer: the same step again); and a hello of the run's start-up
+        (captured when the peer started before the plant) replayed in the lockstep."""
         payload = self.check_tag(ch, data) if self.run_key is not None else data
         if payload is None:
             return
@@ -527,6 +528,9 @@ class Peer:
             self.send_forged(names[1], port, ch, forged, key=self.stranger_run_key)
         if "replay_control" in classes:
             self.send("replay_control", port, ch, data, counted=False)
+        hellos = self.captures.get("FCS_HELLO")
+        if "replay_hello" in classes and ch == "FCS_TEL" and hellos:  # captured at start-up
+            self.send("replay_hello", self.lay.control, "FCS_HELLO", self.rng.choice(hellos), counted=False)
 
     def forged_shutdown(self, classes, rounds=10):
         """Shutdowns (status ok) on every inbound group and the control group: untagged, or
@@ -637,21 +641,24 @@ def attacked_run(scenario, out_dir, bin_dir, count, classes="malformed", rate=0.
         for i in ids:
             start(f"node{i}", [str(Path(bin_dir) / "fcswarm-node"), "--id", str(i), "--bus", str(bus)]
                   + (["--key-file", key_file] if key_file else []))
-        argv = [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--progress-every", "0"]
-        if max_rtf:
-            argv += ["--max-rtf", str(max_rtf)]
-        if not logger:
-            argv += ["--log", str(log)]
-        start("plant", argv)
         result = {}
         drops0 = udp_rcvbuf_errors()
-        if count > 0:
+        th = None
+        if count > 0:  # listening before the plant starts: it hears the nodes' start-up hellos
             args = ["--bus", str(bus), "--layout", str(layout_path), "--count", str(count),
                     "--rate", str(rate), "--classes", classes, "--seed", str(seed),
                     "--report", str(out / "attack.json")] + (["--auth"] if key_file else [])
             th = threading.Thread(target=lambda: result.setdefault("rc", main(args, run_key=the_key)),
                                   daemon=True)
             th.start()
+            time.sleep(0.3)  # its sockets joined
+        argv = [str(Path(bin_dir) / "fcswarm-plant"), str(scenario), "--bus", str(bus), "--progress-every", "0"]
+        if max_rtf:
+            argv += ["--max-rtf", str(max_rtf)]
+        if not logger:
+            argv += ["--log", str(log)]
+        start("plant", argv)
+        if th is not None:
             th.join(timeout_s)
             if th.is_alive():
                 raise RuntimeError(f"the hostile peer did not finish within {timeout_s:.0f} s")
