@@ -17,6 +17,7 @@ int main()
     srunner_add_suite(sr, rx_suite());
     srunner_add_suite(sr, node_auth_suite());
     srunner_add_suite(sr, udpm_suite());
+    srunner_add_suite(sr, runkey_suite());
     srunner_run_all(sr, CK_NORMAL);
     const int failed = srunner_ntests_failed(sr);
     srunner_free(sr);

@@ -18,6 +18,7 @@ Suite *rx_suite(void);       /* test_rx.c: the checked-decode layer, every malfo
 Suite *netmodel_suite(void); /* test_netmodel.c: the [network] model and fc_node's use of it */
 Suite *node_auth_suite(void); /* test_node_auth.c: signing and verifying in fc_node */
 Suite *udpm_suite(void);     /* test_udpm.cpp: LCM datagrams received without LCM's thread */
+Suite *runkey_suite(void);   /* test_runkey.c: the run key and its tag trailer */
 
 #ifdef __cplusplus
 }
