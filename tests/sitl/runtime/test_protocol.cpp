@@ -63,6 +63,12 @@ int step_in(const std::string& text, const std::string& prefix)
     return std::atoi(text.c_str() + at + prefix.size());
 }
 
+// What a process started without --run-key-fd says once (sitl/common/fc_runkey.h).
+std::string no_run_key_line(const char* who)
+{
+    return std::string(who) + ": no run key (--run-key-fd): the SITL's own traffic is not authenticated\n";
+}
+
 }  // namespace
 
 START_TEST(plant_and_three_nodes_run_to_the_end_bit_identical_to_batch)
@@ -113,7 +119,7 @@ START_TEST(a_killed_node_stops_the_plant_with_exit_4_naming_it_and_the_step)
     ck_assert_msg(k > 0 && k < 400, "%s", err.c_str());
     const std::string expect =
         "timeout after 1.0 s waiting for command of step " + std::to_string(k) + " from UAV 2\n";
-    ck_assert_msg(err == expect, "stderr: '%s'", err.c_str());
+    ck_assert_msg(err == no_run_key_line("fcswarm-plant") + expect, "stderr: '%s'", err.c_str());
     ck_assert_msg(s.plant.stdout_text().find("done status=timeout steps=" + std::to_string(k)) != std::string::npos,
                   "%s", s.plant.stdout_text().c_str());
     // the others leave on the shutdown
@@ -167,7 +173,8 @@ START_TEST(a_missing_node_is_named_at_start_up)
     const int prc = rt::wait_exit(s.plant, 20.0);
     const std::string err = s.plant.stderr_text();
     ck_assert_msg(prc == 4, "plant exit %d: %s", prc, err.c_str());
-    ck_assert_str_eq(err.c_str(), "timeout after 1.0 s waiting for hello from UAV 3\n");
+    const std::string want = no_run_key_line("fcswarm-plant") + "timeout after 1.0 s waiting for hello from UAV 3\n";
+    ck_assert_str_eq(err.c_str(), want.c_str());
     ck_assert_int_eq(rt::wait_exit(s.nodes[1], 10.0), 0);  // told to shut down
     ck_assert_int_eq(rt::wait_exit(s.nodes[2], 10.0), 0);
     ck_assert_int_eq(stop_logger(s), 0);
@@ -198,9 +205,10 @@ START_TEST(nodes_time_out_without_a_plant)
     rt::Proc n = rt::spawn({rt::bin("fcswarm-node"), "--id", "1", "--bus", url, "--timeout", "0.5"}, dir, "node");
     ck_assert_int_eq(rt::wait_exit(n, 10.0), 4);
     const std::string nerr = n.stderr_text();
-    ck_assert_str_eq(nerr.c_str(),
-                     "uav 1: no key file: neighbour messages are neither signed nor verified\n"
-                     "uav 1: timeout after 0.5 s waiting for its configuration from the plant\n");
+    const std::string nwant = no_run_key_line("fcswarm-node") +
+                              "uav 1: no key file: neighbour messages are neither signed nor verified\n"
+                              "uav 1: timeout after 0.5 s waiting for its configuration from the plant\n";
+    ck_assert_str_eq(nerr.c_str(), nwant.c_str());
 
     // a plant that dies mid-run: the nodes give up after 2 timeout_s + 1 s, naming the step
     Swarm s = start(kThreeHold, {1, 2, 3}, {"--max-rtf", "1"});
