@@ -444,6 +444,7 @@ class Peer:
         steps), and neighbour messages are replayed 5 messages (steps) later."""
         import select
         ports = list(self.lay.neighbour.values()) + [self.lay.control]
+        control = [c for c in classes if c in CONTROL_FORGED]  # else the run's own traffic is not decoded
         if any(c in classes for c in ("forged_sensors", "other_run_sensors", "replay_control")):
             ports += list(self.lay.inbound.values())
         socks = [self._listener(p) for p in ports]
@@ -493,7 +494,7 @@ class Peer:
                                 if "replay_old" in classes and len(h) > REPLAY_OLD_STEPS:
                                     self.send("replay_old", dest, ch, h[-1 - REPLAY_OLD_STEPS], counted=False, auth=True)
                                 del h[:-1 - REPLAY_OLD_STEPS]
-                            elif ch == "FCS_TEL" or ch.startswith("FCS_SENSORS_"):
+                            elif control and (ch == "FCS_TEL" or ch.startswith("FCS_SENSORS_")):
                                 self.answer_control(classes, ch, payload, ct, st)
                     except BlockingIOError:
                         pass
@@ -514,14 +515,15 @@ class Peer:
         if len(payload) > 16 and self.run_key is None and self.lay.run_keyed:
             payload = payload[:-runkey.TAG_BYTES]  # the run's trailer, unverified
         port = self.lay.control if ch == "FCS_TEL" else self.lay.inbound[int(ch[len("FCS_SENSORS_"):])]
-        if ch == "FCS_TEL":
-            msg = ct.decode(payload)
-            msg.thrust *= 1.5
-            forged, names = msg.encode(), ("forged_command", "other_run_command")
-        else:
-            msg = st.decode(payload)
-            msg.airspeed += 5.0
-            forged, names = msg.encode(), ("forged_sensors", "other_run_sensors")
+        names = ("forged_command", "other_run_command") if ch == "FCS_TEL" else ("forged_sensors", "other_run_sensors")
+        if names[0] in classes or names[1] in classes:  # a decode costs the peer more than a send
+            if ch == "FCS_TEL":
+                msg = ct.decode(payload)
+                msg.thrust *= 1.5
+            else:
+                msg = st.decode(payload)
+                msg.airspeed += 5.0
+            forged = msg.encode()
         if names[0] in classes:
             self.send_forged(names[0], port, ch, forged)
         if names[1] in classes:
