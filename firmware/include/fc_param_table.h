@@ -91,7 +91,7 @@
       "controller.nitsm.beta1", "")                                                           \
     X(A, nitsm, beta2, nitsm_beta2, F, 0.75f, 0.75f, 0.0f, 1.0f, OO, NITSM_BETA2, FILE,        \
       "controller.nitsm.beta2", "")                                                           \
-    X(A, nitsm, l3, nitsm_l3, F, 0.6f, 0.6f, 0.0f, FLT_MAX, OC, NITSM_L3, FILE,                \
+    X(A, nitsm, l3, nitsm_l3, F, 1.2f, 0.6f, 0.0f, FLT_MAX, OC, NITSM_L3, FILE,                \
       "controller.nitsm.l3", "")                                                              \
     X(A, nitsm, l4, nitsm_l4, F, 3.0f, 3.0f, 0.0f, FLT_MAX, OC, NITSM_L4, FILE,                \
       "controller.nitsm.l4", "")                                                              \

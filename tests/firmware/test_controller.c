@@ -329,6 +329,7 @@ END_TEST
  * when its GNSS position is displaced by d from its estimate, the estimate sitting on
  * target + h (so the upper layer is at rest): u = -l3 sig(d)^beta1 per channel (26),
  * and the allocation must turn it the right way, well inside the limits. */
+#define DISPLACED_L3 0.6f
 static fc_command displaced_command(fc_vec3 d, fc_telemetry *t)
 {
     fc_controller c;
@@ -337,6 +338,9 @@ static fc_command displaced_command(fc_vec3 d, fc_telemetry *t)
     fc_formation_state f;
     fc_formation_ref ref;
     fc_command cmd;
+    /* the paper's position gain (the literal preset's; the default's X3 doubles it): the
+     * displacements below then stay inside the thrust range, which this test needs */
+    p.nitsm.l3 = DISPLACED_L3;
     ck_assert_int_eq(fc_formation_init(&f, &p.formation, p.dt), FC_OK);
     ref = fc_formation_at_step(&f, 0u);
     ck_assert_int_eq(fc_controller_init(&c, &p, s.p, s.q), FC_OK);
@@ -358,7 +362,7 @@ START_TEST(commands_turn_towards_the_estimate)
     fc_command level = displaced_command(fc_v3_zero(), &t);
     fc_command below = displaced_command(fc_v3(0.0f, -r, 0.0f), &t);
     fc_command above, behind, ahead, left, right;
-    float expect = -0.6f * powf(r, 0.6f);
+    float expect = -DISPLACED_L3 * powf(r, 0.6f);
     ck_assert(fabsf(t.u.v[1] + expect) < 1e-3f && t.u.v[0] == 0.0f && t.u.v[2] == 0.0f);
     above = displaced_command(fc_v3(0.0f, r, 0.0f), &t);
     ck_assert(fabsf(t.u.v[1] - expect) < 1e-3f);

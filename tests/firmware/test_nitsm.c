@@ -43,8 +43,8 @@ START_TEST(equivalent_control_is_eq26)
         double qd[3] = {0.1, 0.2, 0.3};
         int k;
         for (k = 0; k < 3; ++k) {
-            double want = -0.6 * copysign(pow(fabs(sp[k]), 0.6), sp[k]) -
-                          3.0 * copysign(pow(fabs(sq[k]), 0.75), sq[k]) + qd[k];
+            double want = -(double)np.l3 * copysign(pow(fabs(sp[k]), (double)np.beta1), sp[k]) -
+                          (double)np.l4 * copysign(pow(fabs(sq[k]), (double)np.beta2), sq[k]) + qd[k];
             ck_assert_float_eq_tol(u.v[k], (float)want, 1e-4f);
         }
     }

@@ -159,9 +159,9 @@ START_TEST(test_literal_differs_exactly_in_the_e20_fields)
     fc_controller_default_params(&d);
     fc_controller_literal_params(&l);
     const std::vector<std::string> presets = diff_params(d, l);
-    const std::vector<std::string> e20 = {"predict_neighbours", "fteso.input", "nitsm.integral", "switching.adaptation",
-                                          "switching.delta_s", "alloc.mode",
-                                          "liftest.enabled", "accest.enabled"};  // X1, X2 (issue 13)
+    const std::vector<std::string> e20 = {"predict_neighbours", "fteso.input", "nitsm.l3", "nitsm.integral",
+                                          "switching.adaptation", "switching.delta_s", "alloc.mode",
+                                          "liftest.enabled", "accest.enabled"};  // X1, X2, X3 (issue 13)
     ck_assert_msg(presets == e20, "the presets differ in %s", joined(presets).c_str());
     // ... and the files differ in exactly these, UAV by UAV, and not at all in the plant.
     const std::pair<const char*, const char*> pairs[] = {{"cubic", "cubic_literal"}, {"planar", "planar_literal"}};

@@ -136,17 +136,23 @@ def _estimator(doc, v):
 
 
 # The project's extensions beyond the paper (issue 13, docs/interpretations.md): X1 the
-# lift-coefficient offset estimate, X2 the DFTE's acceleration estimate.
-EXTENSION_KEYS = ("controller.fault_estimation.enabled", "controller.dfte.acceleration_estimate")
+# lift-coefficient offset estimate, X2 the DFTE's acceleration estimate, X3 the lower
+# layer's position gain l3 of (26) for the recovery after an infeasible stretch. Each key's
+# value with the extension on (the default preset's) and off (the paper's, as in the
+# literal preset): tests/tools/test_campaign.py checks both against the firmware's presets.
+EXTENSIONS = {"controller.fault_estimation.enabled": (True, False),
+              "controller.dfte.acceleration_estimate": (True, False),
+              "controller.nitsm.l3": (1.2, 0.6)}
+EXTENSION_KEYS = tuple(EXTENSIONS)
 
 
 def _extensions(doc, value):
-    """`extensions on|off`: every key of EXTENSION_KEYS at once."""
-    words = {"on": True, "true": True, "1": True, "off": False, "false": False, "0": False}
+    """`extensions on|off`: every key of EXTENSIONS at once."""
+    words = {"on": 0, "true": 0, "1": 0, "off": 1, "false": 1, "0": 1}
     if str(value).lower() not in words:
         raise ValueError(f"extensions: {value!r} is not on or off")
-    for key in EXTENSION_KEYS:
-        set_key(doc, key, words[str(value).lower()])
+    for key, values in EXTENSIONS.items():
+        set_key(doc, key, values[words[str(value).lower()]])
 
 
 # Named parameters of `fcswarm sweep`; anything else is a dotted scenario key.

@@ -14,6 +14,12 @@ def _const(rows):
     return lambda n: rows
 
 
+# Issue 13's bound for the cubic run: the default's leaders' formation error over the last
+# quarter when the issue was filed (the repairs E4, E17, E21 without D1), a fixed number of
+# the issue's text, not a measurement of this report.
+ISSUE13_CUBIC_M = 2.53
+
+
 def _lt(a, b):
     return a is not None and b is not None and a < b
 
@@ -49,17 +55,18 @@ FIG5 = Experiment(
            lambda n: _lt(n["planar_form"], FORMATION_CLAIM_M) and _lt(n["planar_hull"], HULL_TOL_M),
            "formation error {planar_form|m}, hull distance {planar_hull|m} over the last quarter "
            "(bounded, not converged: see the planar residual section)"),
-     Claim("fig5.planar_feasible", "beyond the paper (issue 13, X2): planar leaders' formation error under 5 m "
+     Claim("fig5.planar_feasible", "beyond the paper (issue 13, X2, X3): planar leaders' formation error under 5 m "
                                    "over 150-200 s where the airframe can fly the reference",
            lambda n: _lt(n["planar_feasible_form"], FORMATION_CLAIM_M) and n["planar_feasible_s"] > 0,
            "{planar_feasible_form|m} over the {planar_feasible_s|s} of {window_from|s}-{window_to|s} where it is "
            "feasible ({planar_window_form|m} over all of it; repairs alone: {planar_repairs_feasible_form|m}); "
            "the reference is last infeasible at {planar_last_infeasible|s}, the error stays under 5 m from "
            "{planar_under5_from|s} (repairs alone: {planar_repairs_under5_from|s})"),
-     Claim("fig5.cubic_extended", "beyond the paper (issue 13): the extensions keep the cubic formation error no "
-                                  "worse than the repairs alone",
-           lambda n: _lt(n["cubic_form"], n["cubic_repairs_form"] + 1e-9),
-           "{cubic_form|m} with X1 + X2, {cubic_repairs_form|m} without")],
+     Claim("fig5.cubic_extended", "beyond the paper (issue 13): with the extensions the cubic formation error is "
+                                  f"no worse than the {ISSUE13_CUBIC_M:g} m of the default when issue 13 was filed",
+           lambda n: _lt(n["cubic_form"], ISSUE13_CUBIC_M),
+           "{cubic_form|m} with X1 + X2 + X3 over the last quarter; the repairs alone (E4, E17, E21, D1): "
+           "{cubic_repairs_form|m}")],
     [batch_command("cubic"), batch_command("planar")]
     + [batch_command(b, ch) for s in ("cubic", "planar") for v, _ in VARIANTS if v != "default"
        for _, b, ch in [variant_run(s, v)]],
@@ -208,7 +215,7 @@ FIG14 = Experiment(
 def _literal_rows(n):
     rows = []
     for d in ("cubic", "planar"):
-        rows.append(Row(f"{d}: default (repairs + X1 + X2)",
+        rows.append(Row(f"{d}: default (repairs + X1 + X2 + X3)",
                         f"{{{d}_status}}, formation error max over the last quarter {{{d}_form|m}}"))
         rows.append(Row(f"{d}: repairs alone (E4, E17, E21, D1)",
                         f"{{{d}_repairs_status}}, formation error max over the last quarter {{{d}_repairs_form|m}}"))
@@ -237,7 +244,7 @@ PLANAR = Experiment(
     "planar", "The planar residual and its three causes (SPEC §8)", "planar_residual.png",
     [("planar", "planar", []), sigma0_run("planar", 0.5), sigma0_run("planar", 0.25)],
     MS.planar_residual, PL.planar_residual,
-    _const([Row("leaders' formation error max over the last quarter, default (repairs + X1 + X2)", "{form|m}"),
+    _const([Row("leaders' formation error max over the last quarter, default (repairs + X1 + X2 + X3)", "{form|m}"),
             Row("leaders' formation error max over the last quarter, the paper's estimator (16) (extensions off), "
                 "sigma0 = 0.5 / 0.25", "{form50|m} / {form25|m}"),
             Row("(1) target acceleration |a0|, max", "{acc_max|m/s^2}", "~1.5 m/s^2"),

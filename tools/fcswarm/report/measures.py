@@ -36,10 +36,10 @@ def _lastw(res, key):
 
 # The designs the report sets side by side (issue 13): (id, label). "literal" is the
 # paper's (SPEC E20: the *_literal scenarios), "repairs" the default preset without the
-# extensions X1, X2 (the default of session 2), "default" the default preset (repairs +
-# X1 + X2, docs/interpretations.md "Beyond the paper").
+# extensions X1, X2, X3 (the default of session 2), "default" the default preset (repairs +
+# X1 + X2 + X3, docs/interpretations.md "Beyond the paper").
 VARIANTS = (("literal", "paper (literal, E20)"), ("repairs", "repairs E4, E17, E21, D1"),
-            ("default", "default: repairs + X1 + X2"))
+            ("default", "default: repairs + X1 + X2 + X3"))
 NO_EXTENSIONS = [("extensions", "off")]  # campaign.EXTENSION_KEYS
 
 
@@ -96,7 +96,8 @@ def trajectories(runs, R):
 PLANAR_WINDOW_S = (150.0, 200.0)
 # A feasible stretch counts from this long after the last infeasible instant: what the
 # lower layer needs to take up an error built while the airframe could not fly the
-# reference (the sliding surface (25) decays like exp(-l3 t)..., l3 = 0.6: 5/l3 = 8.3 s)
+# reference (the sliding surface (25) decays like exp(-l3 t)..., the paper's l3 = 0.6: 5/l3 = 8.3 s;
+# X3's l3 = 1.2 would justify 4.2 s: the paper's, longer, is kept for every design)
 FEASIBILITY_RECOVERY_S = 10.0
 
 
@@ -289,8 +290,8 @@ REPAIRS = [("e4", "E4 arctan allocation", E4), ("e17", "E17 anti-windup", E17),
            ("e21", "E21 adaptive law", E21), ("e4_e17", "E4 + E17", E4 + E17),
            ("e4_e17_e21", "E4 + E17 + E21 (no D1)", E4 + E17 + E21),
            ("e4_e17_e21_d1", "E4 + E17 + E21 + D1 (the repairs alone)", E4 + E17 + E21 + D1),
-           ("e4_e17_e21_d1_x", "E4 + E17 + E21 + D1 + X1 + X2 (= the default)",
-            E4 + E17 + E21 + D1 + [(k, True) for k in C.EXTENSION_KEYS])]
+           ("e4_e17_e21_d1_x", "E4 + E17 + E21 + D1 + X1 + X2 + X3 (= the default)",
+            E4 + E17 + E21 + D1 + [(k, on) for k, (on, _) in C.EXTENSIONS.items()])]
 
 
 def literal(runs, R):

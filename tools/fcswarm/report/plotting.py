@@ -283,7 +283,7 @@ def planar_residual(runs, numbers, path):
     t = res["log"].truth.t
     c = planar_causes(res)
     fig, axs = plt.subplots(5, 1, figsize=(11, 13), sharex=True)
-    axs[0].plot(t, np.nanmax(res["series"]["leader_formation"], axis=1), lw=0.8, label="default (X1 + X2)")
+    axs[0].plot(t, np.nanmax(res["series"]["leader_formation"], axis=1), lw=0.8, label="default (X1 + X2 + X3)")
     for r, lab in ((r50, "(16), extensions off, sigma0 = 0.5 (paper)"), (r25, "(16), extensions off, sigma0 = 0.25")):
         axs[0].plot(r["log"].truth.t, np.nanmax(r["series"]["leader_formation"], axis=1), lw=0.8, label=lab)
     _threshold(axs[0], numbers["bound_m"], f"bound of the claim {numbers['bound_m']:g} m")
