@@ -53,8 +53,9 @@ def write_markdown(sections, path, options):
     closing = [c for s in sections for c in s.get("closing", [])]
     if closing:
         lines += ["## Closing note: beyond the paper (issue 13)", "",
-                  "The default adds two extensions to the repairs (X1: the lift-coefficient offset in the "
-                  "allocation's model; X2: the DFTE's acceleration estimate; derivations in "
+                  "The default adds three extensions to the repairs (X1: the lift-coefficient offset in the "
+                  "allocation's model; X2: the DFTE's acceleration estimate; X3: the lower layer's position "
+                  "gain l3 = 1.2 for the recovery after an infeasible stretch; derivations in "
                   "`docs/interpretations.md`); Fig. 5, Fig. 15 and the literal section set the paper's design, "
                   "the repairs alone and the default side by side.", ""]
         lines += [f"- {c}" for c in closing] + [""]
