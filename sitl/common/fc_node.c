@@ -124,7 +124,7 @@ fc_auth_result fc_node_verify_neighbour(fc_node *n, const fcswarm_neighbour_t *m
             /* the stored message's tag: the message again (a resend), or its tag on other
              * fields. Verified on a copy of the state, whose window has the step already
              * (a replay) unless a restart emptied it: either is the same message */
-            static fc_auth scratch; /* static: a copy of the keys is wiped, not left on the stack */
+            fc_auth scratch; /* on the stack, wiped below: the batch verifies on several threads */
             fc_auth_result r;
             scratch = n->auth;
             r = n->in_process ? fc_auth_admit(&scratch, &h, now_us)

@@ -112,16 +112,18 @@ def _crash_scenario(tmp_path, duration=6.0):
     return path
 
 
+def _outputs(path, d, *options):
+    """The log, summary and series bytes of one batch run of path into the new directory d."""
+    d.mkdir()
+    r = _batch([path, "--log", d / "run.lcmlog", "--summary", d / "s.json", "--series", d / "s.csv",
+                "--progress-every", "0", *options])
+    assert r.returncode == 0, r.stderr
+    return tuple((d / n).read_bytes() for n in ("run.lcmlog", "s.json", "s.csv"))
+
+
 def test_the_thread_split_leaves_log_and_summary_byte_identical(tmp_path):
     path = _crash_scenario(tmp_path)
-    got = {}
-    for threads in (1, 2, 5):
-        d = tmp_path / f"t{threads}"
-        d.mkdir()
-        r = _batch([path, "--log", d / "run.lcmlog", "--summary", d / "s.json", "--series", d / "s.csv",
-                    "--threads", threads, "--progress-every", "0"])
-        assert r.returncode == 0, r.stderr
-        got[threads] = tuple((d / n).read_bytes() for n in ("run.lcmlog", "s.json", "s.csv"))
+    got = {threads: _outputs(path, tmp_path / f"t{threads}", "--threads", threads) for threads in (1, 2, 5)}
     assert got[1] == got[2] == got[5]
     log = read_log(tmp_path / "t2" / "run.lcmlog")
     assert (log.truth.cmd_held == 1).any()  # the crash happened inside the run
@@ -137,15 +139,8 @@ def test_skipping_the_tags_in_the_batch_changes_nothing_but_the_cost(tmp_path):
     doc = C.load_doc(str(path))
     doc["network"]["jitter_s"] = 0.15
     C.write_scenario(doc, str(path))
-    got = {}
-    for mode in ("default", "--verify-tags"):
-        d = tmp_path / mode.strip("-")
-        d.mkdir()
-        r = _batch([path, "--log", d / "run.lcmlog", "--summary", d / "s.json", "--series", d / "s.csv",
-                    "--progress-every", "0", "--threads", 2] + ([mode] if mode != "default" else []))
-        assert r.returncode == 0, r.stderr
-        got[mode] = tuple((d / n).read_bytes() for n in ("run.lcmlog", "s.json", "s.csv"))
-    assert got["default"] == got["--verify-tags"]
+    assert _outputs(path, tmp_path / "default", "--threads", 2) == \
+        _outputs(path, tmp_path / "verify", "--threads", 2, "--verify-tags")
     log = read_log(tmp_path / "default" / "run.lcmlog")
     assert (log.telemetry.auth_on[log.telemetry.present] == 1).all()  # authentication was on
     assert (log.truth.cmd_held == 1).any()
