@@ -19,6 +19,11 @@ extern "C" {
 #define FC_BLAKE2S_MAX_OUT 32
 #define FC_BLAKE2S_MAX_KEY 32
 
+/* RFC 7693 sec 2.6's IV and sec 2.7's message schedule, for the host's eight-leaf
+ * version of the compression (sitl/common/log_lanes.cpp). */
+extern const uint32_t fc_blake2s_iv[8];
+extern const uint8_t fc_blake2s_sigma[10][16];
+
 typedef struct {
     uint32_t h[8];                  /* chained state */
     uint32_t t[2];                  /* bytes compressed, 64-bit counter */

@@ -28,11 +28,11 @@
 #define FC_B2S_IV6 0x1F83D9ABu
 #define FC_B2S_IV7 0x5BE0CD19u
 
-static const uint32_t fc_blake2s_iv[8] = {FC_B2S_IV0, FC_B2S_IV1, FC_B2S_IV2, FC_B2S_IV3,
+const uint32_t fc_blake2s_iv[8] = {FC_B2S_IV0, FC_B2S_IV1, FC_B2S_IV2, FC_B2S_IV3,
                                           FC_B2S_IV4, FC_B2S_IV5, FC_B2S_IV6, FC_B2S_IV7};
 
 /* RFC 7693 sec 2.7: the message schedule of the ten rounds */
-static const uint8_t fc_blake2s_sigma[10][16] = {
+const uint8_t fc_blake2s_sigma[10][16] = {
     {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15},
     {14, 10, 4, 8, 9, 15, 13, 6, 1, 12, 0, 2, 11, 7, 5, 3},
     {11, 8, 12, 0, 5, 2, 15, 13, 10, 14, 3, 6, 7, 1, 9, 4},

@@ -24,6 +24,7 @@
 
 #include "fc_blake2s.h"
 #include "fc_keyfile.h"
+#include "log_lanes.hpp"
 #include "fcswarm_command_t.h"
 #include "fcswarm_log_tag_t.h"
 #include "fcswarm_telemetry_t.h"
@@ -77,58 +78,63 @@ constexpr const char* kChLogTag = "FCS_LOG_TAG";
 
 // The authentication chain of a log (lcmtypes/log_tag_t.lcm, PROTOCOL.md "Log
 // authentication"): the log key K = BLAKE2s-256 keyed with the key file's master over
-// "fcswarm log v1" || BLAKE2s-256(scenario_toml), and a running BLAKE2s-128 keyed with K
-// over c_{k-1} || the bytes of the file since the previous tag record. Holds K (wiped by
-// the destructor) and never writes it; the master is not kept.
+// "fcswarm log v2" || BLAKE2s-256(scenario_toml), and for each link c_k = BLAKE2s-128 keyed
+// with K over c_{k-1} || the eight leaf digests (LogLanes, log_lanes.hpp) of the bytes of
+// the file since the previous tag record. Holds K (wiped by the destructor) and never
+// writes it; the master is not kept.
 class LogChain {
 public:
     static constexpr std::size_t kKeyBytes = 32, kTagBytes = 16;
-    static constexpr const char* kDomain = "fcswarm log v1";
+    static constexpr const char* kDomain = "fcswarm log v2";
 
-    LogChain(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml)
+    LogChain(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml,
+             LogLanes::Impl impl = LogLanes::Impl::automatic)
+        : lanes_(derive(master, scenario_toml, key_), impl)
+    {
+        std::memset(prev_, 0, sizeof prev_);
+    }
+    ~LogChain() { fc_keyfile_wipe(key_, sizeof key_); }
+    LogChain(const LogChain&) = delete;
+    LogChain& operator=(const LogChain&) = delete;
+
+    void absorb(const std::uint8_t* p, std::size_t n)
+    {
+        lanes_.absorb(p, n);
+        absorbed_ += n;
+    }
+    std::uint64_t absorbed() const { return absorbed_; }  // since the previous tag
+    bool vectorised() const { return lanes_.vectorised(); }
+    // c_k of what was absorbed; the chain goes on from it.
+    void close_link(std::uint8_t out[kTagBytes])
+    {
+        std::uint8_t in[kTagBytes + LogLanes::kDigestBytes];
+        std::memcpy(in, prev_, kTagBytes);
+        lanes_.finish(in + kTagBytes);
+        if (fc_blake2s_hash(out, kTagBytes, key_, kKeyBytes, in, sizeof in) != 0)
+            throw std::logic_error("blake2s link");
+        fc_keyfile_wipe(in, sizeof in);
+        std::memcpy(prev_, out, kTagBytes);
+        absorbed_ = 0;
+    }
+
+private:
+    // K into key, which it returns (for the leaves, which keep a copy).
+    static const std::uint8_t* derive(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml,
+                         std::uint8_t key[kKeyBytes])
     {
         const std::size_t dl = std::char_traits<char>::length(kDomain);
         std::uint8_t in[64];
         std::memcpy(in, kDomain, dl);
         if (fc_blake2s_hash(in + dl, kKeyBytes, nullptr, 0,
                             reinterpret_cast<const std::uint8_t*>(scenario_toml.data()), scenario_toml.size()) != 0 ||
-            fc_blake2s_hash(key_, kKeyBytes, master, kKeyBytes, in, dl + kKeyBytes) != 0)
+            fc_blake2s_hash(key, kKeyBytes, master, kKeyBytes, in, dl + kKeyBytes) != 0)
             throw std::runtime_error("log key derivation failed");
-        std::memset(prev_, 0, sizeof prev_);
-        restart();
+        fc_keyfile_wipe(in, sizeof in);
+        return key;
     }
-    ~LogChain()
-    {
-        fc_keyfile_wipe(key_, sizeof key_);
-        fc_keyfile_wipe(&st_, sizeof st_);
-    }
-    LogChain(const LogChain&) = delete;
-    LogChain& operator=(const LogChain&) = delete;
-
-    void absorb(const std::uint8_t* p, std::size_t n)
-    {
-        fc_blake2s_update(&st_, p, n);
-        absorbed_ += n;
-    }
-    std::uint64_t absorbed() const { return absorbed_; }  // since the previous tag
-    // c_k of what was absorbed; the chain goes on from it.
-    void close_link(std::uint8_t out[kTagBytes])
-    {
-        fc_blake2s_final(&st_, out);
-        std::memcpy(prev_, out, kTagBytes);
-        restart();
-    }
-
-private:
-    void restart()
-    {
-        if (fc_blake2s_init(&st_, kTagBytes, key_, kKeyBytes) != 0) throw std::logic_error("blake2s init");
-        fc_blake2s_update(&st_, prev_, kTagBytes);
-        absorbed_ = 0;
-    }
-    std::uint8_t key_[kKeyBytes];
+    std::uint8_t key_[kKeyBytes];  // declared before lanes_: derived first
     std::uint8_t prev_[kTagBytes];
-    fc_blake2s_state st_;
+    LogLanes lanes_;
     std::uint64_t absorbed_ = 0;
 };
 

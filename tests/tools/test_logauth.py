@@ -115,13 +115,21 @@ def write(tmp_path, data):
 # ------------------------------------------------------------------ the chain itself
 
 def test_tags_equal_an_independent_blake2s_chain(signed):
-    """Every tag record holds BLAKE2s-128(K, c_{k-1} || the file's bytes since the previous
-    tag record up to its tag field), K = BLAKE2s-256(master, "fcswarm log v1" ||
-    BLAKE2s-256(scenario_toml)): computed here from the raw bytes."""
+    """Every tag record holds BLAKE2s-128(K, c_{k-1} || L_0 .. L_7), L_j the tree-mode leaf j
+    (fanout 8, depth 2, node offset j, inner length 32) over the 64-byte stripes j, j + 8,
+    ... of the file's bytes since the previous tag record up to its tag field, K =
+    BLAKE2s-256(master, "fcswarm log v2" || BLAKE2s-256(scenario_toml)): computed here
+    from the raw bytes, stripe by stripe (not with logauth.py's Leaves)."""
     data = signed.read_bytes()
     evs = events(data)
     toml = start_toml(data, evs).encode()
-    key = hashlib.blake2s(b"fcswarm log v1" + hashlib.blake2s(toml).digest(), key=master_of(TEST_KEY)).digest()
+    key = hashlib.blake2s(b"fcswarm log v2" + hashlib.blake2s(toml).digest(), key=master_of(TEST_KEY)).digest()
+
+    def leaves(b):
+        stripes = [b[i:i + 64] for i in range(0, len(b), 64)]
+        return b"".join(hashlib.blake2s(b"".join(stripes[j::8]), key=key, fanout=8, depth=2, node_offset=j,
+                                        inner_size=32).digest() for j in range(8))
+
     prev, start, tags = bytes(16), 0, []
     for i, (off, num, ts, ch, at, n) in enumerate(evs):
         assert num == i  # numbered from 0, tag records included
@@ -130,7 +138,7 @@ def test_tags_equal_an_independent_blake2s_chain(signed):
         assert n == 48  # fingerprint, seq, step, events, bytes, tag[16]
         seq, step, n_events, n_bytes = struct.unpack_from(">qiiq", data, at + 8)
         end = at + n - 16
-        c = hashlib.blake2s(prev + data[start:end], key=key, digest_size=16).digest()
+        c = hashlib.blake2s(prev + leaves(data[start:end]), key=key, digest_size=16).digest()
         assert data[end:at + n] == c, f"tag record {seq} at byte {off}"
         assert (seq, n_bytes) == (len(tags), end - start)
         tags.append((step, n_events))

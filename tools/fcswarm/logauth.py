@@ -1,16 +1,20 @@
 """The authentication chain of an fcswarm LCM log (issue 10; lcmtypes/log_tag_t.lcm,
 sitl/common/PROTOCOL.md "Log authentication"), checked here with Python's hashlib.blake2s,
-independently of the writer's C implementation (sitl/common/run_io.hpp LogChain).
+independently of the writer's C implementation (sitl/common/run_io.hpp LogChain,
+sitl/common/log_lanes.hpp LogLanes).
 
 With the key file's master secret M and the scenario text S of the run_info_t START record,
-the log key is K = BLAKE2s-256(key=M, b"fcswarm log v1" || BLAKE2s-256(S)) (never written
+the log key is K = BLAKE2s-256(key=M, b"fcswarm log v2" || BLAKE2s-256(S)) (never written
 anywhere); with c_{-1} = 16 zero bytes, tag record k (channel FCS_LOG_TAG, log_tag_t) holds
-c_k = BLAKE2s-128(key=K, c_{k-1} || the file's bytes from the end of tag record k - 1 (the
-start of the file for k = 0) up to its own tag field). Every byte of the log but the tags
-is covered, so a record modified, inserted, removed or reordered changes some c_k; the
-event numbers (consecutive from 0 in a log that EventLogWriter wrote) place an inserted,
-removed or reordered record at its byte offset. Records after the last tag record (a
-truncated tail, or something appended) are reported and dropped.
+c_k = BLAKE2s-128(key=K, c_{k-1} || L_0 || ... || L_7), where the covered bytes B_k are the
+file's bytes from the end of tag record k - 1 (the start of the file for k = 0) up to its own
+tag field, cut in 64-byte stripes, and L_j = BLAKE2s-256(key=K, fanout=8, depth=2,
+node_offset=j, inner_size=32) over stripes j, j + 8, j + 16, ... of B_k (eight leaves, so
+that the writer hashes them side by side). Every byte of the log but the tags is covered,
+so a record modified, inserted, removed or reordered changes some c_k; the event numbers
+(consecutive from 0 in a log that EventLogWriter wrote) place an inserted, removed or
+reordered record at its byte offset. Records after the last tag record (a truncated tail,
+or something appended) are reported and dropped.
 
 Problems are lcmlog.Problem with kind "unauthenticated" (a tag that does not verify, an
 event number out of sequence, a tag record whose fields do not match what it covers) or
@@ -21,11 +25,16 @@ import hashlib
 import os
 import struct
 
-DOMAIN = b"fcswarm log v1"
+import numpy as np
+
+DOMAIN = b"fcswarm log v2"
 CHANNEL = "FCS_LOG_TAG"
 TAG_BYTES = 16
 KEY_BYTES = 32
-_READ = 4 << 20
+LANES = 8
+STRIPE = 64
+_SUPER = LANES * STRIPE
+_READ = 4 << 20  # a multiple of _SUPER: every chunk of a link starts on a stripe boundary
 _HEAD = struct.Struct(">qiiq")  # seq, step, events, bytes (after the 8-byte fingerprint)
 
 
@@ -37,9 +46,48 @@ def log_key(master, scenario_toml):
     return hashlib.blake2s(DOMAIN + h, key=master, digest_size=KEY_BYTES).digest()
 
 
+class Leaves:
+    """L_0 .. L_7 of one link's covered bytes, fed in pieces (update) in file order."""
+
+    def __init__(self, key):
+        self._h = [hashlib.blake2s(key=key, digest_size=32, fanout=LANES, depth=2, node_offset=j,
+                                   node_depth=0, inner_size=32) for j in range(LANES)]
+        self._pos = 0
+
+    def _stripes(self, mv):  # up to the next stripe boundaries, one stripe at a time
+        i = 0
+        while i < len(mv):
+            off = self._pos % _SUPER
+            k = min(STRIPE - off % STRIPE, len(mv) - i)
+            self._h[off // STRIPE].update(mv[i:i + k])
+            i += k
+            self._pos += k
+
+    def update(self, data):
+        mv = memoryview(data).cast("B")
+        head = min(len(mv), (-self._pos) % _SUPER)
+        self._stripes(mv[:head])
+        whole = (len(mv) - head) // _SUPER
+        if whole:
+            sb = np.frombuffer(mv[head:head + whole * _SUPER], dtype=np.uint8).reshape(whole, LANES, STRIPE)
+            for j in range(LANES):
+                self._h[j].update(np.ascontiguousarray(sb[:, j, :]))
+            self._pos += whole * _SUPER
+        self._stripes(mv[head + whole * _SUPER:])
+
+    def digest(self):
+        return b"".join(h.digest() for h in self._h)
+
+
 def link(key, prev, covered):
-    """c_k = BLAKE2s-128(key=K, c_{k-1} || covered)."""
-    return hashlib.blake2s(prev + covered, key=key, digest_size=TAG_BYTES).digest()
+    """c_k = BLAKE2s-128(key=K, c_{k-1} || L_0 .. L_7 of covered)."""
+    leaves = Leaves(key)
+    leaves.update(covered)
+    return close(key, prev, leaves)
+
+
+def close(key, prev, leaves):
+    return hashlib.blake2s(prev + leaves.digest(), key=key, digest_size=TAG_BYTES).digest()
 
 
 class Verifier:
@@ -92,16 +140,16 @@ class Verifier:
         self._events += 1
 
     def _covered(self, end):
-        h = hashlib.blake2s(self._prev, key=self.key, digest_size=TAG_BYTES)
+        leaves = Leaves(self.key)
         self._f.seek(self._pos)
         left = end - self._pos
         while left > 0:
             chunk = self._f.read(min(left, _READ))
             if not chunk:
                 break
-            h.update(chunk)
+            leaves.update(chunk)
             left -= len(chunk)
-        return h.digest()
+        return close(self.key, self._prev, leaves)
 
     def tag(self, offset, data_at, data, run_info):
         """A log_tag_t record of the right size at offset (its data, fingerprint first, at

@@ -2,9 +2,12 @@
 // lcmtypes/log_tag_t.lcm): the writer thread and the caller's thread write the same bytes;
 // the records are those of an unauthenticated log with the tag records in between (the
 // event numbers aside); every tag is the chain recomputed here from the file's bytes
-// (tests/tools/test_logauth.py checks it against Python's hashlib.blake2s).
+// (tests/tools/test_logauth.py checks it against Python's hashlib.blake2s); the eight
+// leaves (LogLanes) are the same vectorised and portable, and equal a reference built
+// here from the parameter block and the firmware's fc_blake2s.
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -13,6 +16,7 @@
 #include <vector>
 
 #include "fc_blake2s.h"
+#include "log_lanes.hpp"
 #include "run_io.hpp"
 #include "runtime_test.h"
 #include "runtime_util.hpp"
@@ -62,7 +66,67 @@ std::uint64_t be(const std::uint8_t* p, int n)
     return v;
 }
 
+// Leaf j of LogLanes, as log_lanes.hpp defines it: the stripes j, j + 8, ... of msg, hashed
+// with BLAKE2s-256 keyed with key whose h starts as IV ^ the parameter block (RFC 7693
+// sec 2.5, 2.8: digest 32, key 32, fanout 8, depth 2, leaf length 0, node offset j, node
+// depth 0, inner length 32, no salt or personalisation).
+std::vector<std::uint8_t> reference_leaves(const std::uint8_t key[32], const std::uint8_t* msg, std::size_t n)
+{
+    std::vector<std::uint8_t> out(8 * 32);
+    for (std::size_t j = 0; j < 8; ++j) {
+        std::vector<std::uint8_t> leaf;
+        for (std::size_t at = 64 * j; at < n; at += 8 * 64)
+            leaf.insert(leaf.end(), msg + at, msg + std::min(n, at + 64));
+        std::uint8_t param[32] = {32, 32, 8, 2};
+        param[8] = static_cast<std::uint8_t>(j);  // node offset, little-endian
+        param[15] = 32;                            // inner length
+        fc_blake2s_state st;
+        fc_blake2s_init(&st, 32, key, 32);
+        for (int w = 0; w < 8; ++w) {
+            const std::uint8_t* q = param + 4 * w;
+            st.h[w] = fc_blake2s_iv[w] ^ (std::uint32_t{q[0]} | std::uint32_t{q[1]} << 8 | std::uint32_t{q[2]} << 16 |
+                                          std::uint32_t{q[3]} << 24);
+        }
+        fc_blake2s_update(&st, leaf.data(), leaf.size());
+        fc_blake2s_final(&st, out.data() + 32 * j);
+    }
+    return out;
+}
+
 }  // namespace
+
+START_TEST(the_leaves_are_the_same_vectorised_portable_and_from_the_reference)
+{
+    std::uint8_t key[32];
+    for (int i = 0; i < 32; ++i) key[i] = static_cast<std::uint8_t>(7 * i + 1);
+    fcswarm::LogLanes fast(key), slow(key, fcswarm::LogLanes::Impl::portable);
+    ck_assert(!slow.vectorised());
+    if (!fast.vectorised())
+        std::fprintf(stderr, "logchain: this CPU has no AVX2: only the portable leaves are checked\n");
+    std::mt19937_64 next(7693u);
+    // lengths around the stripe and superblock sizes, then random ones up to 70 kB; each
+    // message fed in random cuts (1 byte .. 5 superblocks), several messages per object
+    std::vector<std::size_t> lengths = {0, 1, 63, 64, 65, 511, 512, 513, 1023, 1024, 1025, 1536, 4096};
+    for (int i = 0; i < 60; ++i) lengths.push_back(static_cast<std::size_t>(next() % 70000));
+    for (std::size_t n : lengths) {
+        std::vector<std::uint8_t> msg(n);
+        for (auto& b : msg) b = static_cast<std::uint8_t>(next());
+        for (std::size_t at = 0; at < n;) {
+            const std::size_t k = std::min(n - at, 1 + static_cast<std::size_t>(next() % 2600));
+            fast.absorb(msg.data() + at, k);
+            at += k;
+        }
+        slow.absorb(msg.data(), n);
+        std::uint8_t a[fcswarm::LogLanes::kDigestBytes], b[fcswarm::LogLanes::kDigestBytes];
+        fast.finish(a);
+        slow.finish(b);
+        const std::vector<std::uint8_t> ref = reference_leaves(key, msg.data(), n);
+        ck_assert_msg(std::memcmp(a, ref.data(), sizeof a) == 0, "leaves of %zu bytes (%s) differ from the reference", n,
+                      fast.vectorised() ? "vectorised" : "portable");
+        ck_assert_msg(std::memcmp(b, ref.data(), sizeof b) == 0, "portable leaves of %zu bytes differ", n);
+    }
+}
+END_TEST
 
 START_TEST(the_chain_is_the_same_from_either_thread_and_recomputes)
 {
@@ -77,7 +141,7 @@ START_TEST(the_chain_is_the_same_from_either_thread_and_recomputes)
 
     // the log key, as PROTOCOL.md defines it
     std::uint8_t in[14 + 32], key[32];
-    std::memcpy(in, "fcswarm log v1", 14);
+    std::memcpy(in, "fcswarm log v2", 14);
     fc_blake2s_hash(in + 14, 32, nullptr, 0, reinterpret_cast<const std::uint8_t*>(kToml.data()), kToml.size());
     fc_blake2s_hash(key, 32, master().data(), 32, in, sizeof in);
 
@@ -95,7 +159,8 @@ START_TEST(the_chain_is_the_same_from_either_thread_and_recomputes)
             ck_assert_uint_eq(dl, 48);
             const std::size_t field = end - 16;
             std::vector<std::uint8_t> covered(prev, prev + 16);
-            covered.insert(covered.end(), t.begin() + static_cast<long>(start), t.begin() + static_cast<long>(field));
+            const std::vector<std::uint8_t> leaves = reference_leaves(key, t.data() + start, field - start);
+            covered.insert(covered.end(), leaves.begin(), leaves.end());
             std::uint8_t c[16];
             fc_blake2s_hash(c, 16, key, 32, covered.data(), covered.size());
             ck_assert_msg(std::memcmp(c, &t[field], 16) == 0, "tag record %zu does not verify", tags);
@@ -147,6 +212,7 @@ Suite* logchain_suite(void)
     Suite* s = suite_create("logchain");
     TCase* tc = tcase_create("chain");
     tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, the_leaves_are_the_same_vectorised_portable_and_from_the_reference);
     tcase_add_test(tc, the_chain_is_the_same_from_either_thread_and_recomputes);
     tcase_add_test(tc, authenticate_after_a_write_is_refused);
     suite_add_tcase(s, tc);
