@@ -9,10 +9,10 @@
 // Why eight leaves: one BLAKE2s chain over every byte of the log cost 1,340 instructions
 // per 64-byte block, 22,040 instructions per UAV-step of a full 12-UAV log, the critical
 // path of the batch. Eight independent leaves let one AVX2 instruction work on the same
-// word of all eight (x86 hosts that have AVX2; chosen at run time). Everything else (a
-// message's head and tail, hosts without AVX2, LogLanes::Impl::portable) goes through
-// the firmware's fc_blake2s, block by block: the same bytes, which
-// tests/sitl/runtime/test_loglanes.cpp checks for both paths over random cuts.
+// word of all eight (x86 hosts with AVX2, or AVX-512VL's rotates and 32 registers;
+// chosen at run time), the final blocks included. Hosts without AVX2 and
+// LogLanes::Impl::portable feed each leaf to the firmware's fc_blake2s: the same bytes,
+// which tests/sitl/runtime/test_logchain.cpp checks for both paths over random cuts.
 #ifndef FCSWARM_LOG_LANES_HPP
 #define FCSWARM_LOG_LANES_HPP
 
@@ -31,9 +31,11 @@ public:
     static constexpr std::size_t kLeafBytes = 32;                  // a leaf's digest
     static constexpr std::size_t kDigestBytes = kLanes * kLeafBytes;
     static constexpr std::size_t kKeyBytes = 32;
-    enum class Impl { automatic, portable };
+    // automatic: AVX-512VL, else AVX2, else portable; avx2: AVX2 where the CPU has it
+    // (the tests run each variant the CPU has), else portable.
+    enum class Impl { automatic, avx2, portable };
 
-    // key: kKeyBytes. automatic: AVX2 where the CPU has it, else portable.
+    // key: kKeyBytes.
     LogLanes(const std::uint8_t key[kKeyBytes], Impl impl = Impl::automatic);
     ~LogLanes();  // wipes the key and the leaves
     LogLanes(const LogLanes&) = delete;
@@ -42,17 +44,34 @@ public:
     void absorb(const std::uint8_t* p, std::size_t n);
     // The eight leaf digests in leaf order, then a new message begins.
     void finish(std::uint8_t out[kDigestBytes]);
-    bool vectorised() const { return simd_; }
+    bool vectorised() const { return compress_ != nullptr; }
+    const char* variant() const;  // "avx512vl", "avx2" or "portable"
     // Whether Impl::automatic vectorises on this CPU.
     static bool cpu_vectorises();
 
+    // The eight leaves side by side: h[w][l] is leaf l's h[w]; t[l], f0[l] its counter
+    // and final flag for the next compression.
+    struct Wide {
+        alignas(32) std::uint32_t h[8][kLanes];
+        alignas(32) std::uint32_t t0[kLanes], t1[kLanes], f0[kLanes];
+    };
+
 private:
     void restart();
-    void absorb_superblocks(const std::uint8_t* p, std::size_t count);
-    fc_blake2s_state lane_[kLanes];
+    void absorb_portable(const std::uint8_t* p, std::size_t n);
+    void absorb_wide(const std::uint8_t* p, std::size_t n);
+    void finish_wide(std::uint8_t out[kDigestBytes]);
+    void hold(const std::uint8_t* super, std::size_t count);
+    fc_blake2s_state lane_[kLanes];  // Impl::portable, and the leaves' initial h
     std::uint8_t key_[kKeyBytes];
     std::uint64_t pos_ = 0;  // bytes of this message so far
-    bool simd_;
+    // vectorised: fc_blake2s compresses a block only once more input follows, so the
+    // last whole superblock is held (at first, the key blocks), and a partial one waits
+    Wide wide_;
+    alignas(32) std::uint8_t held_[kSuper];
+    alignas(32) std::uint8_t pend_[kSuper];
+    std::size_t pend_n_ = 0;
+    void (*compress_)(Wide&, const std::uint8_t*, std::size_t, std::uint32_t) = nullptr;
 };
 
 }  // namespace fcswarm

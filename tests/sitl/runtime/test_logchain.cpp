@@ -97,33 +97,41 @@ std::vector<std::uint8_t> reference_leaves(const std::uint8_t key[32], const std
 
 START_TEST(the_leaves_are_the_same_vectorised_portable_and_from_the_reference)
 {
+    using fcswarm::LogLanes;
     std::uint8_t key[32];
     for (int i = 0; i < 32; ++i) key[i] = static_cast<std::uint8_t>(7 * i + 1);
-    fcswarm::LogLanes fast(key), slow(key, fcswarm::LogLanes::Impl::portable);
-    ck_assert(!slow.vectorised());
-    if (!fast.vectorised())
+    LogLanes best(key), avx2(key, LogLanes::Impl::avx2), slow(key, LogLanes::Impl::portable);
+    ck_assert_str_eq(slow.variant(), "portable");
+    if (!best.vectorised())
         std::fprintf(stderr, "logchain: this CPU has no AVX2: only the portable leaves are checked\n");
+    else if (std::strcmp(best.variant(), "avx2") == 0)
+        std::fprintf(stderr, "logchain: this CPU has no AVX-512VL: that variant is not checked\n");
+    LogLanes* const all[] = {&best, &avx2, &slow};
     std::mt19937_64 next(7693u);
     // lengths around the stripe and superblock sizes, then random ones up to 70 kB; each
-    // message fed in random cuts (1 byte .. 5 superblocks), several messages per object
+    // message fed in random cuts (1 byte .. 5 superblocks; one piece for the portable
+    // leaves), several messages per object
     std::vector<std::size_t> lengths = {0, 1, 63, 64, 65, 511, 512, 513, 1023, 1024, 1025, 1536, 4096};
     for (int i = 0; i < 60; ++i) lengths.push_back(static_cast<std::size_t>(next() % 70000));
     for (std::size_t n : lengths) {
         std::vector<std::uint8_t> msg(n);
         for (auto& b : msg) b = static_cast<std::uint8_t>(next());
-        for (std::size_t at = 0; at < n;) {
-            const std::size_t k = std::min(n - at, 1 + static_cast<std::size_t>(next() % 2600));
-            fast.absorb(msg.data() + at, k);
-            at += k;
-        }
-        slow.absorb(msg.data(), n);
-        std::uint8_t a[fcswarm::LogLanes::kDigestBytes], b[fcswarm::LogLanes::kDigestBytes];
-        fast.finish(a);
-        slow.finish(b);
         const std::vector<std::uint8_t> ref = reference_leaves(key, msg.data(), n);
-        ck_assert_msg(std::memcmp(a, ref.data(), sizeof a) == 0, "leaves of %zu bytes (%s) differ from the reference", n,
-                      fast.vectorised() ? "vectorised" : "portable");
-        ck_assert_msg(std::memcmp(b, ref.data(), sizeof b) == 0, "portable leaves of %zu bytes differ", n);
+        for (LogLanes* l : all) {
+            if (l == &slow) {
+                l->absorb(msg.data(), n);
+            } else {
+                for (std::size_t at = 0; at < n;) {
+                    const std::size_t k = std::min(n - at, 1 + static_cast<std::size_t>(next() % 2600));
+                    l->absorb(msg.data() + at, k);
+                    at += k;
+                }
+            }
+            std::uint8_t d[LogLanes::kDigestBytes];
+            l->finish(d);
+            ck_assert_msg(std::memcmp(d, ref.data(), sizeof d) == 0, "%s leaves of %zu bytes differ from the reference",
+                          l->variant(), n);
+        }
     }
 }
 END_TEST
