@@ -6,11 +6,19 @@
 #include <stdio.h>
 #include <string.h>
 
+/* memset, then a compiler barrier that claims to read the memory: the stores cannot be
+ * dropped as dead (the log chain wipes ~1 kB of temporaries per step; a volatile byte
+ * loop cost 4.5 k instructions per step there). Elsewhere, the volatile byte loop. */
 void fc_keyfile_wipe(void *p, size_t n)
 {
+#if defined(__GNUC__)
+    memset(p, 0, n);
+    __asm__ __volatile__("" : : "r"(p) : "memory");
+#else
     volatile uint8_t *b = (volatile uint8_t *)p;
     size_t i;
     for (i = 0; i < n; ++i) b[i] = 0u;
+#endif
 }
 
 static int fail(char *err, size_t errlen, const char *fmt, ...)
