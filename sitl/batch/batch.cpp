@@ -343,15 +343,13 @@ int run(const Args& args)
     std::vector<std::vector<std::size_t>> senders(n);
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t r : ss.receivers(i)) senders[r].push_back(i);
-    // Part 0 (this thread) also steps the plant while the others verify, so it takes
-    // fewer receivers: the plant's step costs about as much as 0.7 verifications per UAV
-    // (callgrind, docs/sitl.md), its controllers the same for every UAV.
+    // Each part steps its UAVs' controllers and then their plant states (Plant::step_uav),
+    // and verifies the messages of its receivers, balanced by their count.
     const int n_parts = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(args.threads, n)));
     std::vector<std::vector<std::size_t>> part_uavs(static_cast<std::size_t>(n_parts)),
         part_receivers(static_cast<std::size_t>(n_parts));
     {
         std::vector<double> load(part_receivers.size(), 0.0);
-        load[0] = n_parts > 1 ? 0.7 * static_cast<double>(n) : 0.0;
         for (std::size_t i = 0; i < n; ++i) {
             part_uavs[i * part_uavs.size() / n].push_back(i);
             std::size_t best = 0;
@@ -380,17 +378,17 @@ int run(const Args& args)
     };
     // neighbour(k) goes to every receiver, whose network model decides whether and at
     // which step it arrives (ideal network: at k + 1)
-    const std::vector<UavTruth>* stepped = nullptr;  // the plant's truth(k), or
-    std::exception_ptr plant_error;                   // what its step threw
+    // what a part's plant step threw (the first part's is rethrown: the same for any
+    // number of parts, as each UAV's computation is)
+    std::vector<std::exception_ptr> plant_error(static_cast<std::size_t>(n_parts));
     auto deliver = [&](int part) {
-        if (part == 0) {
-            try {
-                stepped = &plant.step(commands);
-            } catch (...) {
-                plant_error = std::current_exception();
-            }
+        const std::size_t pi = static_cast<std::size_t>(part);
+        try {
+            for (std::size_t i : part_uavs[pi]) plant.step_uav(i);
+        } catch (...) {
+            plant_error[pi] = std::current_exception();
         }
-        for (std::size_t r : part_receivers[static_cast<std::size_t>(part)]) {
+        for (std::size_t r : part_receivers[pi]) {
             const std::int64_t now = fc_node_time_us(&nodes[r], static_cast<std::uint32_t>(k));
             for (std::size_t i : senders[r])
                 if (!down[i] && fc_node_verify_neighbour(&nodes[r], &nbr[i], now) == FC_AUTH_OK)
@@ -424,12 +422,13 @@ int run(const Args& args)
                 FCS_LOG(log, FC_CH_CMD, fcswarm_command_t, &cmd[i], sens[i].utime);
             }
         }
-        stepped = nullptr;
-        plant_error = nullptr;
-        pool.run(deliver);  // and the plant's step k, on part 0
         try {
-            if (plant_error) std::rethrow_exception(plant_error);
-            ss.truth(*stepped, held, truth);
+            plant.begin_step(commands);
+            for (std::exception_ptr& e : plant_error) e = nullptr;
+            pool.run(deliver);  // and the plant's step k
+            for (const std::exception_ptr& e : plant_error)
+                if (e) std::rethrow_exception(e);
+            ss.truth(plant.end_step(), held, truth);
         } catch (const PlantDiverged& e) {
             std::vector<UavTruth> rec;
             for (std::size_t i = 0; i < n; ++i) rec.push_back(plant.truth(i));

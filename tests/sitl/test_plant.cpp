@@ -29,19 +29,30 @@ void expect_error(const PlantConfig& cfg, const std::string& expected)
     ck_assert_msg(got == expected, "expected \"%s\", got \"%s\"", expected.c_str(), got.c_str());
 }
 
+// UAV 4 trimmed at 20 m/s, and after it one UAV per id in steep with no thrust and full
+// negative angle of attack: negative lift noses them over past -85 deg. The commands in
+// cmd, in config order.
+PlantConfig nose_over(const std::vector<int>& steep_ids, std::vector<Eigen::Vector3d>& cmd)
+{
+    PlantConfig cfg = quiet_single_uav(100.0);
+    cfg.uavs[0].id = 4;
+    const Trim tr = trim(cfg.uavs[0].airframe, 20.0);
+    cmd = {Eigen::Vector3d(tr.thrust, tr.alpha, 0.0)};
+    for (int id : steep_ids) {
+        UavConfig steep = cfg.uavs[0];
+        steep.id = id;
+        cfg.uavs.push_back(steep);
+        cmd.emplace_back(0.0, -deg(12.0), 0.0);
+    }
+    return cfg;
+}
+
 }  // namespace
 
 START_TEST(test_divergence_reports_uav_and_time)
 {
-    PlantConfig cfg = quiet_single_uav(100.0);
-    cfg.uavs[0].id = 4;
-    UavConfig steep = cfg.uavs[0];
-    steep.id = 7;
-    // No thrust and full negative angle of attack: negative lift noses it over past -85 deg.
-    cfg.uavs.push_back(steep);
-    const Trim tr = trim(cfg.uavs[0].airframe, 20.0);
-    const std::vector<Eigen::Vector3d> cmd = {Eigen::Vector3d(tr.thrust, tr.alpha, 0.0),
-                                              Eigen::Vector3d(0.0, -deg(12.0), 0.0)};
+    std::vector<Eigen::Vector3d> cmd;
+    const PlantConfig cfg = nose_over({7}, cmd);
     Plant plant(cfg);
     bool caught = false;
     std::int64_t k_before = 0;
@@ -74,6 +85,46 @@ START_TEST(test_divergence_reports_uav_and_time)
         again = e.uav_id == 7;
     }
     ck_assert(again);
+}
+END_TEST
+
+// begin_step / step_uav / end_step (the batch's threads) are step(): UAVs stepped in any
+// order give the same bits, and the divergence reported is the first UAV's in config
+// order, not the first one stepped.
+START_TEST(test_step_by_uav_in_any_order_is_step)
+{
+    std::vector<Eigen::Vector3d> cmd;
+    const PlantConfig cfg = nose_over({7, 9}, cmd);  // 7 and 9 diverge at the same step
+    Plant whole(cfg), parts(cfg);
+    int steps = 0, caught = 0;
+    for (; steps < 1000 && caught == 0; ++steps) {
+        std::vector<UavTruth> a, b;
+        int id_a = 0, id_b = 0;
+        try {
+            a = whole.step(cmd);
+        } catch (const PlantDiverged& e) {
+            id_a = e.uav_id;
+        }
+        try {
+            parts.begin_step(cmd);
+            for (std::size_t i = cfg.uavs.size(); i-- > 0;) parts.step_uav(i);
+            b = parts.end_step();
+        } catch (const PlantDiverged& e) {
+            id_b = e.uav_id;
+        }
+        ck_assert_int_eq(id_a, id_b);
+        caught = id_a;
+        if (caught) break;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            const double fa[] = {a[i].p[0], a[i].p[2], a[i].V, a[i].theta, a[i].q_dot[0], a[i].q_dot[2], a[i].lift};
+            const double fb[] = {b[i].p[0], b[i].p[2], b[i].V, b[i].theta, b[i].q_dot[0], b[i].q_dot[2], b[i].lift};
+            ck_assert_msg(std::memcmp(fa, fb, sizeof fa) == 0, "step %d uav %zu differs", steps, i);
+            ck_assert(std::memcmp(&whole.state(i).V, &parts.state(i).V, sizeof(double)) == 0);
+        }
+    }
+    ck_assert_int_eq(caught, 7);
+    ck_assert_int_eq(whole.step_index(), parts.step_index());
+    ck_assert(steps > 10);
 }
 END_TEST
 
@@ -343,6 +394,7 @@ Suite* plant_suite()
     tcase_add_test(tc, test_validation_messages);
     tcase_add_test(tc, test_step_order);
     tcase_add_test(tc, test_determinism);
+    tcase_add_test(tc, test_step_by_uav_in_any_order_is_step);
     tcase_add_test(tc, test_target_and_formation_derivatives);
     tcase_add_test(tc, test_canonical_configs);
     suite_add_tcase(s, tc);

@@ -69,11 +69,7 @@ UavState integrate(const PlantConfig& cfg, const UavConfig& u, double t0, const 
     return unpack(x);
 }
 
-struct Violation {
-    std::string quantity;
-    double value;
-    std::string what;
-};
+using Violation = Plant::Violation;
 
 // The first bound of DivergenceLimits that x (with the step's gust) violates. Runs for
 // every UAV at every step, so the message is formatted only once a bound is violated.
@@ -201,6 +197,13 @@ const UavTruth& Plant::truth(std::size_t i) const
 
 const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& commands)
 {
+    begin_step(commands);
+    for (std::size_t i = 0; i < size(); ++i) step_uav(i);
+    return end_step();
+}
+
+void Plant::begin_step(const std::vector<Eigen::Vector3d>& commands)
+{
     if (diverged_) throw *diverged_;
     const std::size_t n = size();
     if (commands.size() != n)
@@ -212,66 +215,78 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
             if (!std::isfinite(commands[i][j]))
                 throw std::invalid_argument("Plant::step: uav " + std::to_string(cfg_.uavs[i].id) + ": command " +
                                             channel[j] + " is not finite");
+    Pending& p = next_;
+    p.commands = &commands;
+    p.t = time();
+    p.target = target_at(cfg_.target, p.t);
+    p.truth.resize(n);
+    p.x.resize(n);
+    p.start.resize(n);
+    p.gust_src = gust_src_;
+    p.gust.resize(n);
+    p.invalid.resize(n);
+}
 
-    const double t = time();
-    const Kinematics target = target_at(cfg_.target, t);
-    std::vector<UavTruth> rec(n);
-    std::vector<UavState> next(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const UavConfig& u = cfg_.uavs[i];
-        const UavState& x = x_[i];
-        const StepStart& x_at = start_[i];
-        UavTruth& r = rec[i];
-        r.id = u.id;
-        r.step = k_;
-        r.t = t;
-        r.p = x.p;
-        r.q = x_at.q;
-        r.V = x.V;
-        r.theta = x.theta;
-        r.psi = x.psi;
+void Plant::step_uav(std::size_t i)
+{
+    Pending& p = next_;
+    const double t = p.t;
+    const UavConfig& u = cfg_.uavs[i];
+    const UavState& x = x_[i];
+    const StepStart& x_at = start_[i];
+    UavTruth& r = p.truth[i];  // every field set below
+    r.id = u.id;
+    r.step = k_;
+    r.t = t;
+    r.p = x.p;
+    r.q = x_at.q;
+    r.V = x.V;
+    r.theta = x.theta;
+    r.psi = x.psi;
 
-        // Faults are evaluated once, at the start of the step (t_k), and held over it
-        // together with the command (zero-order hold).
-        r.eta_a = actuator_eta(u, t, r.b_a);
-        r.eta_m = sensor_eta(u, t, r.b_m);
-        r.mu_cmd = commands[i];
-        r.mu = apply_actuator_faults(commands[i], r.eta_a, r.b_a, u.limits);  // eq (6) + E13
+    // Faults are evaluated once, at the start of the step (t_k), and held over it
+    // together with the command (zero-order hold).
+    r.eta_a = actuator_eta(u, t, r.b_a);
+    r.eta_m = sensor_eta(u, t, r.b_m);
+    r.mu_cmd = (*p.commands)[i];
+    r.mu = apply_actuator_faults(r.mu_cmd, r.eta_a, r.b_a, u.limits);  // eq (6) + E13
 
-        r.wind_norm = x_at.wind_norm;
-        r.wind_gust = gust_[i];
-        r.airspeed = x.V - (r.wind_norm + r.wind_gust);
-        const AeroForces f = aero_forces(u.airframe, r.airspeed, r.mu[1]);
-        r.lift = f.lift;
-        r.drag = f.drag;
-        r.d_w = disturbance_accel(cfg_.disturbance, u.id, u.airframe.g, t);
-        const HeldInputs in(r.mu);
-        const StateRate rate = state_rate(u.airframe, x, x_at.trig, in, r.wind_norm + r.wind_gust, r.d_w);
-        r.q_dot = earth_acceleration(x, x_at.trig, rate);
+    r.wind_norm = x_at.wind_norm;
+    r.wind_gust = gust_[i];
+    r.airspeed = x.V - (r.wind_norm + r.wind_gust);
+    const AeroForces f = aero_forces(u.airframe, r.airspeed, r.mu[1]);
+    r.lift = f.lift;
+    r.drag = f.drag;
+    r.d_w = disturbance_accel(cfg_.disturbance, u.id, u.airframe.g, t);
+    const HeldInputs in(r.mu);
+    const StateRate rate = state_rate(u.airframe, x, x_at.trig, in, r.wind_norm + r.wind_gust, r.d_w);
+    r.q_dot = earth_acceleration(x, x_at.trig, rate);
 
-        r.p0 = target.p;
-        r.q0 = target.v;
-        r.a0 = target.a;
-        const Kinematics h = formation_at(u.formation, u.is_leader, t);
-        r.h = h.p;
-        r.h_dot = h.v;
-        r.h_ddot = h.a;
+    r.p0 = p.target.p;
+    r.q0 = p.target.v;
+    r.a0 = p.target.a;
+    const Kinematics h = formation_at(u.formation, u.is_leader, t);
+    r.h = h.p;
+    r.h_dot = h.v;
+    r.h_ddot = h.a;
 
-        next[i] = integrate(cfg_, u, t, x, in, gust_[i], rate);
-    }
-    truth_ = std::move(rec);
+    p.x[i] = integrate(cfg_, u, t, x, in, gust_[i], rate);
+    // Step k + 1 begins: its gust, and the check of its state.
+    p.gust[i] = p.gust_src[i].draw();
+    p.start[i].emplace(cfg_, p.x[i]);
+    p.invalid[i] = check_state(cfg_, p.x[i], p.start[i]->wind_norm, p.gust[i]);
+}
 
-    // Step k + 1 begins: draw its gusts, then check every state. Nothing is committed
-    // unless all UAVs are valid, so a diverged plant stays at step k.
-    std::vector<GustSource> src = gust_src_;
-    std::vector<double> gust(n);
-    std::vector<StepStart> start;
-    start.reserve(n);
+// Nothing is committed unless all UAVs are valid, so a diverged plant stays at step k
+// (its truth readable).
+const std::vector<UavTruth>& Plant::end_step()
+{
+    Pending& p = next_;
+    const std::size_t n = size();
+    truth_.swap(p.truth);
     const double t1 = static_cast<double>(k_ + 1) * cfg_.dt;
     for (std::size_t i = 0; i < n; ++i) {
-        gust[i] = src[i].draw();
-        start.emplace_back(cfg_, next[i]);
-        if (const auto v = check_state(cfg_, next[i], start.back().wind_norm, gust[i])) {
+        if (const std::optional<Violation>& v = p.invalid[i]) {
             std::ostringstream m;
             m << "plant diverged: uav " << cfg_.uavs[i].id << " at t = " << t1 << " s (step " << (k_ + 1)
               << "): " << v->what;
@@ -279,10 +294,11 @@ const std::vector<UavTruth>& Plant::step(const std::vector<Eigen::Vector3d>& com
             throw *diverged_;
         }
     }
-    x_ = std::move(next);
-    start_ = std::move(start);
-    gust_src_ = std::move(src);
-    gust_ = std::move(gust);
+    x_.swap(p.x);
+    for (std::size_t i = 0; i < n; ++i) start_[i] = *p.start[i];
+    gust_src_.swap(p.gust_src);
+    gust_.swap(p.gust);
+    p.commands = nullptr;
     ++k_;
     return truth_;
 }

@@ -134,11 +134,27 @@ public:
     // PlantDiverged as described above (also on every call after a divergence).
     const std::vector<UavTruth>& step(const std::vector<Eigen::Vector3d>& commands);
 
+    // step() in three parts, for stepping the UAVs on several threads (the batch's
+    // StepPool): begin_step checks the commands as step() does (they must outlive
+    // end_step); step_uav(i) computes UAV i's truth and next state, once for every i, from
+    // any thread (distinct i touch distinct state); end_step commits, or throws the
+    // PlantDiverged of the first invalid UAV in config order, exactly as step().
+    void begin_step(const std::vector<Eigen::Vector3d>& commands);
+    void step_uav(std::size_t i);
+    const std::vector<UavTruth>& end_step();
+
     // Truth of the last step taken (step_index() - 1); std::logic_error before any step.
     const UavTruth& truth(std::size_t i) const;
     bool has_truth() const { return !truth_.empty(); }
     // The divergence that stopped the plant, if any.
     const std::optional<PlantDiverged>& divergence() const { return diverged_; }
+
+    // A bound of DivergenceLimits a state violates (plant.cpp check_state).
+    struct Violation {
+        std::string quantity;
+        double value;
+        std::string what;
+    };
 
 private:
     PlantConfig cfg_;
@@ -157,6 +173,19 @@ private:
     std::vector<double> gust_;
     std::vector<UavTruth> truth_;
     std::optional<PlantDiverged> diverged_;
+    // the step being taken (begin_step .. end_step): its inputs, and per UAV what
+    // step k + 1 begins with until all are valid
+    struct Pending {
+        const std::vector<Eigen::Vector3d>* commands = nullptr;
+        double t = 0.0;
+        Kinematics target;
+        std::vector<UavTruth> truth;
+        std::vector<UavState> x;
+        std::vector<std::optional<StepStart>> start;
+        std::vector<GustSource> gust_src;
+        std::vector<double> gust;
+        std::vector<std::optional<Violation>> invalid;  // the first bound its state violates
+    } next_;
 };
 
 // Throws std::invalid_argument naming the first bad field (what Plant's constructor runs).
