@@ -104,13 +104,24 @@ def main():
         # the thread split in instructions (wall time cannot show it on a loaded machine):
         # each thread's count over the same run with --threads 2
         th = cgprof.thread_totals(cmd + ["--threads", "2"], out / "threads.out")
-        names = ["main (part 0 + plant)", "log writer", "step part 1"] + [f"thread {j}" for j in range(3, len(th))]
+        names = ["main (part 0: its UAVs' controllers and plant states, the log copies)", "log writer",
+                 "step part 1 (its UAVs)"] + [f"thread {j}" for j in range(3, len(th))]
         per = ", ".join(f"{nm} {t / uav_steps:,.0f}" for nm, t in zip(names, th))
         crit = max(th[0], th[2]) if len(th) >= 3 else max(th)
         one = total - (th[1] if len(th) >= 2 else 0)  # the simulation thread's share without the split
         print(f"bench-batch: callgrind --threads 2, instructions per UAV-step by thread: {per}; on two idle cores "
               f"the step's critical path is the longer of main and part 1: {crit / uav_steps:,.0f} against "
               f"{one / uav_steps:,.0f} on one thread ({one / crit:.2f}x)")
+        # the floor: every instruction of the run (all threads) on two cores at the rate
+        # this machine ran the 1-thread run (its callgrind count scaled to the run over
+        # its user + system time)
+        wall1, t1, cpu1 = rows["1 thread + writer"][:3]
+        full_steps = a.uavs * round(t1 / 0.01)
+        rate = sum(th) / uav_steps * full_steps / cpu1
+        floor = t1 / (sum(th) / uav_steps * full_steps / (2 * rate))
+        print(f"bench-batch: floor on 2 idle cores: {sum(th) / uav_steps:,.0f} instructions per UAV-step in all "
+              f"threads at {rate / 1e9:.2f} G instructions per CPU-second = {floor:.0f}x real time (target 600x "
+              f"needs <= {2 * rate * t1 / 600 / full_steps:,.0f})")
     else:
         print("bench-batch: valgrind not found, no instruction counts", file=sys.stderr)
 

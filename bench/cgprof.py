@@ -44,8 +44,9 @@ STEP_PARTS = {
     "verification (fc_node_verify_neighbour)": ["fc_node_verify_neighbour"],
     "rest of fc_node_compute (pack, messages)": [],  # fc_node_compute - the two above it
     "neighbour store and network model (fc_node_put_neighbour)": ["fc_node_put_neighbour"],
-    "plant (Plant::step, sensors, truth, target)": ["fcswarm::Plant::step(", "fcswarm::SwarmStep::sensors(",
-                                                     "fcswarm::SwarmStep::truth(", "fcswarm::SwarmStep::target("],
+    "plant (Plant::step_uav, end_step, sensors, truth, target)": [
+        "fcswarm::Plant::begin_step(", "fcswarm::Plant::step_uav(", "fcswarm::Plant::end_step(",
+        "fcswarm::SwarmStep::sensors(", "fcswarm::SwarmStep::truth(", "fcswarm::SwarmStep::target("],
     "log copy (EventLogWriter::record)": ["fcswarm::EventLogWriter::record("],
     "log encode + write (writer thread)": ["fcswarm::EventLogWriter::drain("],
     "summary (RunSummary::add)": ["fcswarm::RunSummary::add("],
