@@ -151,9 +151,43 @@ def test_tags_equal_an_independent_blake2s_chain(signed):
     assert tags[1][1] == 2 * 12 + 1  # telemetry and command of 12 UAVs, truth
 
 
+def as_v1(data):
+    """The log with every tag recomputed as fcswarm 2604a9a wrote it (v1: K with domain
+    "fcswarm log v1", c_k = BLAKE2s-128(K, c_{k-1} || the covered bytes))."""
+    out = bytearray(data)
+    evs = events(data)
+    toml = start_toml(data, evs).encode()
+    key = hashlib.blake2s(b"fcswarm log v1" + hashlib.blake2s(toml).digest(), key=master_of(TEST_KEY)).digest()
+    prev, start = bytes(16), 0
+    for off, num, ts, ch, at, n in evs:
+        if ch == "FCS_LOG_TAG":
+            end = at + n - 16
+            prev = hashlib.blake2s(prev + bytes(out[start:end]), key=key, digest_size=16).digest()
+            out[end:at + n] = prev
+            start = at + n
+    return bytes(out)
+
+
+def test_a_v1_log_still_verifies_and_is_still_checked(signed, tmp_path):
+    """Logs written before the eight-leaf chain keep verifying (the version is taken from
+    the first tag), and a record changed in one of them is still refused at its step."""
+    data = as_v1(signed.read_bytes())
+    assert data != signed.read_bytes()
+    m = analyze(write(tmp_path, data), tmp_path)
+    a = m["log_authentication"]
+    assert a["verified"] and a["chain_version"] == 1 and a["tags_verified"] == STEPS + 1
+    evs = events(data)
+    off, num, ts, ch, at, n = [e for e in evs if e[3] == "FCS_TRUTH"][7]
+    bad = bytearray(data)
+    bad[at + n - 3] ^= 0x40  # a bit of truth record 7
+    msg = refused(write(tmp_path, bytes(bad)), tmp_path)
+    assert "does not verify" in msg and "step 7" in msg
+
+
 def test_the_clean_log_verifies(signed, tmp_path):
     m = analyze(signed, tmp_path)
     a = m["log_authentication"]
+    assert a["chain_version"] == 2
     assert a["verified"] and a["tag_records"] == a["tags_verified"] == STEPS + 1
     assert a["key_file"] == str(TEST_KEY) and not a["problems"]
     assert m["steps"] == STEPS and m["status"] == "ok"

@@ -236,6 +236,7 @@ def read_verified(log_path, key_file=None, allow_unverified=False, progress=None
         auth.insert(0, Problem(0, "unauthenticated", text + "; give --key-file"))
     info = {"authenticated": bool(c.tag_records), "verified": bool(c.verifier and c.tag_records and not auth),
             "tag_records": c.tag_records, "tags_verified": c.verifier.verified if c.verifier else 0,
+            "chain_version": c.verifier.version if c.verifier else None,
             "key_file": kpath, "key_source": source,
             "problems": [{"offset": p.offset, "kind": p.kind, "text": p.text} for p in auth]}
     auth.sort(key=lambda p: (not p.text.startswith("event number"), p.offset))  # the precise ones first
@@ -247,8 +248,9 @@ def read_verified(log_path, key_file=None, allow_unverified=False, progress=None
 def describe_authentication(info):
     """One line for `fcswarm analyze`."""
     if info["verified"]:
+        old = " (a v1 chain: written before fcswarm's eight-leaf chain)" if info.get("chain_version") == 1 else ""
         return (f"log authenticated: {info['tags_verified']} tag records verified with the key file "
-                f"{info['key_file']} ({info['key_source']})")
+                f"{info['key_file']} ({info['key_source']}){old}")
     if not info["authenticated"] and not info["problems"]:
         return "log not authenticated (no key file, no tag records): its records are not verified"
     return (f"log NOT verified (--allow-unverified): {len(info['problems'])} problem(s), first: "

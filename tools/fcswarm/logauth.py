@@ -28,6 +28,10 @@ import struct
 import numpy as np
 
 DOMAIN = b"fcswarm log v2"
+# Logs written before the eight leaves (fcswarm 2604a9a and earlier): K with this domain
+# and c_k = BLAKE2s-128(key=K, c_{k-1} || B_k). The verifier takes the version whose first
+# tag verifies, so those logs stay verifiable.
+DOMAIN_V1 = b"fcswarm log v1"
 CHANNEL = "FCS_LOG_TAG"
 TAG_BYTES = 16
 KEY_BYTES = 32
@@ -38,12 +42,25 @@ _READ = 4 << 20  # a multiple of _SUPER: every chunk of a link starts on a strip
 _HEAD = struct.Struct(">qiiq")  # seq, step, events, bytes (after the 8-byte fingerprint)
 
 
-def log_key(master, scenario_toml):
+def log_key(master, scenario_toml, domain=DOMAIN):
     """K of a run: master (32 bytes), scenario_toml (str or bytes, the START record's)."""
     if isinstance(scenario_toml, str):
         scenario_toml = scenario_toml.encode("utf-8")
     h = hashlib.blake2s(scenario_toml, digest_size=KEY_BYTES).digest()
-    return hashlib.blake2s(DOMAIN + h, key=master, digest_size=KEY_BYTES).digest()
+    return hashlib.blake2s(domain + h, key=master, digest_size=KEY_BYTES).digest()
+
+
+class _FlatV1:
+    """c_k of a v1 log: one BLAKE2s over c_{k-1} || B_k."""
+
+    def __init__(self, key, prev):
+        self._h = hashlib.blake2s(prev, key=key, digest_size=TAG_BYTES)
+
+    def update(self, data):
+        self._h.update(data)
+
+    def tag(self):
+        return self._h.digest()
 
 
 class Leaves:
@@ -79,6 +96,15 @@ class Leaves:
         return b"".join(h.digest() for h in self._h)
 
 
+class _LeavesV2(Leaves):
+    def __init__(self, key, prev):
+        super().__init__(key)
+        self._key, self._prev = key, prev
+
+    def tag(self):
+        return close(self._key, self._prev, self)
+
+
 def link(key, prev, covered):
     """c_k = BLAKE2s-128(key=K, c_{k-1} || L_0 .. L_7 of covered)."""
     leaves = Leaves(key)
@@ -100,6 +126,7 @@ class Verifier:
             raise ValueError("a master secret is 32 bytes")
         self._master = bytes(master)
         self.key = None
+        self.version = None      # of the chain: 2, or 1 for a log written before v2
         self.problems = []       # (offset, kind, text)
         self.tags = 0            # tag records seen
         self.verified = 0        # of which verified
@@ -139,17 +166,19 @@ class Verifier:
         self._last = offset
         self._events += 1
 
-    def _covered(self, end):
-        leaves = Leaves(self.key)
+    def _covered(self, end, links):
+        """c_k of the bytes from the link's start to end, for each of links ((class, key))."""
+        hs = [cls(key, self._prev) for cls, key in links]
         self._f.seek(self._pos)
         left = end - self._pos
         while left > 0:
             chunk = self._f.read(min(left, _READ))
             if not chunk:
                 break
-            leaves.update(chunk)
+            for h in hs:
+                h.update(chunk)
             left -= len(chunk)
-        return close(self.key, self._prev, leaves)
+        return [h.tag() for h in hs]
 
     def tag(self, offset, data_at, data, run_info):
         """A log_tag_t record of the right size at offset (its data, fingerprint first, at
@@ -167,10 +196,17 @@ class Verifier:
                 self._problem(offset, "unauthenticated",
                               "no run_info_t START record before the first tag record: the log key "
                               "cannot be derived, nothing verifies")
-                self.key = b"\0" * KEY_BYTES  # verifies nothing
+                self.key, self.version = b"\0" * KEY_BYTES, 2  # verifies nothing
             else:
                 self.key = log_key(self._master, toml)
-        expect = self._covered(end_field)
+        if self.version is None:  # the first tag: v2, else v1 if that verifies
+            v1_key = log_key(self._master, run_info["scenario_toml"], DOMAIN_V1)
+            expect, v1 = self._covered(end_field, [(_LeavesV2, self.key), (_FlatV1, v1_key)])
+            self.version = 2
+            if expect != stored and v1 == stored:
+                self.key, self.version, expect = v1_key, 1, v1
+        else:
+            expect, = self._covered(end_field, [(_LeavesV2 if self.version == 2 else _FlatV1, self.key)])
         ok = True
         if seq != self.tags - 1:
             self._problem(offset, "unauthenticated", f"tag record {seq} where {self.tags - 1} was due: "
