@@ -18,12 +18,16 @@
 #define fc_blake2s_absorb_full_block fc_b2s_loop_absorb_full_block
 #define fc_blake2s_final fc_b2s_loop_final
 #define fc_blake2s_hash fc_b2s_loop_hash
+#define fc_blake2s_iv fc_b2s_loop_iv
+#define fc_blake2s_sigma fc_b2s_loop_sigma
 #include "../../firmware/src/blake2s.c"
 #undef fc_blake2s_init
 #undef fc_blake2s_update
 #undef fc_blake2s_absorb_full_block
 #undef fc_blake2s_final
 #undef fc_blake2s_hash
+#undef fc_blake2s_iv
+#undef fc_blake2s_sigma
 #undef FC_BLAKE2S_UNROLL
 
 static void hex_eq(const uint8_t *got, const char *want_hex, size_t n)
