@@ -48,9 +48,14 @@ int fc_udpm_open(fc_udpm *u, const char *addr, int port, int recv_buf, char *err
         fc_udpm_close(u);
         return fail(err, errlen, addr, port, "SO_REUSEADDR");
     }
+    /* bound to the group's address (as LCM binds on Linux), not INADDR_ANY: the kernel
+     * hands a multicast datagram to the sockets of its (address, port) hash slot and of
+     * INADDR_ANY's, testing each; with every UAV's group of a class on one port, a socket
+     * on INADDR_ANY would be tested for every datagram of every UAV of that class (O(N)
+     * per datagram, O(N^2) per step) */
     memset(&sa, 0, sizeof sa);
     sa.sin_family = AF_INET;
-    sa.sin_addr.s_addr = htonl(INADDR_ANY);
+    sa.sin_addr = mreq.imr_multiaddr;
     sa.sin_port = htons((uint16_t)port);
     if (bind(u->fd, (const struct sockaddr *)&sa, sizeof sa) != 0) {
         const int e = errno;
@@ -190,4 +195,194 @@ void fc_udpm_close(fc_udpm *u)
         (void)close(u->fd);
     }
     u->fd = -1;
+}
+
+/* ---------------------------------------------------------------- sending */
+
+/* where a message goes whose channel cannot be sent (fc_udpm_tx_begin): never queued */
+static unsigned char g_tx_scratch[FC_UDPM_SHORT_MAX];
+
+int fc_udpm_ttl(const char *options)
+{
+    const char *v = options != NULL ? strstr(options, "ttl=") : NULL;
+    long n = 0;
+    /* "ttl=" as a key of its own: after '?' or '&' */
+    while (v != NULL && v != options && v[-1] != '?' && v[-1] != '&') {
+        v = strstr(v + 1, "ttl=");
+    }
+    if (v == NULL) {
+        return 0; /* LCM's default: the host only */
+    }
+    for (v += 4; *v >= '0' && *v <= '9' && n <= 255; ++v) {
+        n = n * 10 + (*v - '0');
+    }
+    return n <= 255 ? (int)n : 255;
+}
+
+static int tx_fail(char *err, size_t errlen, const char *what)
+{
+    if (err != NULL && errlen > 0) {
+        (void)snprintf(err, errlen, "the send socket: %s: %s", what, strerror(errno));
+    }
+    return -1;
+}
+
+int fc_udpm_tx_open(fc_udpm_tx *t, int ttl, char *err, size_t errlen)
+{
+    const unsigned char ttl_opt = (unsigned char)(ttl < 0 ? 0 : ttl > 255 ? 255 : ttl);
+    const unsigned int loop = 1;
+    memset(t, 0, sizeof *t);
+    t->open_slot = -1;
+    t->fd = socket(AF_INET, SOCK_DGRAM, 0);
+    if (t->fd < 0) {
+        return tx_fail(err, errlen, "socket");
+    }
+    /* as LCM's udpm provider sets its send socket */
+    if (setsockopt(t->fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl_opt, sizeof ttl_opt) != 0 ||
+        setsockopt(t->fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) != 0) {
+        const int e = errno;
+        fc_udpm_tx_close(t);
+        errno = e;
+        return tx_fail(err, errlen, "IP_MULTICAST_TTL / IP_MULTICAST_LOOP");
+    }
+    return 0;
+}
+
+int fc_udpm_dest_init(fc_udpm_dest *d, const char *addr, int port)
+{
+    memset(d, 0, sizeof *d);
+    d->sa.sin_family = AF_INET;
+    d->sa.sin_port = htons((uint16_t)(port > 0 && port <= 65535 ? port : 0));
+    return port > 0 && port <= 65535 && inet_pton(AF_INET, addr, &d->sa.sin_addr) == 1 ? 0 : -1;
+}
+
+int fc_udpm_dest_of(fc_udpm_dest *d, const fc_bus *bus, fc_bus_class cls, int id)
+{
+    char group[16];
+    if (fc_bus_group(bus, cls, id, group, sizeof group) != 0) {
+        memset(d, 0, sizeof *d);
+        return -1;
+    }
+    return fc_udpm_dest_init(d, group, fc_bus_port(bus, cls, id));
+}
+
+int fc_udpm_tx_room(const char *channel)
+{
+    const size_t ch = strlen(channel);
+    if (ch == 0u || ch >= FC_UDPM_CHANNEL) {
+        return 0;
+    }
+    return (int)FC_UDPM_SHORT_MAX - (int)ch - 1 - (int)FC_RUNKEY_TAG;
+}
+
+unsigned char *fc_udpm_tx_begin(fc_udpm_tx *t, fc_udpm_dest *d, const char *channel)
+{
+    const size_t ch = strlen(channel);
+    unsigned char *p;
+    t->open_slot = -1;
+    if (t->fd < 0 || d == NULL || ch == 0u || ch >= FC_UDPM_CHANNEL) {
+        return g_tx_scratch;
+    }
+    if (t->n == FC_UDPM_TX_MAX) {
+        (void)fc_udpm_tx_flush(t); /* refusals are counted there */
+    }
+    p = t->data[t->n];
+    p[0] = 0x4c; /* "LC02", then the sequence number, big-endian (LCM's short header) */
+    p[1] = 0x43;
+    p[2] = 0x30;
+    p[3] = 0x32;
+    p[4] = (unsigned char)(d->seqno >> 24);
+    p[5] = (unsigned char)(d->seqno >> 16);
+    p[6] = (unsigned char)(d->seqno >> 8);
+    p[7] = (unsigned char)d->seqno;
+    memcpy(p + FC_UDPM_HEADER, channel, ch + 1u);
+    t->open_slot = t->n;
+    t->open_to = d;
+    t->open_head = FC_UDPM_HEADER + ch + 1u;
+    return p + t->open_head;
+}
+
+int fc_udpm_tx_commit(fc_udpm_tx *t, int n)
+{
+    const int slot = t->open_slot;
+    unsigned char *p;
+    const char *channel;
+    size_t len;
+    t->open_slot = -1;
+    if (slot < 0 || n < 0 || (size_t)n > (size_t)fc_udpm_tx_room((const char *)t->data[slot] + FC_UDPM_HEADER)) {
+        return -1;
+    }
+    p = t->data[slot];
+    channel = (const char *)p + FC_UDPM_HEADER;
+    len = t->open_head + (size_t)n;
+    if (fc_runkey_active() && fc_runkey_covers(channel)) { /* as fc_runkey_publish */
+        fc_runkey_tag(channel, p + t->open_head, (size_t)n, p + len);
+        len += FC_RUNKEY_TAG;
+    }
+    t->len[slot] = len;
+    t->to[slot] = t->open_to;
+    ++t->open_to->seqno; /* LCM counts every message published */
+    ++t->n;
+    return 0;
+}
+
+int fc_udpm_tx_queue(fc_udpm_tx *t, fc_udpm_dest *d, const char *channel, const void *payload, size_t len)
+{
+    unsigned char *p = fc_udpm_tx_begin(t, d, channel);
+    const int room = fc_udpm_tx_room(channel);
+    if (room <= 0 || len > (size_t)room) {
+        t->open_slot = -1;
+        return -1;
+    }
+    if (len > 0u) {
+        memcpy(p, payload, len);
+    }
+    return fc_udpm_tx_commit(t, (int)len);
+}
+
+int fc_udpm_tx_flush(fc_udpm_tx *t)
+{
+    struct mmsghdr msgs[FC_UDPM_TX_MAX];
+    struct iovec iov[FC_UDPM_TX_MAX];
+    int i, off = 0, rc = 0;
+    if (t->n == 0) {
+        return 0;
+    }
+    memset(msgs, 0, sizeof msgs);
+    for (i = 0; i < t->n; ++i) {
+        iov[i].iov_base = t->data[i];
+        iov[i].iov_len = t->len[i];
+        msgs[i].msg_hdr.msg_name = (void *)(uintptr_t)&t->to[i]->sa;
+        msgs[i].msg_hdr.msg_namelen = sizeof t->to[i]->sa;
+        msgs[i].msg_hdr.msg_iov = &iov[i];
+        msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    while (off < t->n) {
+        const int sent = sendmmsg(t->fd, msgs + off, (unsigned int)(t->n - off), 0);
+        if (sent < 0) {
+            if (errno == EINTR) {
+                continue;
+            }
+            /* this datagram refused (e.g. no route, ENOBUFS): counted, the rest go on, as
+             * lcm_publish's caller would see one failed publish */
+            t->last_errno = errno;
+            ++t->failed;
+            ++off;
+            rc = -1;
+            continue;
+        }
+        t->sent += (uint64_t)sent;
+        off += sent;
+    }
+    t->n = 0;
+    return rc;
+}
+
+void fc_udpm_tx_close(fc_udpm_tx *t)
+{
+    if (t->fd >= 0) {
+        (void)close(t->fd);
+    }
+    t->fd = -1;
+    t->n = 0;
 }

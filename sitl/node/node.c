@@ -97,8 +97,11 @@ typedef struct {
     fc_udpm inbound;  /* config, sensors, target, shutdown, resend (joined) */
     fc_udpm nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); none in single-group mode */
     int n_nbr_rx;
-    lcm_t *control;  /* hello, ready, telemetry (publish only) */
-    lcm_t *outbound; /* own neighbour group (publish only) */
+    lcm_t *control;  /* hello, ready, resent telemetry (publish only) */
+    lcm_t *outbound; /* own neighbour group (publish only): resent neighbour messages */
+    /* a step's two datagrams, neighbour(k) then telemetry(k), in one sendmmsg (fc_udpm.h) */
+    fc_udpm_tx tx;
+    fc_udpm_dest to_control, to_outbound;
 
     char ch_config[CH_LEN], ch_sensors[CH_LEN], ch_target[CH_LEN], ch_nbr_out[CH_LEN], ch_resend[CH_LEN];
     lcm_t *ask[FC_MAX_NEIGHBOURS]; /* neighbours' inbound groups, to ask for a lost message */
@@ -311,7 +314,31 @@ static fc_udpm_buffers g_rx_buffers;
 /* Waits until `deadline` (monotonic seconds) for messages on every joined instance and
  * dispatches whatever arrives; returns 1 if something was handled, 0 at the deadline,
  * -1 on a signal or an error. No busy loop: pselect() on the LCM file descriptors. */
+static int pump_some(node_ctx *c, double deadline, int inbound_only);
 static int pump(node_ctx *c, double deadline)
+{
+    return pump_some(c, deadline, 0);
+}
+
+/* The neighbours' groups read without waiting: what came while the node waited for its
+ * sensors on its inbound group only. 0, or -1 on a socket error. */
+static int take_neighbours(node_ctx *c)
+{
+    int i;
+    for (i = 0; i < c->n_nbr_rx; ++i) {
+        if (fc_udpm_drain(&c->nbr[i], &g_rx_buffers) < 0) {
+            fprintf(stderr, "uav %d: receiving on port %d: %s\n", c->id, c->nbr[i].port, strerror(errno));
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* inbound_only: wait on the inbound group alone (sensors, target, config, resend,
+ * shutdown); the neighbours' datagrams stay queued in their sockets, where they wake
+ * nobody, until take_neighbours. A node waiting for its sensors is so woken once per step,
+ * not once per neighbour message of the step before (each arrives while it waits). */
+static int pump_some(node_ctx *c, double deadline, int inbound_only)
 {
     fc_udpm *all[FC_MAX_NEIGHBOURS + 1];
     int fds[FC_MAX_NEIGHBOURS + 1];
@@ -324,7 +351,7 @@ static int pump(node_ctx *c, double deadline)
         left = 0.0;
     }
     all[n++] = &c->inbound;
-    for (i = 0; i < c->n_nbr_rx; ++i) {
+    for (i = 0; i < c->n_nbr_rx && !inbound_only; ++i) {
         all[n++] = &c->nbr[i];
     }
     FD_ZERO(&set);
@@ -394,6 +421,23 @@ static lcm_t *open_bus(node_ctx *c, fc_bus_class cls, int id)
         fprintf(stderr, "uav %d: cannot open the bus %s\n", c->id, url);
     }
     return l;
+}
+
+/* The step's send socket and its two groups: the control group and the UAV's own
+ * neighbour group (in single-group mode both the base URL's). 0, or -1 said on stderr. */
+static int open_tx(node_ctx *c)
+{
+    char err[256];
+    if (fc_udpm_dest_of(&c->to_control, &c->bus, FC_BUS_CONTROL, 0) != 0 ||
+        fc_udpm_dest_of(&c->to_outbound, &c->bus, FC_BUS_NEIGHBOUR, c->id) != 0) {
+        fprintf(stderr, "uav %d: UAV id %d cannot be on the bus\n", c->id, c->id);
+        return -1;
+    }
+    if (fc_udpm_tx_open(&c->tx, fc_udpm_ttl(c->bus.options), err, sizeof err) != 0) {
+        fprintf(stderr, "uav %d: cannot open the bus: %s\n", c->id, err);
+        return -1;
+    }
+    return 0;
 }
 
 static void publish_ready(node_ctx *c, fc_status st)
@@ -478,6 +522,9 @@ static int configure(node_ctx *c)
         if (c->outbound == NULL) {
             return EXIT_ERR;
         }
+    }
+    if (open_tx(c) != 0) {
+        return EXIT_ERR;
     }
     publish_ready(c, FC_OK);
     return EXIT_OK;
@@ -602,7 +649,7 @@ static int wait_sensors(node_ctx *c, uint32_t *k)
                     !got_s ? (got_t || !hears ? "sensors" : "sensors and target") : "target", (unsigned)*k);
             return EXIT_TIMEOUT;
         }
-        rc = pump(c, deadline);
+        rc = pump_some(c, deadline, 1);
         if (rc < 0) {
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
@@ -648,6 +695,9 @@ static int wait_neighbours(node_ctx *c, uint32_t k)
     const int n = c->node.ctl.p.n_neighbours;
     double next_ask = now_s() + FC_RESEND_S;
     int j, drained = 0;
+    if (take_neighbours(c) < 0) { /* neighbour(k - 1) came while the node waited for sensors(k) */
+        return EXIT_ERR;
+    }
     if (k == 0 || c->realtime) { /* realtime: whatever has arrived is used */
         return EXIT_OK;
     }
@@ -708,6 +758,25 @@ static int wait_neighbours(node_ctx *c, uint32_t k)
             return g_signal ? EXIT_SIGNAL : EXIT_ERR;
         }
     }
+}
+
+/* neighbour(k), then telemetry(k) (which carries command(k)), both in one sendmmsg; a
+ * message too long for one LCM datagram would go through LCM (none is). 0, or -1. */
+static int publish_step(node_ctx *c, const fcswarm_neighbour_t *nb, const fcswarm_telemetry_t *tel)
+{
+    int rc = 0;
+    if (FC_UDPM_QUEUE(fcswarm_neighbour_t, &c->tx, &c->to_outbound, c->ch_nbr_out, nb) != 0) {
+        rc |= FC_RUNKEY_PUBLISH(fcswarm_neighbour_t, c->outbound, c->ch_nbr_out, nb);
+    }
+    if (FC_UDPM_QUEUE(fcswarm_telemetry_t, &c->tx, &c->to_control, FC_CH_TEL, tel) != 0) {
+        rc |= fc_udpm_tx_flush(&c->tx); /* keep the order: neighbour first */
+        rc |= FC_RUNKEY_PUBLISH(fcswarm_telemetry_t, c->control, FC_CH_TEL, tel);
+    }
+    rc |= fc_udpm_tx_flush(&c->tx);
+    if (rc != 0 && c->tx.failed > 0) {
+        fprintf(stderr, "uav %d: sending: %s\n", c->id, strerror(c->tx.last_errno));
+    }
+    return rc != 0 ? -1 : 0;
 }
 
 static int run(node_ctx *c)
@@ -771,8 +840,7 @@ static int run(node_ctx *c)
                         &tel, &cmd);
         /* neighbour first, so that it is out before the plant can start step k + 1; the
          * telemetry carries the command (cmd, the same fields, is the batch's record) */
-        if (FC_RUNKEY_PUBLISH(fcswarm_neighbour_t, c->outbound, c->ch_nbr_out, &nb) != 0 ||
-            FC_RUNKEY_PUBLISH(fcswarm_telemetry_t, c->control, FC_CH_TEL, &tel) != 0) {
+        if (publish_step(c, &nb, &tel) != 0) {
             fprintf(stderr, "uav %d: publishing step %u failed\n", c->id, (unsigned)k);
             return EXIT_ERR;
         }

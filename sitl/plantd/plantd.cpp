@@ -297,11 +297,13 @@ public:
     PlantProcess(const Args& a, Scenario& sc, const fc_bus& bus) : args_(a), sc_(sc), bus_(bus), ss_(sc)
     {
         control_rx_.fd = -1;  // not open yet
+        tx_->fd = -1;
     }
     ~PlantProcess()
     {
         for (lcm_t* l : owned_) lcm_destroy(l);
         fc_udpm_close(&control_rx_);
+        fc_udpm_tx_close(tx_.get());
     }
 
     int run();
@@ -340,7 +342,23 @@ private:
     fc_udpm control_rx_{};      // receives hello, ready, telemetry (fc_udpm.h)
     std::unique_ptr<fc_udpm_buffers> rx_buffers_ = std::make_unique<fc_udpm_buffers>();
     std::vector<lcm_t*> inbound_;
+    // the step's sensors and targets in one sendmmsg (fc_udpm.h), to each UAV's inbound group
+    std::unique_ptr<fc_udpm_tx> tx_ = std::make_unique<fc_udpm_tx>();
+    std::vector<fc_udpm_dest> to_inbound_;
     Inbox in_;
+    // Step k's records and truth, written to the log and published once sensors(k + 1) are
+    // out (flush_step): the nodes compute step k + 1 meanwhile. The log's bytes and order
+    // are the same (telemetry and command of each UAV, truth, tag).
+    struct StepRecords {
+        bool pending = false;
+        std::int64_t k = 0;
+        std::vector<fcswarm_telemetry_t> tel;
+        std::vector<fcswarm_command_t> cmd;
+        std::vector<bool> log_tel, log_cmd;
+        std::vector<std::int64_t> utime;
+        TruthMsg truth;
+    } rec_;
+    void flush_step(bool publish_commands = true);
     std::unique_ptr<EventLogWriter> log_;  // --log
     sigset_t wait_mask_{};
     bool started_ = false;
@@ -473,6 +491,27 @@ void PlantProcess::ensure_start()
     }
 }
 
+void PlantProcess::flush_step(bool publish_commands)
+{
+    if (!rec_.pending) return;
+    rec_.pending = false;
+    const std::size_t n = rec_.tel.size();
+    const fcswarm_truth_t* truth = rec_.truth.msg();
+    FC_RUNKEY_PUBLISH(fcswarm_truth_t, control_, FC_CH_TRUTH, truth);
+    if (!log_ && publish_commands) {  // a logger on the control group writes the log: the
+        // commands the plant took from the telemetry go on FCS_CMD, so that it has the batch's records
+        for (std::size_t i = 0; i < n; ++i)
+            if (rec_.log_cmd[i]) FC_RUNKEY_PUBLISH(fcswarm_command_t, control_, FC_CH_CMD, &rec_.cmd[i]);
+    }
+    if (!log_) return;
+    for (std::size_t i = 0; i < n; ++i) {  // in the batch's order: telemetry and command of each UAV, then truth
+        if (rec_.log_tel[i]) FCS_LOG(*log_, FC_CH_TEL, fcswarm_telemetry_t, &rec_.tel[i], rec_.utime[i]);
+        if (rec_.log_cmd[i]) FCS_LOG(*log_, FC_CH_CMD, fcswarm_command_t, &rec_.cmd[i], rec_.utime[i]);
+    }
+    FCS_LOG(*log_, FC_CH_TRUTH, fcswarm_truth_t, truth, rec_.truth.head.utime);
+    log_->tag(static_cast<std::int32_t>(rec_.k), rec_.truth.head.utime);  // closes the step's records
+}
+
 // END record, shutdown to the log and every node, the done line, the error line.
 int PlantProcess::finish(const std::string& status_in, const std::string& word, int code, const std::string& err)
 {
@@ -480,6 +519,7 @@ int PlantProcess::finish(const std::string& status_in, const std::string& word, 
     const std::uint64_t refused = fc_rx_total_rejected(&in_.rx);
     const std::string status =
         refused == 0 ? status_in : status_in + "; rejected " + std::to_string(refused) + " messages";
+    flush_step();  // the last step's records before the END record
     if (refused > 0) std::fprintf(stderr, "fcswarm-plant: %s\n", rx_summary(in_.rx).c_str());
     ensure_start();
     const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
@@ -572,6 +612,15 @@ int PlantProcess::run()
         control_rx_.counts = &in_.rx;  // datagrams without the run key's tag (fc_runkey.h)
     }
     for (std::size_t i = 0; i < n; ++i) inbound_.push_back(open(FC_BUS_INBOUND, ss_.id(i)));
+    {
+        char err[256];
+        if (fc_udpm_tx_open(tx_.get(), fc_udpm_ttl(bus_.options), err, sizeof err) != 0)
+            throw std::runtime_error(std::string("cannot open the bus: ") + err);
+        to_inbound_.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+            if (fc_udpm_dest_of(&to_inbound_[i], &bus_, FC_BUS_INBOUND, ss_.id(i)) != 0)
+                throw std::runtime_error("uav " + std::to_string(ss_.id(i)) + ": id cannot be on the bus");
+    }
     for (std::size_t i = 0; i < n; ++i) in_.index[ss_.id(i)] = i;
     in_.hello.assign(n, false);
     in_.rejoin.assign(n, false);
@@ -654,7 +703,6 @@ int PlantProcess::run()
     std::ostringstream events;  // unscheduled rejoins, for the END status
     std::vector<long> late(n, 0), absent(n, 0);  // realtime: commands of an earlier step / none
     fcswarm_target_t target{};
-    TruthMsg truth;
     char ch[64];
     const bool any_target = ss_.any_hears_target();
     progress_.start();
@@ -703,19 +751,30 @@ int PlantProcess::run()
         }
         if (any_target) ss_.target(*plant_, target);
         std::vector<fcswarm_sensors_t> sensors(n);
-        auto send_inputs = [&](std::size_t i) {  // target(k) (if it hears it) and sensors(k)
+        // target(k) (if it hears it) and sensors(k), queued (fc_udpm_tx; a message too long
+        // for one datagram, none here, through LCM)
+        auto send_inputs = [&](std::size_t i) {
             if (ss_.hears_target(i)) {
                 fc_bus_channel(ch, sizeof ch, FC_CH_TARGET, ss_.id(i));
-                FC_RUNKEY_PUBLISH(fcswarm_target_t, inbound_[i], ch, &target);
+                if (FC_UDPM_QUEUE(fcswarm_target_t, tx_.get(), &to_inbound_[i], ch, &target) != 0)
+                    FC_RUNKEY_PUBLISH(fcswarm_target_t, inbound_[i], ch, &target);
             }
             fc_bus_channel(ch, sizeof ch, FC_CH_SENSORS, ss_.id(i));
-            FC_RUNKEY_PUBLISH(fcswarm_sensors_t, inbound_[i], ch, &sensors[i]);
+            if (FC_UDPM_QUEUE(fcswarm_sensors_t, tx_.get(), &to_inbound_[i], ch, &sensors[i]) != 0)
+                FC_RUNKEY_PUBLISH(fcswarm_sensors_t, inbound_[i], ch, &sensors[i]);
         };
+        // a refused datagram is a lost one (a full send buffer): the resend below recovers it
+        auto send_queued = [&]() { (void)fc_udpm_tx_flush(tx_.get()); };
+        // a logger records in the order it receives: truth(k - 1) and its commands before
+        // any telemetry(k), as the batch writes them
+        if (!log_) flush_step();
         for (std::size_t i = 0; i < n; ++i) {
             if (down[i]) continue;
             ss_.sensors(*plant_, i, sensors[i]);
             send_inputs(i);
         }
+        send_queued();  // every UAV's inputs in one system call
+        flush_step();   // step k - 1's truth and records while the nodes compute step k
         if (args_.realtime) {
             // no lockstep: step k ends at (k + 1) dt / rate of wall clock, whatever came
             const double end = t_run0 + static_cast<double>(k + 1) * dt / rate;
@@ -768,6 +827,7 @@ int PlantProcess::run()
             // twice, and without kernel loss a late command is slow, not lost
             if (log_ && now_s() >= resend) {
                 for (int id : miss) send_inputs(in_.index[id]);
+                send_queued();
                 resend = now_s() + FC_RESEND_S;
             }
             const int rc = pump(std::min(deadline, resend));
@@ -788,38 +848,30 @@ int PlantProcess::run()
             }
         }
         }  // lockstep
-        if (log_) {  // in the batch's order: telemetry and command of each UAV, then truth
-            for (std::size_t i = 0; i < n; ++i) {  // (realtime: what came in time)
-                if (in_.got_tel[i] && !down[i])
-                    log_->write(FC_CH_TEL, FCS_ENCODE(fcswarm_telemetry_t, &in_.tel[i]), sensors[i].utime);
-                if (in_.got[i])
-                    log_->write(FC_CH_CMD, FCS_ENCODE(fcswarm_command_t, &in_.cmd[i]), sensors[i].utime);
-            }
+        // step k's records (realtime: what came in time), written once sensors(k + 1) are out
+        rec_.k = k;
+        rec_.tel = in_.tel;
+        rec_.cmd = in_.cmd;
+        rec_.log_tel.assign(n, false);
+        rec_.log_cmd.assign(n, false);
+        rec_.utime.assign(n, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            rec_.log_tel[i] = log_ && in_.got_tel[i] && !down[i];
+            rec_.log_cmd[i] = in_.got[i];
+            rec_.utime[i] = sensors[i].utime;
         }
         try {
-            ss_.truth(plant_->step(commands), held, truth);
+            ss_.truth(plant_->step(commands), held, rec_.truth);
         } catch (const PlantDiverged& e) {
-            std::vector<UavTruth> rec;
-            for (std::size_t i = 0; i < n; ++i) rec.push_back(plant_->truth(i));
-            ss_.truth(rec, held, truth);
-            FC_RUNKEY_PUBLISH(fcswarm_truth_t, control_, FC_CH_TRUTH, truth.msg());
-            if (log_) {
-                log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
-                log_->tag(static_cast<std::int32_t>(k), truth.head.utime);
-            }
+            std::vector<UavTruth> last;
+            for (std::size_t i = 0; i < n; ++i) last.push_back(plant_->truth(i));
+            ss_.truth(last, held, rec_.truth);
+            rec_.pending = true;
+            flush_step(false);  // truth(k), the last valid state (no FCS_CMD: as before)
             steps_ = k + 1;
             return finish(std::string("diverged: ") + e.what(), "diverged", kExitDiverged, e.what());
         }
-        FC_RUNKEY_PUBLISH(fcswarm_truth_t, control_, FC_CH_TRUTH, truth.msg());
-        if (!log_) {  // a logger on the control group writes the log: the commands it
-            // took from the telemetry go on FCS_CMD, so that it has the batch's records
-            for (std::size_t i = 0; i < n; ++i)
-                if (in_.got[i]) FC_RUNKEY_PUBLISH(fcswarm_command_t, control_, FC_CH_CMD, &in_.cmd[i]);
-        }
-        if (log_) {
-            log_->write(FC_CH_TRUTH, FCS_ENCODE(fcswarm_truth_t, truth.msg()), truth.head.utime);
-            log_->tag(static_cast<std::int32_t>(k), truth.head.utime);  // closes the step's records
-        }
+        rec_.pending = true;
         steps_ = k + 1;
         progress_.step_done(k);
         if (g_signal) return interrupted();
