@@ -970,6 +970,9 @@ int main(int argc, char **argv)
     sigdelset(&old, SIGTERM);
     c->wait_mask = old;
     rc = run(c);
+    /* what the neighbours' groups still hold (read only once a step's sensors are in): every
+     * datagram received is judged and counted before the census below */
+    (void)take_neighbours(c);
     if (c->realtime) {
         fprintf(stderr, "uav %d: realtime: computed %ld steps, skipped %ld\n", c->id, c->computed,
                 c->skipped);

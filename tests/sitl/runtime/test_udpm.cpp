@@ -1,8 +1,13 @@
 // fc_udpm: LCM's udpm datagrams received on the caller's thread. Framing of every kind
 // of datagram LCM's own receiver drops, and a real group: what lcm_publish sends arrives
 // at the subscribed handlers, every payload byte for byte and in order, in bursts larger
-// than one recvmmsg batch; other channels are not handed over.
+// than one recvmmsg batch; other channels are not handed over. Sending (fc_udpm_tx): the
+// datagrams are byte for byte those lcm_publish (fc_runkey_publish, with the run key)
+// sends, sequence numbers included, in the order queued; what does not fit is refused.
 #include <cstring>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 #include <string>
 #include <vector>
@@ -10,6 +15,7 @@
 #include <lcm/lcm.h>
 
 #include "fc_bus.h"
+#include "fc_runkey.h"
 #include "fc_udpm.h"
 #include "runtime_test.h"
 #include "runtime_util.hpp"
@@ -159,6 +165,148 @@ START_TEST(open_names_the_group_and_subscribe_has_limits)
 }
 END_TEST
 
+namespace {
+
+// A plain socket on group:port (no LCM, no fc_udpm framing): the raw datagrams.
+int raw_listener(const char* group, int port)
+{
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    const int one = 1, zero = 0;
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    sa.sin_port = htons(static_cast<std::uint16_t>(port));
+    inet_pton(AF_INET, group, &sa.sin_addr);
+    ip_mreq mreq{};
+    mreq.imr_multiaddr = sa.sin_addr;
+    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+    if (fd < 0 || setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+        bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0 ||
+        setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0 ||
+        setsockopt(fd, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero) != 0)
+        return -1;
+    timeval tv{2, 0};  // a datagram that never comes fails the test after 2 s
+    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    return fd;
+}
+
+std::vector<unsigned char> next_datagram(int fd)
+{
+    std::vector<unsigned char> b(70000);
+    const ssize_t n = recv(fd, b.data(), b.size(), 0);
+    b.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    return b;
+}
+
+// What lcm_publish (with the run key: fc_runkey_publish) puts on the wire for each
+// (channel, payload), and what fc_udpm_tx sends for the same, from fresh senders.
+void same_bytes_as_lcm(const std::vector<std::pair<std::string, std::string>>& msgs)
+{
+    fc_bus bus;
+    char err[256], url[256], group[16];
+    ck_assert(fc_bus_parse(rt::private_url().c_str(), &bus, err, sizeof err) == 0);
+    ck_assert(fc_bus_url(&bus, FC_BUS_INBOUND, 3, url, sizeof url, err, sizeof err) == 0);
+    ck_assert(fc_bus_group(&bus, FC_BUS_INBOUND, 3, group, sizeof group) == 0);
+    const int port = fc_bus_port(&bus, FC_BUS_INBOUND, 3);
+    const int fd = raw_listener(group, port);
+    ck_assert_int_ge(fd, 0);
+    lcm_t* lcm = lcm_create(url);
+    ck_assert(lcm != nullptr);
+    for (const auto& m : msgs) ck_assert(fc_runkey_publish(lcm, m.first.c_str(), m.second.data(), m.second.size()) == 0);
+    std::vector<std::vector<unsigned char>> by_lcm;
+    for (std::size_t i = 0; i < msgs.size(); ++i) by_lcm.push_back(next_datagram(fd));
+    lcm_destroy(lcm);
+    static fc_udpm_tx tx;
+    fc_udpm_dest to;
+    ck_assert_msg(fc_udpm_tx_open(&tx, fc_udpm_ttl(bus.options), err, sizeof err) == 0, "%s", err);
+    ck_assert(fc_udpm_dest_of(&to, &bus, FC_BUS_INBOUND, 3) == 0);
+    for (const auto& m : msgs) ck_assert(fc_udpm_tx_queue(&tx, &to, m.first.c_str(), m.second.data(), m.second.size()) == 0);
+    ck_assert_int_eq(tx.n, static_cast<int>(msgs.size()));
+    ck_assert_int_eq(fc_udpm_tx_flush(&tx), 0);
+    ck_assert_int_eq(tx.n, 0);
+    ck_assert_int_eq(static_cast<int>(tx.sent), static_cast<int>(msgs.size()));
+    for (std::size_t i = 0; i < msgs.size(); ++i) {
+        const std::vector<unsigned char> mine = next_datagram(fd);
+        ck_assert_int_gt(static_cast<int>(mine.size()), 8);
+        ck_assert_msg(mine == by_lcm[i], "datagram %d (%s): %d bytes, LCM's %d", static_cast<int>(i),
+                      msgs[i].first.c_str(), static_cast<int>(mine.size()), static_cast<int>(by_lcm[i].size()));
+    }
+    fc_udpm_tx_close(&tx);
+    close(fd);
+}
+
+}  // namespace
+
+START_TEST(tx_sends_what_lcm_publish_sends)
+{
+    // "FCS_SENSORS_3", its NUL, the payload and its trailer: 1400 bytes, the most the queue takes
+    const std::string big(static_cast<std::size_t>(fc_udpm_tx_room("FCS_SENSORS_3")), '\x5a');
+    const std::vector<std::pair<std::string, std::string>> msgs = {
+        {"FCS_SENSORS_3", std::string("\x00\x01\x02\xff", 4)},
+        {"FCS_NBR_3", "neighbour: no run-key trailer"},
+        {"FCS_SENSORS_3", ""},
+        {"FCS_SENSORS_3", big},
+    };
+    fc_runkey_set(nullptr);
+    same_bytes_as_lcm(msgs);  // no run key: the payloads as they are
+    std::uint8_t key[FC_RUNKEY_BYTES];
+    for (int i = 0; i < FC_RUNKEY_BYTES; ++i) key[i] = static_cast<std::uint8_t>(7 * i + 1);
+    fc_runkey_set(key);
+    same_bytes_as_lcm(msgs);  // with it: the trailer on every channel but FCS_NBR_*
+    fc_runkey_set(nullptr);
+}
+END_TEST
+
+START_TEST(tx_refuses_what_is_no_short_datagram_and_keeps_order_past_one_batch)
+{
+    static fc_udpm_tx tx;
+    fc_udpm_dest to;
+    char err[256];
+    fc_runkey_set(nullptr);
+    ck_assert_msg(fc_udpm_tx_open(&tx, 0, err, sizeof err) == 0, "%s", err);
+    ck_assert(fc_udpm_dest_init(&to, "239.255.1.2", 0) == -1);  // no port
+    ck_assert(fc_udpm_dest_init(&to, "not-an-address", 7000) == -1);
+    fc_bus bus;
+    ck_assert(fc_bus_parse(rt::private_url().c_str(), &bus, err, sizeof err) == 0);
+    ck_assert(fc_udpm_dest_of(&to, &bus, FC_BUS_INBOUND, 0) == -1);  // id 0 has no group
+    ck_assert(fc_udpm_dest_of(&to, &bus, FC_BUS_INBOUND, 5) == 0);
+    const std::string fits(static_cast<std::size_t>(fc_udpm_tx_room("C")), 'x');
+    ck_assert(fc_udpm_tx_queue(&tx, &to, "C", fits.data(), fits.size()) == 0);
+    ck_assert(fc_udpm_tx_queue(&tx, &to, "C", (fits + "x").data(), fits.size() + 1) == -1);  // one byte more
+    ck_assert(fc_udpm_tx_queue(&tx, &to, "", "x", 1) == -1);                               // no channel name
+    ck_assert(fc_udpm_tx_queue(&tx, &to, std::string(64, 'c').c_str(), "x", 1) == -1);      // LCM's limit is 63
+    ck_assert_int_eq(fc_udpm_tx_commit(&tx, -1), -1);  // an encoder that found no room
+    ck_assert_int_eq(tx.n, 1);
+    ck_assert_int_eq(static_cast<int>(to.seqno), 1);   // refusals take no sequence number
+    ck_assert_int_eq(fc_udpm_tx_flush(&tx), 0);
+    // 2 x FC_UDPM_TX_MAX + 3: the queue is sent when full, every datagram in order
+    char group[16];
+    ck_assert(fc_bus_group(&bus, FC_BUS_INBOUND, 5, group, sizeof group) == 0);
+    const int fd = raw_listener(group, fc_bus_port(&bus, FC_BUS_INBOUND, 5));
+    ck_assert_int_ge(fd, 0);
+    const int count = 2 * FC_UDPM_TX_MAX + 3;
+    for (int m = 0; m < count; ++m) {
+        const std::string p = std::to_string(m);
+        ck_assert(fc_udpm_tx_queue(&tx, &to, "FCS_X", p.data(), p.size()) == 0);
+    }
+    ck_assert_int_eq(fc_udpm_tx_flush(&tx), 0);
+    for (int m = 0; m < count; ++m) {
+        std::string ch, pl;
+        ck_assert(frames(next_datagram(fd), &ch, &pl));
+        ck_assert_str_eq(ch.c_str(), "FCS_X");
+        ck_assert_str_eq(pl.c_str(), std::to_string(m).c_str());
+    }
+    close(fd);
+    fc_udpm_tx_close(&tx);
+    ck_assert_int_eq(tx.fd, -1);
+    ck_assert(fc_udpm_tx_queue(&tx, &to, "C", "x", 1) == -1);  // closed
+    ck_assert_int_eq(fc_udpm_ttl("?ttl=1&recv_buf_size=4194304"), 1);
+    ck_assert_int_eq(fc_udpm_ttl("?recv_buf_size=4194304&ttl=0"), 0);
+    ck_assert_int_eq(fc_udpm_ttl("?recv_buf_size=4194304"), 0);  // LCM's default
+    ck_assert_int_eq(fc_udpm_ttl("?xttl=5"), 0);                 // not the ttl key
+    ck_assert_int_eq(fc_udpm_ttl("?ttl=999"), 255);
+}
+END_TEST
+
 Suite* udpm_suite(void)
 {
     Suite* s = suite_create("udpm");
@@ -167,6 +315,8 @@ Suite* udpm_suite(void)
     tcase_add_test(tc, framing_takes_lc02_and_drops_what_lcm_drops);
     tcase_add_test(tc, a_burst_published_by_lcm_arrives_in_order_at_its_channel);
     tcase_add_test(tc, open_names_the_group_and_subscribe_has_limits);
+    tcase_add_test(tc, tx_sends_what_lcm_publish_sends);
+    tcase_add_test(tc, tx_refuses_what_is_no_short_datagram_and_keeps_order_past_one_batch);
     suite_add_tcase(s, tc);
     return s;
 }
