@@ -34,7 +34,10 @@ int fc_udpm_open(fc_udpm *u, const char *addr, int port, int recv_buf, char *err
     u->fd = -1;
     u->port = port;
     memset(&mreq, 0, sizeof mreq);
-    if (inet_pton(AF_INET, addr, &mreq.imr_multiaddr) != 1) {
+    if (addr == NULL) { /* INADDR_ANY: groups joined by fc_udpm_join */
+        mreq.imr_multiaddr.s_addr = htonl(INADDR_ANY);
+        addr = "0.0.0.0";
+    } else if (inet_pton(AF_INET, addr, &mreq.imr_multiaddr) != 1) {
         errno = EINVAL;
         return fail(err, errlen, addr, port, "not an IPv4 address");
     }
@@ -68,7 +71,8 @@ int fc_udpm_open(fc_udpm *u, const char *addr, int port, int recv_buf, char *err
     if (recv_buf > 0) {
         (void)setsockopt(u->fd, SOL_SOCKET, SO_RCVBUF, &recv_buf, sizeof recv_buf);
     }
-    if (setsockopt(u->fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) {
+    if (mreq.imr_multiaddr.s_addr != htonl(INADDR_ANY) &&
+        setsockopt(u->fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) {
         const int e = errno;
         fc_udpm_close(u);
         errno = e;
@@ -81,6 +85,21 @@ int fc_udpm_open(fc_udpm *u, const char *addr, int port, int recv_buf, char *err
         fc_udpm_close(u);
         errno = e;
         return fail(err, errlen, addr, port, "IP_MULTICAST_ALL");
+    }
+    return 0;
+}
+
+int fc_udpm_join(fc_udpm *u, const char *addr, char *err, size_t errlen)
+{
+    struct ip_mreq mreq;
+    memset(&mreq, 0, sizeof mreq);
+    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+    if (inet_pton(AF_INET, addr, &mreq.imr_multiaddr) != 1) {
+        errno = EINVAL;
+        return fail(err, errlen, addr, u->port, "not an IPv4 address");
+    }
+    if (setsockopt(u->fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) {
+        return fail(err, errlen, addr, u->port, "IP_ADD_MEMBERSHIP");
     }
     return 0;
 }

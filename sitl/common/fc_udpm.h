@@ -87,6 +87,10 @@ typedef struct {
  * the port (fc_bus.h puts every UAV's group of a class on one port). Returns 0, or -1 with a one-line
  * message in err naming the group and the call that failed. */
 int fc_udpm_open(fc_udpm *u, const char *addr, int port, int recv_buf, char *err, size_t errlen);
+/* addr NULL: bound to INADDR_ANY:port, no group joined yet; each fc_udpm_join adds one
+ * (at most net.ipv4.igmp_max_memberships, 20 by default): one socket, one recvmmsg, for
+ * the datagrams of several groups (IP_MULTICAST_ALL = 0: of those only). */
+int fc_udpm_join(fc_udpm *u, const char *addr, char *err, size_t errlen);
 
 /* Handler for `channel` (exact name). 0, or -1 when FC_UDPM_MAX_SUBS are taken or the
  * name does not fit. */

@@ -95,7 +95,8 @@ typedef struct {
 
     /* received on this thread (fc_udpm.h): no LCM receive thread, one recvmmsg per burst */
     fc_udpm inbound;  /* config, sensors, target, shutdown, resend (joined) */
-    fc_udpm nbr[FC_MAX_NEIGHBOURS]; /* neighbours' groups (joined); none in single-group mode */
+    fc_udpm nbr[1]; /* one socket on the neighbour port joined to every neighbour's group
+                     * (fc_udpm_join); none in single-group mode */
     int n_nbr_rx;
     lcm_t *control;  /* hello, ready, resent telemetry (publish only) */
     lcm_t *outbound; /* own neighbour group (publish only): resent neighbour messages */
@@ -499,15 +500,27 @@ static int configure(node_ctx *c)
     }
     /* join each neighbour's group before saying ready: nothing it sends is missed */
     c->n_nbr_rx = 0;
+    if (!c->bus.single && p.n_neighbours > 0) {
+        /* one socket on the neighbour port for every neighbour's group: one recvmmsg a step */
+        if (fc_udpm_open(&c->nbr[0], NULL, fc_bus_port(&c->bus, FC_BUS_NEIGHBOUR, c->id), fc_bus_recv_buf(&c->bus),
+                         err, sizeof err) != 0) {
+            fprintf(stderr, "uav %d: cannot join the bus: %s\n", c->id, err);
+            return EXIT_ERR;
+        }
+        c->nbr[0].counts = &c->rx;
+        c->n_nbr_rx = 1;
+    }
     for (j = 0; j < p.n_neighbours; ++j) {
         int nid = (int)p.neighbour_ids[j];
         fc_udpm *u = &c->inbound;
         if (!c->bus.single) {
-            u = &c->nbr[c->n_nbr_rx];
-            if (join_bus(c, u, FC_BUS_NEIGHBOUR, nid) != 0) {
+            char group[16];
+            u = &c->nbr[0];
+            if (fc_bus_group(&c->bus, FC_BUS_NEIGHBOUR, nid, group, sizeof group) != 0 ||
+                fc_udpm_join(u, group, err, sizeof err) != 0) {
+                fprintf(stderr, "uav %d: cannot join neighbour %d's group: %s\n", c->id, nid, err);
                 return EXIT_ERR;
             }
-            ++c->n_nbr_rx;
         }
         fc_bus_channel(ch, sizeof ch, FC_CH_NBR, nid);
         if (subscribe(u, ch, rx_neighbour, c) != 0) {

@@ -307,6 +307,43 @@ START_TEST(tx_refuses_what_is_no_short_datagram_and_keeps_order_past_one_batch)
 }
 END_TEST
 
+START_TEST(one_socket_takes_the_groups_it_joined_and_no_other)
+{
+    // a node's one socket for its neighbours' groups: UAVs 4 and 6 joined, 5 not
+    fc_bus bus;
+    char err[256], g[3][16];
+    ck_assert(fc_bus_parse(rt::private_url().c_str(), &bus, err, sizeof err) == 0);
+    const int port = fc_bus_port(&bus, FC_BUS_NEIGHBOUR, 4);
+    for (int i = 0; i < 3; ++i) ck_assert(fc_bus_group(&bus, FC_BUS_NEIGHBOUR, 4 + i, g[i], sizeof g[i]) == 0);
+    fc_udpm u;
+    ck_assert_msg(fc_udpm_open(&u, nullptr, port, 0, err, sizeof err) == 0, "%s", err);
+    ck_assert_msg(fc_udpm_join(&u, g[0], err, sizeof err) == 0, "%s", err);
+    ck_assert_msg(fc_udpm_join(&u, g[2], err, sizeof err) == 0, "%s", err);
+    ck_assert(fc_udpm_join(&u, "not-an-address", err, sizeof err) == -1);
+    Got got;
+    ck_assert(fc_udpm_subscribe(&u, "FCS_NBR", on_message, &got) == 0);
+    static fc_udpm_tx tx;
+    fc_udpm_dest to[3];
+    ck_assert_msg(fc_udpm_tx_open(&tx, 0, err, sizeof err) == 0, "%s", err);
+    for (int i = 0; i < 3; ++i) {
+        ck_assert(fc_udpm_dest_of(&to[i], &bus, FC_BUS_NEIGHBOUR, 4 + i) == 0);
+        const std::string p = std::to_string(4 + i);
+        ck_assert(fc_udpm_tx_queue(&tx, &to[i], "FCS_NBR", p.data(), p.size()) == 0);
+    }
+    ck_assert_int_eq(fc_udpm_tx_flush(&tx), 0);
+    static fc_udpm_buffers buffers;
+    for (int tries = 0; tries < 200 && got.payloads.size() < 2; ++tries) {  // at most 2 s
+        ck_assert_int_ge(fc_udpm_drain(&u, &buffers), 0);
+        if (got.payloads.size() < 2) usleep(10000);
+    }
+    usleep(20000);  // UAV 5's, had it been delivered, is in by now
+    ck_assert_int_ge(fc_udpm_drain(&u, &buffers), 0);
+    ck_assert(got.payloads == (std::vector<std::string>{"4", "6"}));
+    fc_udpm_tx_close(&tx);
+    fc_udpm_close(&u);
+}
+END_TEST
+
 Suite* udpm_suite(void)
 {
     Suite* s = suite_create("udpm");
@@ -316,6 +353,7 @@ Suite* udpm_suite(void)
     tcase_add_test(tc, a_burst_published_by_lcm_arrives_in_order_at_its_channel);
     tcase_add_test(tc, open_names_the_group_and_subscribe_has_limits);
     tcase_add_test(tc, tx_sends_what_lcm_publish_sends);
+    tcase_add_test(tc, one_socket_takes_the_groups_it_joined_and_no_other);
     tcase_add_test(tc, tx_refuses_what_is_no_short_datagram_and_keeps_order_past_one_batch);
     suite_add_tcase(s, tc);
     return s;
