@@ -1,6 +1,6 @@
 /*
- * fc_udpm: the receiving side of an LCM udpm group without LCM's receive thread
- * (sitl/common/PROTOCOL.md, "Receiving").
+ * fc_udpm: LCM udpm groups received without LCM's receive thread, and a step's datagrams
+ * sent in one sendmmsg (sitl/common/PROTOCOL.md, "Receiving and sending").
  *
  * LCM's udpm provider reads every joined group on a thread of its own, queues each
  * datagram and wakes the main thread through a pipe: 6-7 system calls and two context
@@ -22,17 +22,18 @@
  * `counts` (FC_RX_NOTAG, FC_RX_BADTAG) and dropped.
  *
  * Sending (fc_udpm_tx): the datagrams of a step built here, byte for byte what
- * lcm_publish sends for a short message (LCM_SHORT_MESSAGE_MAX_SIZE: channel, NUL and
- * payload within 1400 bytes): "LC02", the destination's 32-bit sequence number (LCM
- * counts per lcm_t, i.e. per group; here per fc_udpm_dest), the channel and its NUL, the
+ * lcm_publish sends for an unfragmented message (LCM sends up to 65499 bytes of channel,
+ * NUL and payload so on Linux; this queue's slots take 1400, FC_UDPM_SHORT_MAX): "LC02",
+ * the destination's 32-bit sequence number (LCM counts per lcm_t, i.e. per group; here per
+ * fc_udpm_dest), the channel and its NUL, the
  * payload with the run key's trailer (fc_runkey.h, as fc_runkey_publish adds it). Queued
  * datagrams leave in one sendmmsg (fc_udpm_tx_flush), in the order queued, each to its
  * own group: the plant's sensors and targets of a step, a node's neighbour message and
  * telemetry. The socket is LCM's send socket (IP_MULTICAST_TTL from the URL's ttl
  * option, LCM's default 0; IP_MULTICAST_LOOP on), without LCM's IP_ADD_MEMBERSHIP: the
  * receivers join their groups, and one socket sends to every UAV's group (a socket may
- * join only net.ipv4.igmp_max_memberships = 20 groups). Longer messages (a fragmented
- * run_info) stay with lcm_publish.
+ * join only net.ipv4.igmp_max_memberships = 20 groups). Longer messages (truth, run_info)
+ * stay with lcm_publish.
  */
 #ifndef FC_UDPM_H
 #define FC_UDPM_H
@@ -109,7 +110,7 @@ void fc_udpm_close(fc_udpm *u);
 
 /* ---------------------------------------------------------------- sending */
 
-#define FC_UDPM_SHORT_MAX 1400 /* LCM_SHORT_MESSAGE_MAX_SIZE: channel + NUL + payload */
+#define FC_UDPM_SHORT_MAX 1400 /* channel + NUL + payload (+ trailer) of one queued datagram */
 #define FC_UDPM_HEADER 8       /* "LC02" and the sequence number */
 #define FC_UDPM_TX_MAX 32      /* datagrams per sendmmsg (a flush sends more in several) */
 
