@@ -521,6 +521,9 @@ int PlantProcess::finish(const std::string& status_in, const std::string& word, 
         refused == 0 ? status_in : status_in + "; rejected " + std::to_string(refused) + " messages";
     flush_step();  // the last step's records before the END record
     if (refused > 0) std::fprintf(stderr, "fcswarm-plant: %s\n", rx_summary(in_.rx).c_str());
+    if (tx_->failed > 0)  // sensors/targets the kernel refused to send (recovered as lost ones)
+        std::fprintf(stderr, "fcswarm-plant: %llu datagrams refused when sent (last: %s)\n",
+                     static_cast<unsigned long long>(tx_->failed), std::strerror(tx_->last_errno));
     ensure_start();
     const std::int64_t t_end = sim_utime(steps_, sc_.dt_s);
     RunInfoMsg ri;
