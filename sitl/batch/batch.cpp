@@ -293,9 +293,6 @@ int run(const Args& args)
     fc_keyfile_wipe(master, sizeof master);
 
     EventLogWriter log(args.log, !args.log_sync);  // args.log empty: no log
-    if (args.threads > 1 && !args.log.empty() && !args.log_sync && !log.writer_in_background())
-        std::fprintf(stderr, "fcswarm-batch: --threads %d: the log writer thread stays at normal priority "
-                             "(SCHED_IDLE refused): it competes with the step's threads\n", static_cast<int>(args.threads));
     log.authenticate(std::move(log_chain));
     std::unique_ptr<RunSummary> summary;
     if (!args.summary.empty()) {

@@ -5,10 +5,6 @@
 #define FCSWARM_RUN_IO_HPP
 
 #include <algorithm>
-#if defined(__linux__)
-#include <pthread.h>
-#include <sched.h>
-#endif
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -172,24 +168,6 @@ public:
     {
         if (enabled_ && f_ == nullptr) throw std::runtime_error("cannot create log " + path);
         if (enabled_ && threaded_) thread_ = std::thread([this] { drain(); });
-    }
-    // The writer thread at SCHED_IDLE (Linux): it takes only what the simulation's threads
-    // leave of the cores, and they wait for it only when kMaxQueued chunks are in flight.
-    // For a process with as many simulation threads as cores (the batch's --threads 2 on
-    // 2 cores: at normal priority the kernel time-slices the writer against a step thread
-    // and every phase of the step waits out the slice: 40x real time against 140x with one
-    // step thread, make bench-batch). False if the thread's policy could not be set (or
-    // there is no writer thread); the log is the same either way.
-    bool writer_in_background()
-    {
-#if defined(__linux__)
-        if (!thread_.joinable()) return false;
-        sched_param sp{};
-        sp.sched_priority = 0;
-        return pthread_setschedparam(thread_.native_handle(), SCHED_IDLE, &sp) == 0;
-#else
-        return false;
-#endif
     }
     ~EventLogWriter()
     {

@@ -25,8 +25,10 @@ class BatchRun(Launch):
         batch = self.kids.start(Child(
             "batch", [self.exe["batch"], str(self.copy), "--log", str(self.log_path),
                       "--progress-every", str(self.progress_every(info)),
-                      # the step split over two cores (the output is the same for any count)
-                      "--threads", str(min(2, os.cpu_count() or 1))],
+                      # the log writer's thread takes one core, the step the others (the
+                      # output is the same for any count; on 2 cores a second step thread
+                      # made the 200 s cubic slower: 81x against 153x, docs/sitl.md)
+                      "--threads", str(max(1, min(4, (os.cpu_count() or 1) - 1)))],
             self.logs / "batch.log", on_line=self.progress.feed, env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()
         self.write_manifest()
