@@ -115,7 +115,7 @@ def main():
         # the floor: every instruction of the run (all threads) on two cores at the rate
         # this machine ran the 1-thread run (its callgrind count scaled to the run over
         # its user + system time)
-        wall1, t1, cpu1 = rows["1 thread + writer"][:3]
+        _, t1, cpu1 = rows["1 thread + writer"][:3]
         full_steps = a.uavs * round(t1 / 0.01)
         rate = sum(th) / uav_steps * full_steps / cpu1
         floor = t1 / (sum(th) / uav_steps * full_steps / (2 * rate))

@@ -144,14 +144,19 @@ uint8_t *fc_runkey_buffer(void)
     return g_buf;
 }
 
-/* buf holds len payload bytes and room for the trailer after them */
-static int publish_in_place(lcm_t *l, const char *channel, uint8_t *buf, size_t len)
+size_t fc_runkey_seal(const char *channel, uint8_t *buf, size_t len)
 {
     if (g_active && fc_runkey_covers(channel)) {
         fc_runkey_tag(channel, buf, len, buf + len);
         len += FC_RUNKEY_TAG;
     }
-    return lcm_publish(l, channel, buf, (unsigned int)len);
+    return len;
+}
+
+/* buf holds len payload bytes and room for the trailer after them */
+static int publish_in_place(lcm_t *l, const char *channel, uint8_t *buf, size_t len)
+{
+    return lcm_publish(l, channel, buf, (unsigned int)fc_runkey_seal(channel, buf, len));
 }
 
 int fc_runkey_publish_encoded(lcm_t *l, const char *channel, const uint8_t *buf, int n)

@@ -51,6 +51,9 @@ void fc_runkey_note_unauthenticated(const char *who);
 int fc_runkey_covers(const char *channel);
 /* tag of channel || 0 || payload under the run key (the key must be set). */
 void fc_runkey_tag(const char *channel, const void *payload, size_t len, uint8_t tag[FC_RUNKEY_TAG]);
+/* buf holds len payload bytes and room for FC_RUNKEY_TAG more: appends the trailer when
+ * a key is set and it covers channel. Returns the datagram's payload length. */
+size_t fc_runkey_seal(const char *channel, uint8_t *buf, size_t len);
 /* A received payload (trailer included) of a covered channel: FC_RX_OK with *inner_len =
  * len - 16 when the trailer is the tag, else FC_RX_NOTAG / FC_RX_BADTAG. Without a key, or
  * on a channel it does not cover: FC_RX_OK, *inner_len = len. Constant-time comparison. */

@@ -326,19 +326,13 @@ int fc_udpm_tx_commit(fc_udpm_tx *t, int n)
     const int slot = t->open_slot;
     unsigned char *p;
     const char *channel;
-    size_t len;
     t->open_slot = -1;
     if (slot < 0 || n < 0 || (size_t)n > (size_t)fc_udpm_tx_room((const char *)t->data[slot] + FC_UDPM_HEADER)) {
         return -1;
     }
     p = t->data[slot];
     channel = (const char *)p + FC_UDPM_HEADER;
-    len = t->open_head + (size_t)n;
-    if (fc_runkey_active() && fc_runkey_covers(channel)) { /* as fc_runkey_publish */
-        fc_runkey_tag(channel, p + t->open_head, (size_t)n, p + len);
-        len += FC_RUNKEY_TAG;
-    }
-    t->len[slot] = len;
+    t->len[slot] = t->open_head + fc_runkey_seal(channel, p + t->open_head, (size_t)n); /* as fc_runkey_publish */
     t->to[slot] = t->open_to;
     ++t->open_to->seqno; /* LCM counts every message published */
     ++t->n;

@@ -87,9 +87,8 @@ public:
     static constexpr std::size_t kKeyBytes = 32, kTagBytes = 16;
     static constexpr const char* kDomain = "fcswarm log v2";
 
-    LogChain(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml,
-             LogLanes::Impl impl = LogLanes::Impl::automatic)
-        : lanes_(derive(master, scenario_toml, key_), impl)
+    LogChain(const std::uint8_t master[kKeyBytes], const std::string& scenario_toml)
+        : lanes_(derive(master, scenario_toml, key_))
     {
         std::memset(prev_, 0, sizeof prev_);
     }
@@ -103,7 +102,6 @@ public:
         absorbed_ += n;
     }
     std::uint64_t absorbed() const { return absorbed_; }  // since the previous tag
-    bool vectorised() const { return lanes_.vectorised(); }
     // c_k of what was absorbed; the chain goes on from it.
     void close_link(std::uint8_t out[kTagBytes])
     {

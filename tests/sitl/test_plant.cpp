@@ -1,6 +1,7 @@
 // The Plant as a whole: divergence reports, validation messages, command checks, step
 // order, determinism, target and formation kinematics, canonical configurations.
 #include <cmath>
+#include <functional>
 #include <cstring>
 #include <string>
 
@@ -125,6 +126,36 @@ START_TEST(test_step_by_uav_in_any_order_is_step)
     ck_assert_int_eq(caught, 7);
     ck_assert_int_eq(whole.step_index(), parts.step_index());
     ck_assert(steps > 10);
+}
+END_TEST
+
+// The parts out of order are refused, and nothing is committed: a UAV not stepped would
+// otherwise take the state an earlier step left in the staging area.
+START_TEST(test_step_by_uav_misuse_is_refused)
+{
+    std::vector<Eigen::Vector3d> cmd;
+    const PlantConfig cfg = nose_over({7}, cmd);
+    Plant plant(cfg);
+    auto refused = [](const std::function<void()>& f, const char* part) {
+        try {
+            f();
+        } catch (const std::logic_error& e) {
+            return std::string(e.what()).find(part) != std::string::npos;
+        }
+        return false;
+    };
+    ck_assert(refused([&] { plant.step_uav(0); }, "no step begun"));
+    ck_assert(refused([&] { plant.end_step(); }, "no step begun"));
+    plant.step(cmd);  // a whole step: the staging area now holds every UAV's step 1
+    plant.begin_step(cmd);
+    plant.step_uav(0);
+    ck_assert(refused([&] { plant.step_uav(0); }, "stepped twice"));
+    ck_assert(refused([&] { plant.step_uav(2); }, "no such UAV index"));
+    ck_assert(refused([&] { plant.end_step(); }, "uav 7 not stepped"));
+    ck_assert_int_eq(plant.step_index(), 1);  // nothing committed
+    plant.step_uav(1);
+    plant.end_step();
+    ck_assert_int_eq(plant.step_index(), 2);
 }
 END_TEST
 
@@ -395,6 +426,7 @@ Suite* plant_suite()
     tcase_add_test(tc, test_step_order);
     tcase_add_test(tc, test_determinism);
     tcase_add_test(tc, test_step_by_uav_in_any_order_is_step);
+    tcase_add_test(tc, test_step_by_uav_misuse_is_refused);
     tcase_add_test(tc, test_target_and_formation_derivatives);
     tcase_add_test(tc, test_canonical_configs);
     suite_add_tcase(s, tc);

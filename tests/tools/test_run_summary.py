@@ -24,6 +24,15 @@ def _batch(args):
     return subprocess.run([str(BATCH), *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
+def _drawn(path, seconds, seed):
+    """A Monte Carlo draw of the cubic of that duration, written to path."""
+    base = C.load_doc(str(REPO / "sitl/scenarios/cubic.toml"))
+    C.set_duration(base, seconds)
+    doc, _ = C.draw_montecarlo(base, seed)
+    C.write_scenario(doc, str(path))
+    return path
+
+
 def _both(scenario, tmp_path, log_every, duration):
     log, summ, series = tmp_path / "run.lcmlog", tmp_path / "s.json", tmp_path / "s.csv"
     r = _batch([scenario, "--log", log, "--summary", summ, "--series", series, "--log-every", log_every,
@@ -64,11 +73,7 @@ def test_summary_of_a_completed_run_equals_the_python(tmp_path):
 
 
 def test_summary_of_a_monte_carlo_draw_equals_the_python(tmp_path):
-    base = C.load_doc(str(REPO / "sitl/scenarios/cubic.toml"))
-    C.set_duration(base, 30)
-    doc, _ = C.draw_montecarlo(base, 12345)
-    path = tmp_path / "mc.toml"
-    C.write_scenario(doc, str(path))
+    path = _drawn(tmp_path / "mc.toml", 30, 12345)
     r, cpp, cs, py, ps = _both(path, tmp_path, 7, 30)
     assert r.returncode == 0, r.stderr
     _assert_same(cpp, py)
@@ -153,11 +158,7 @@ def test_bad_thread_counts_are_refused():
 
 
 def test_runs_from_a_list_equal_the_runs_one_by_one(tmp_path):
-    base = C.load_doc(str(REPO / "sitl/scenarios/cubic.toml"))
-    C.set_duration(base, 4)
-    doc, _ = C.draw_montecarlo(base, 777)
-    drawn = tmp_path / "drawn.toml"
-    C.write_scenario(doc, str(drawn))
+    drawn = _drawn(tmp_path / "drawn.toml", 4, 777)
     lit = C.load_doc(str(REPO / "sitl/scenarios/cubic_literal.toml"))
     C.set_duration(lit, 20)  # diverges within seconds
     literal = tmp_path / "literal.toml"

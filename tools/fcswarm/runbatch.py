@@ -27,7 +27,7 @@ class BatchRun(Launch):
                       "--progress-every", str(self.progress_every(info)),
                       # the log writer's thread takes one core, the step the others (the
                       # output is the same for any count; on 2 cores a second step thread
-                      # made the 200 s cubic slower: 81x against 153x, docs/sitl.md)
+                      # made the 200 s cubic slower, docs/sitl.md "What the thread split buys")
                       "--threads", str(max(1, min(4, (os.cpu_count() or 1) - 1)))],
             self.logs / "batch.log", on_line=self.progress.feed, env=keys.child_env(self.key_file)))
         self.progress.started = time.monotonic()

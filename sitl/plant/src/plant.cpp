@@ -221,7 +221,7 @@ void Plant::begin_step(const std::vector<Eigen::Vector3d>& commands)
     p.target = target_at(cfg_.target, p.t);
     p.truth.resize(n);
     p.x.resize(n);
-    p.start.resize(n);
+    p.start.assign(n, std::nullopt);  // engaged by step_uav: what end_step checks
     p.gust_src = gust_src_;
     p.gust.resize(n);
     p.invalid.resize(n);
@@ -230,6 +230,11 @@ void Plant::begin_step(const std::vector<Eigen::Vector3d>& commands)
 void Plant::step_uav(std::size_t i)
 {
     Pending& p = next_;
+    if (p.commands == nullptr || i >= size() || p.start[i])
+        throw std::logic_error("Plant::step_uav(" + std::to_string(i) + "): " +
+                               (p.commands == nullptr ? "no step begun (begin_step)"
+                                : i >= size()         ? "no such UAV index (" + std::to_string(size()) + " UAVs)"
+                                                      : std::string("stepped twice in this step")));
     const double t = p.t;
     const UavConfig& u = cfg_.uavs[i];
     const UavState& x = x_[i];
@@ -283,6 +288,11 @@ const std::vector<UavTruth>& Plant::end_step()
 {
     Pending& p = next_;
     const std::size_t n = size();
+    if (p.commands == nullptr) throw std::logic_error("Plant::end_step: no step begun (begin_step)");
+    for (std::size_t i = 0; i < n; ++i)
+        if (!p.start[i])
+            throw std::logic_error("Plant::end_step: uav " + std::to_string(cfg_.uavs[i].id) +
+                                   " not stepped (step_uav)");
     truth_.swap(p.truth);
     const double t1 = static_cast<double>(k_ + 1) * cfg_.dt;
     for (std::size_t i = 0; i < n; ++i) {
@@ -291,6 +301,7 @@ const std::vector<UavTruth>& Plant::end_step()
             m << "plant diverged: uav " << cfg_.uavs[i].id << " at t = " << t1 << " s (step " << (k_ + 1)
               << "): " << v->what;
             diverged_.emplace(cfg_.uavs[i].id, k_ + 1, t1, v->quantity, v->value, m.str());
+            p.commands = nullptr;
             throw *diverged_;
         }
     }

@@ -139,6 +139,8 @@ public:
     // end_step); step_uav(i) computes UAV i's truth and next state, once for every i, from
     // any thread (distinct i touch distinct state); end_step commits, or throws the
     // PlantDiverged of the first invalid UAV in config order, exactly as step().
+    // std::logic_error, nothing committed: step_uav without begin_step, with an index out
+    // of range or twice for one UAV; end_step without begin_step or with a UAV not stepped.
     void begin_step(const std::vector<Eigen::Vector3d>& commands);
     void step_uav(std::size_t i);
     const std::vector<UavTruth>& end_step();
